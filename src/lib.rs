@@ -1,0 +1,22 @@
+//! mtlc: a compiler and checker for a metric temporal logic mission language, after Xu et al.,
+//! "Controller Synthesis for Multi-Agent Systems with Intermittent Communication and Metric
+//! Temporal Logic Specifications".
+//!
+//! The pipeline, one module per stage (see `ARCHITECTURE.md` for the stage table):
+//!
+//! ```text
+//! text ─syntax::parse→ AST ─lower::lower→ ir::Mission ─analysis::analyse→ Analysed
+//!      ─semantics (strong/weak, robustness, progression)   ─milp::encode→ milp::Model
+//!      ─solve (branch-and-bound on Clarabel)               ─sim (closed loop, Algorithm 1)
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod diag;
+pub mod ir;
+pub mod lower;
+pub mod milp;
+pub mod semantics;
+pub mod solve;
+pub mod syntax;

@@ -1,0 +1,1 @@
+//! Lowering: AST to the typed, resolved IR.

@@ -1,0 +1,3 @@
+//! The `mtlc` command line.
+
+fn main() {}

@@ -1,0 +1,1 @@
+//! Finite-trace semantics (strong/weak), robustness, progression and trace checking.

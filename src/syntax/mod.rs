@@ -1,0 +1,1 @@
+//! Parsing: mission text to AST (pest grammar in `grammar/mission.pest`).
