@@ -1,1 +1,118 @@
 //! Lowering: AST to the typed, resolved IR.
+//!
+//! Consumes: an [`ast::Mission`] from [`crate::syntax::parse`]. Produces: an [`ir::Mission`] with
+//! every name resolved to a typed id, every matrix shape-checked against the declared components,
+//! constants folded, intervals converted to steps, `->` desugared and `&`/`|` flattened — or the
+//! E02xx diagnostics of every defect found (errors accumulate: one bad declaration does not hide
+//! the next). Warnings (W0224) travel with the result.
+//!
+//! The passes run in a fixed order so that forward references work where they make sense:
+//! names of every declaration are registered first; then constants and parameters (in source
+//! order, each may use the earlier ones); then models, the relay, signals and regions; then
+//! explorers and the goal; last the `let` and `spec` formulas (in source order).
+
+mod decls;
+mod eval;
+mod formula;
+mod names;
+mod suggest;
+
+use std::collections::BTreeMap;
+
+use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::ir;
+use crate::syntax::ast;
+
+pub use suggest::did_you_mean;
+
+/// A lowered mission and the warnings found on the way.
+#[derive(Clone, Debug)]
+pub struct Lowered {
+    /// The resolved mission.
+    pub mission: ir::Mission,
+    /// Warnings (never errors).
+    pub warnings: Diagnostics,
+}
+
+/// What a declared name stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Const,
+    Model,
+    Explorer,
+    Signal,
+    Region,
+    Let,
+    Spec,
+}
+
+impl Kind {
+    fn describe(self) -> &'static str {
+        match self {
+            Kind::Const => "constant",
+            Kind::Model => "model",
+            Kind::Explorer => "explorer",
+            Kind::Signal => "signal",
+            Kind::Region => "region",
+            Kind::Let => "formula",
+            Kind::Spec => "spec",
+        }
+    }
+}
+
+/// A registered name: its kind and the span of its declaration.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    kind: Kind,
+    span: Span,
+}
+
+/// The state shared by the lowering passes.
+struct Ctx {
+    names: BTreeMap<String, Entry>,
+    consts: BTreeMap<String, f64>,
+    params: BTreeMap<String, f64>,
+    models: BTreeMap<String, ir::ModelId>,
+    explorers: BTreeMap<String, ir::ExplorerId>,
+    signals: BTreeMap<String, ir::SignalId>,
+    regions: BTreeMap<String, ir::RegionId>,
+    lets: BTreeMap<String, ir::FormulaId>,
+    mission: ir::Mission,
+    diags: Diagnostics,
+}
+
+impl Ctx {
+    fn error(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+}
+
+/// Lowers a parsed mission to the IR; on failure returns every diagnostic found (errors and
+/// warnings, in the order they were found).
+pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
+    let mut cx = Ctx {
+        names: BTreeMap::new(),
+        consts: BTreeMap::new(),
+        params: BTreeMap::new(),
+        models: BTreeMap::new(),
+        explorers: BTreeMap::new(),
+        signals: BTreeMap::new(),
+        regions: BTreeMap::new(),
+        lets: BTreeMap::new(),
+        mission: ir::Mission::default(),
+        diags: Diagnostics::new(),
+    };
+    names::register(&mut cx, ast);
+    decls::constants(&mut cx, ast);
+    decls::structure(&mut cx, ast);
+    decls::explorers(&mut cx, ast);
+    formula::specs(&mut cx, ast);
+    if cx.diags.has_errors() {
+        Err(cx.diags)
+    } else {
+        Ok(Lowered {
+            mission: cx.mission,
+            warnings: cx.diags,
+        })
+    }
+}

@@ -1,1 +1,12 @@
 //! Parsing: mission text to AST (pest grammar in `grammar/mission.pest`).
+//!
+//! Consumes: the source text of one mission file. Produces: an [`ast::Mission`] (declarations in
+//! source order, every node with its [`Span`](crate::diag::Span)), or one E01xx syntax diagnostic.
+//! Nothing is resolved here; names, shapes and units are checked by [`crate::lower`].
+
+pub mod ast;
+mod errors;
+mod parser;
+
+pub use errors::KEYWORDS;
+pub use parser::parse;

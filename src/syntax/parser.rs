@@ -1,0 +1,492 @@
+//! From pest pairs to the AST. The grammar guarantees the shape of the pairs; a pair of an
+//! unexpected shape is reported as an internal error, never a panic.
+
+use pest::Parser as _;
+use pest::iterators::{Pair, Pairs};
+
+use super::ast::*;
+use super::errors;
+use crate::diag::{Diagnostic, Diagnostics, Span, codes};
+
+/// The pest parser generated from `grammar/mission.pest`.
+#[derive(pest_derive::Parser)]
+#[grammar = "grammar/mission.pest"]
+pub struct MissionParser;
+
+type Res<T> = Result<T, Diagnostic>;
+
+/// Parses a whole mission file.
+pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
+    let mut pairs = match MissionParser::parse(Rule::file, src) {
+        Ok(p) => p,
+        Err(e) => return Err(errors::from_pest(src, &e).into()),
+    };
+    let file = pairs.next().ok_or_else(|| bug(Span::default(), "file"))?;
+    let mut decls = Vec::new();
+    for pair in file.into_inner() {
+        if pair.as_rule() == Rule::EOI {
+            break;
+        }
+        decls.push(decl(pair)?);
+    }
+    Ok(Mission { decls })
+}
+
+fn span(p: &Pair<'_, Rule>) -> Span {
+    Span::from(p.as_span())
+}
+
+fn bug(span: Span, what: &str) -> Diagnostic {
+    Diagnostic::error(
+        codes::E0000_BUG,
+        format!("unexpected parse tree at `{what}`"),
+    )
+    .with_label(span, "while reading this")
+    .with_help("this is a bug in mtlc; please report it with the input file")
+}
+
+fn next<'a>(it: &mut Pairs<'a, Rule>, at: Span, what: &str) -> Res<Pair<'a, Rule>> {
+    it.next().ok_or_else(|| bug(at, what))
+}
+
+fn ident(p: Pair<'_, Rule>) -> Ident {
+    Ident {
+        name: p.as_str().to_string(),
+        span: span(&p),
+    }
+}
+
+fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
+    let sp = span(&p);
+    let rule = p.as_rule();
+    let mut it = p.into_inner();
+    Ok(match rule {
+        Rule::const_decl | Rule::param_decl => {
+            let name = ident(next(&mut it, sp, "name")?);
+            let value = expr(next(&mut it, sp, "value")?)?;
+            if rule == Rule::const_decl {
+                Decl::Const {
+                    name,
+                    value,
+                    span: sp,
+                }
+            } else {
+                Decl::Param {
+                    name,
+                    value,
+                    span: sp,
+                }
+            }
+        }
+        Rule::signal_decl => Decl::Signal {
+            names: names(next(&mut it, sp, "names")?),
+            span: sp,
+        },
+        Rule::goal_decl => Decl::Goal {
+            value: vector(next(&mut it, sp, "goal")?)?,
+            span: sp,
+        },
+        Rule::let_decl | Rule::spec_decl => {
+            let name = ident(next(&mut it, sp, "name")?);
+            let formula = formula(next(&mut it, sp, "formula")?)?;
+            if rule == Rule::let_decl {
+                Decl::Let {
+                    name,
+                    formula,
+                    span: sp,
+                }
+            } else {
+                Decl::Spec {
+                    name,
+                    formula,
+                    span: sp,
+                }
+            }
+        }
+        Rule::relay_decl | Rule::model_decl | Rule::explorer_decl => {
+            let kind = match rule {
+                Rule::relay_decl => BlockKind::Relay,
+                Rule::model_decl => BlockKind::Model,
+                _ => BlockKind::Explorer,
+            };
+            let name = ident(next(&mut it, sp, "block name")?);
+            let items = it.map(item).collect::<Res<Vec<_>>>()?;
+            Decl::Block {
+                kind,
+                name,
+                items,
+                span: sp,
+            }
+        }
+        Rule::region_decl => {
+            let name = ident(next(&mut it, sp, "region name")?);
+            let shape = shape(next(&mut it, sp, "region shape")?)?;
+            Decl::Region {
+                name,
+                shape,
+                span: sp,
+            }
+        }
+        _ => return Err(bug(sp, "declaration")),
+    })
+}
+
+fn names(p: Pair<'_, Rule>) -> Vec<Ident> {
+    p.into_inner().map(ident).collect()
+}
+
+fn item(p: Pair<'_, Rule>) -> Res<Item> {
+    let sp = span(&p);
+    let rule = p.as_rule();
+    let mut it = p.into_inner();
+    Ok(match rule {
+        Rule::names_item => Item::Names {
+            key: ident(next(&mut it, sp, "key")?),
+            names: names(next(&mut it, sp, "names")?),
+            span: sp,
+        },
+        Rule::matrix_item => Item::Matrix {
+            key: ident(next(&mut it, sp, "key")?),
+            value: matrix(next(&mut it, sp, "matrix")?)?,
+            span: sp,
+        },
+        Rule::bounds_item => {
+            let names = names(next(&mut it, sp, "names")?);
+            let _in = next(&mut it, sp, "in")?;
+            let r = next(&mut it, sp, "range")?;
+            let rsp = span(&r);
+            let mut ri = r.into_inner();
+            let lo = expr(next(&mut ri, rsp, "lo")?)?;
+            let hi = expr(next(&mut ri, rsp, "hi")?)?;
+            Item::Bounds {
+                names,
+                range: Range { lo, hi, span: rsp },
+                span: sp,
+            }
+        }
+        Rule::value_item => {
+            let key = ident(next(&mut it, sp, "key")?);
+            let v = next(&mut it, sp, "value")?;
+            let inner = next(&mut v.into_inner(), sp, "value")?;
+            let value = if inner.as_rule() == Rule::vector {
+                Value::Vector(vector(inner)?)
+            } else {
+                Value::Expr(expr(inner)?)
+            };
+            Item::Value {
+                key,
+                value,
+                span: sp,
+            }
+        }
+        _ => return Err(bug(sp, "block item")),
+    })
+}
+
+fn shape(p: Pair<'_, Rule>) -> Res<Shape> {
+    let sp = span(&p);
+    let rule = p.as_rule();
+    let mut it = p.into_inner();
+    Ok(match rule {
+        Rule::box_center => Shape::BoxCenter {
+            center: vector(next(&mut it, sp, "center")?)?,
+            size: vector(next(&mut it, sp, "size")?)?,
+        },
+        Rule::box_corners => Shape::BoxCorners {
+            lo: vector(next(&mut it, sp, "lo")?)?,
+            hi: vector(next(&mut it, sp, "hi")?)?,
+        },
+        Rule::ball => Shape::Ball {
+            center: vector(next(&mut it, sp, "center")?)?,
+            radius: expr(next(&mut it, sp, "radius")?)?,
+        },
+        Rule::poly => Shape::Poly {
+            h: matrix(next(&mut it, sp, "H")?)?,
+            rhs: vector(next(&mut it, sp, "h")?)?,
+        },
+        _ => return Err(bug(sp, "region shape")),
+    })
+}
+
+fn vector(p: Pair<'_, Rule>) -> Res<Vector> {
+    let sp = span(&p);
+    let items = p.into_inner().map(expr).collect::<Res<Vec<_>>>()?;
+    Ok(Vector { items, span: sp })
+}
+
+fn matrix(p: Pair<'_, Rule>) -> Res<Matrix> {
+    let sp = span(&p);
+    let rows = p.into_inner().map(vector).collect::<Res<Vec<_>>>()?;
+    Ok(Matrix { rows, span: sp })
+}
+
+fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
+    let sp = span(&p);
+    match p.as_rule() {
+        Rule::expr | Rule::term => {
+            let mut it = p.into_inner();
+            let mut acc = expr(next(&mut it, sp, "operand")?)?;
+            while let Some(op) = it.next() {
+                let op = match op.as_rule() {
+                    Rule::add => BinOp::Add,
+                    Rule::sub => BinOp::Sub,
+                    Rule::mul => BinOp::Mul,
+                    _ => BinOp::Div,
+                };
+                let rhs = expr(next(&mut it, sp, "operand")?)?;
+                let span = acc.span.join(rhs.span);
+                acc = Expr {
+                    kind: ExprKind::Binary {
+                        op,
+                        lhs: Box::new(acc),
+                        rhs: Box::new(rhs),
+                    },
+                    span,
+                };
+            }
+            Ok(acc)
+        }
+        Rule::factor => {
+            let mut negs = Vec::new();
+            let mut inner = None;
+            for q in p.into_inner() {
+                if q.as_rule() == Rule::neg {
+                    negs.push(span(&q));
+                } else {
+                    inner = Some(expr(q)?);
+                }
+            }
+            let mut acc = inner.ok_or_else(|| bug(sp, "factor"))?;
+            for n in negs.into_iter().rev() {
+                let span = n.join(acc.span);
+                acc = Expr {
+                    kind: ExprKind::Neg(Box::new(acc)),
+                    span,
+                };
+            }
+            Ok(acc)
+        }
+        Rule::primary => {
+            let q = next(&mut p.into_inner(), sp, "primary")?;
+            match q.as_rule() {
+                Rule::number => {
+                    let v = q.as_str().parse::<f64>().ok().filter(|v| v.is_finite());
+                    let v = v.ok_or_else(|| {
+                        Diagnostic::error(
+                            codes::E0105_BAD_NUMBER,
+                            format!("invalid number `{}`", q.as_str()),
+                        )
+                        .with_label(sp, "not a finite number")
+                        .with_help("write numbers as `12`, `0.5` or `1e-3`")
+                    })?;
+                    Ok(Expr {
+                        kind: ExprKind::Number(v),
+                        span: sp,
+                    })
+                }
+                Rule::ident => Ok(Expr {
+                    kind: ExprKind::Name(ident(q)),
+                    span: sp,
+                }),
+                Rule::signal_ref => {
+                    let mut it = q.into_inner();
+                    let point = point(next(&mut it, sp, "point")?)?;
+                    let component = ident(next(&mut it, sp, "component")?);
+                    Ok(Expr {
+                        kind: ExprKind::Component { point, component },
+                        span: sp,
+                    })
+                }
+                _ => {
+                    let mut e = expr(q)?;
+                    e.span = sp;
+                    Ok(e)
+                }
+            }
+        }
+        _ => Err(bug(sp, "expression")),
+    }
+}
+
+fn point(p: Pair<'_, Rule>) -> Res<Point> {
+    let sp = span(&p);
+    let q = next(&mut p.into_inner(), sp, "point")?;
+    let kind = match q.as_rule() {
+        Rule::relay_kw => PointKind::Relay,
+        Rule::est_point => PointKind::Est(ident(next(&mut q.into_inner(), sp, "explorer")?)),
+        Rule::pos_point => PointKind::Pos(ident(next(&mut q.into_inner(), sp, "explorer")?)),
+        _ => return Err(bug(sp, "point")),
+    };
+    Ok(Point { kind, span: sp })
+}
+
+fn cmp(p: &Pair<'_, Rule>) -> Cmp {
+    match p.as_str() {
+        "<" => Cmp::Lt,
+        "<=" => Cmp::Le,
+        ">" => Cmp::Gt,
+        _ => Cmp::Ge,
+    }
+}
+
+fn interval(p: Pair<'_, Rule>) -> Res<Interval> {
+    let sp = span(&p);
+    let mut it = p.into_inner();
+    let lo = time(next(&mut it, sp, "interval start")?)?;
+    let hi = time(next(&mut it, sp, "interval end")?)?;
+    Ok(Interval { lo, hi, span: sp })
+}
+
+fn time(p: Pair<'_, Rule>) -> Res<Time> {
+    let sp = span(&p);
+    let mut it = p.into_inner();
+    let value = expr(next(&mut it, sp, "time")?)?;
+    Ok(Time {
+        value,
+        seconds: it.next().is_some(),
+        span: sp,
+    })
+}
+
+fn optional_interval(p: Pair<'_, Rule>) -> Res<Option<Interval>> {
+    p.into_inner().next().map(interval).transpose()
+}
+
+fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
+    let sp = span(&p);
+    match p.as_rule() {
+        Rule::formula => {
+            let mut it = p.into_inner();
+            let lhs = formula(next(&mut it, sp, "formula")?)?;
+            match it.next() {
+                None => Ok(lhs),
+                Some(_) => {
+                    let rhs = formula(next(&mut it, sp, "implication")?)?;
+                    Ok(Formula {
+                        kind: FormulaKind::Implies(Box::new(lhs), Box::new(rhs)),
+                        span: sp,
+                    })
+                }
+            }
+        }
+        Rule::disj | Rule::conj => {
+            let is_or = p.as_rule() == Rule::disj;
+            let mut parts = p.into_inner().map(formula).collect::<Res<Vec<_>>>()?;
+            if parts.len() == 1 {
+                return parts.pop().ok_or_else(|| bug(sp, "operand"));
+            }
+            let kind = if is_or {
+                FormulaKind::Or(parts)
+            } else {
+                FormulaKind::And(parts)
+            };
+            Ok(Formula { kind, span: sp })
+        }
+        Rule::until => {
+            let mut it = p.into_inner();
+            let lhs = formula(next(&mut it, sp, "until")?)?;
+            match it.next() {
+                None => Ok(lhs),
+                Some(op) => {
+                    let interval = optional_interval(op)?;
+                    let rhs = formula(next(&mut it, sp, "until")?)?;
+                    Ok(Formula {
+                        kind: FormulaKind::Until {
+                            lhs: Box::new(lhs),
+                            rhs: Box::new(rhs),
+                            interval,
+                        },
+                        span: sp,
+                    })
+                }
+            }
+        }
+        Rule::unary => {
+            let mut prefixes = Vec::new();
+            let mut body = None;
+            for q in p.into_inner() {
+                if q.as_rule() == Rule::prefix {
+                    prefixes.push(q);
+                } else {
+                    body = Some(atomic(q)?);
+                }
+            }
+            let mut acc = body.ok_or_else(|| bug(sp, "unary"))?;
+            for pre in prefixes.into_iter().rev() {
+                let psp = span(&pre);
+                let op = next(&mut pre.into_inner(), psp, "prefix")?;
+                let boxed = Box::new(acc);
+                let span = psp.join(boxed.span);
+                let kind = match op.as_rule() {
+                    Rule::not => FormulaKind::Not(boxed),
+                    Rule::eventually => FormulaKind::Eventually {
+                        interval: optional_interval(op)?,
+                        body: boxed,
+                    },
+                    _ => FormulaKind::Always {
+                        interval: optional_interval(op)?,
+                        body: boxed,
+                    },
+                };
+                acc = Formula { kind, span };
+            }
+            Ok(acc)
+        }
+        _ => Err(bug(sp, "formula")),
+    }
+}
+
+fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
+    let sp = span(&p);
+    let rule = p.as_rule();
+    let kind = match rule {
+        Rule::tt => FormulaKind::True,
+        Rule::ff => FormulaKind::False,
+        Rule::service => FormulaKind::Service,
+        Rule::service_paper => FormulaKind::ServicePaper,
+        Rule::formula => {
+            let mut f = formula(p)?;
+            f.span = sp;
+            return Ok(f);
+        }
+        Rule::let_ref => FormulaKind::LetRef(ident(next(&mut p.into_inner(), sp, "name")?)),
+        Rule::in_region => {
+            let mut it = p.into_inner();
+            let point = point(next(&mut it, sp, "point")?)?;
+            let _in = next(&mut it, sp, "in")?;
+            let region = ident(next(&mut it, sp, "region")?);
+            FormulaKind::InRegion { point, region }
+        }
+        Rule::dist => {
+            let mut parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
+            let axes = if parts.first().map(Pair::as_rule) == Some(Rule::axes) {
+                let q = parts.remove(0);
+                let qsp = span(&q);
+                Some(names(next(&mut q.into_inner(), qsp, "axes")?))
+            } else {
+                None
+            };
+            let mut it = parts.into_iter();
+            let a = point(it.next().ok_or_else(|| bug(sp, "dist"))?)?;
+            let b = point(it.next().ok_or_else(|| bug(sp, "dist"))?)?;
+            let c = cmp(&it.next().ok_or_else(|| bug(sp, "dist"))?);
+            let bound = expr(it.next().ok_or_else(|| bug(sp, "dist"))?)?;
+            FormulaKind::Dist {
+                axes,
+                a,
+                b,
+                cmp: c,
+                bound,
+            }
+        }
+        Rule::compare => {
+            let mut it = p.into_inner();
+            let lhs = expr(next(&mut it, sp, "lhs")?)?;
+            let c = cmp(&next(&mut it, sp, "comparison")?);
+            let rhs = expr(next(&mut it, sp, "rhs")?)?;
+            FormulaKind::Compare { lhs, cmp: c, rhs }
+        }
+        _ => return Err(bug(sp, "atom")),
+    };
+    Ok(Formula { kind, span: sp })
+}
