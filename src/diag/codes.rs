@@ -63,8 +63,31 @@ pub const ANALYSIS: &[Code] = &[];
 
 // ---- E04xx: encoding (owned by `milp::encode`) ----
 
+/// The mission declares no relay agent.
+pub const E0401_NO_RELAY: Code = Code::new("E0401", "no relay agent to plan for");
+/// Neither the options nor the mission give a horizon N.
+pub const E0402_NO_HORIZON: Code = Code::new("E0402", "no planning horizon");
+/// An atom reads a signal the plan cannot predict (plain signals, true explorer positions).
+pub const E0403_UNPLANNABLE: Code = Code::new("E0403", "atom cannot be planned");
+/// A big-M needs a bound that is infinite (no input or state bounds).
+pub const E0404_UNBOUNDED: Code = Code::new("E0404", "big-M needs a finite output bound");
+/// The history already violates the spec.
+pub const E0405_VIOLATED: Code = Code::new("E0405", "spec already violated by the history");
+/// An input of the encoder has the wrong shape.
+pub const E0406_SHAPE: Code = Code::new("E0406", "encoder input of the wrong shape");
+/// A polyhedral distance approximation with fewer than 3 facets.
+pub const E0407_FACETS: Code = Code::new("E0407", "too few facets for a polyhedral distance");
+
 /// The codes of this section.
-pub const ENCODING: &[Code] = &[];
+pub const ENCODING: &[Code] = &[
+    E0401_NO_RELAY,
+    E0402_NO_HORIZON,
+    E0403_UNPLANNABLE,
+    E0404_UNBOUNDED,
+    E0405_VIOLATED,
+    E0406_SHAPE,
+    E0407_FACETS,
+];
 
 // ---- E05xx: traces (owned by `semantics::trace`) ----
 
@@ -75,7 +98,6 @@ pub const TRACE: &[Code] = &[];
 
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[];
-
 
 /// Every declared code, section by section.
 pub fn all() -> Vec<Code> {

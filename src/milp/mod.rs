@@ -5,6 +5,7 @@
 //! [`Model`] that the built-in branch-and-bound ([`crate::solve`]) or an external solver takes,
 //! and its text, CPLEX LP, free MPS and JSON forms.
 
+pub mod encode;
 pub mod model;
 
 pub use model::*;

@@ -1,0 +1,92 @@
+//! Interval reachability of the relay's outputs, the source of every big-M.
+//!
+//! Consumes: Ā₀, B̄₀, C₀, x₀^ℓ, the input and state bounds and N. Produces: for q = 1..=N a box
+//! containing every output y^{ℓ+q} the dynamics can reach — X_{q+1} = (Ā X_q ⊕ B̄ U) ∩ X_bounds,
+//! Y_q = C X_q in interval arithmetic — and, per half-space or ball over such a box, the tightest
+//! constant M with `a·y − b ≤ M` on the box.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::ir::Range;
+
+/// Interval image of the box `x` under `m` (zero coefficients contribute nothing, so an
+/// unbounded component that is not read stays harmless).
+fn image(m: &DMatrix<f64>, x: &[Range]) -> Vec<Range> {
+    (0..m.nrows())
+        .map(|i| {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for (k, r) in x.iter().enumerate() {
+                let a = m[(i, k)];
+                if a == 0.0 {
+                    continue;
+                }
+                let (p, q) = (a * r.lo, a * r.hi);
+                lo += p.min(q);
+                hi += p.max(q);
+            }
+            Range { lo, hi }
+        })
+        .collect()
+}
+
+/// The output boxes Y_1..Y_N (entry q−1).
+pub(crate) fn reach(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    x0: &DVector<f64>,
+    inputs: &[Range],
+    states: &[Range],
+    n: usize,
+) -> Vec<Vec<Range>> {
+    let mut x: Vec<Range> = x0.iter().map(|v| Range { lo: *v, hi: *v }).collect();
+    let bu = image(b, inputs);
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n {
+        let ax = image(a, &x);
+        x = ax
+            .iter()
+            .zip(&bu)
+            .zip(states)
+            .map(|((p, q), s)| Range {
+                lo: (p.lo + q.lo).max(s.lo),
+                hi: (p.hi + q.hi).min(s.hi),
+            })
+            .collect();
+        out.push(image(c, &x));
+    }
+    out
+}
+
+/// max and min of `Σ aₖ y_k` over the box (terms index the box).
+pub(crate) fn linear_range(terms: &[(usize, f64)], boxy: &[Range]) -> Range {
+    let idx: Vec<usize> = terms.iter().map(|(k, _)| *k).collect();
+    let coeffs = DMatrix::from_row_iterator(1, terms.len(), terms.iter().map(|(_, a)| *a));
+    let sub: Vec<Range> = idx.iter().map(|k| boxy[*k]).collect();
+    image(&coeffs, &sub)
+        .first()
+        .copied()
+        .unwrap_or(Range { lo: 0.0, hi: 0.0 })
+}
+
+/// min and max of ‖(y − c)_axes‖₂ over the box.
+pub(crate) fn distance_range(center: &[(usize, f64)], boxy: &[Range]) -> Range {
+    let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
+    for (k, c) in center {
+        let r = boxy[*k];
+        let near = if *c < r.lo {
+            r.lo - c
+        } else if *c > r.hi {
+            c - r.hi
+        } else {
+            0.0
+        };
+        let far = (r.lo - c).abs().max((r.hi - c).abs());
+        lo += near * near;
+        hi += far * far;
+    }
+    Range {
+        lo: lo.sqrt(),
+        hi: hi.sqrt(),
+    }
+}

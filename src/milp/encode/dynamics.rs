@@ -1,0 +1,193 @@
+//! The relay's dynamics over the horizon and the objective.
+//!
+//! Consumes: Ā₀, B̄₀, C₀, x₀^ℓ, the bounds and the objective option. Produces: the variables
+//! u^j (j = ℓ..ℓ+N−1, bounded by the input bounds), x^j and y^j (j = ℓ+1..ℓ+N, x bounded by the
+//! state bounds), the rows `dyn_x{j}[k]`: x^j = Ā x^{j−1} + B̄ u^{j−1} (x^ℓ a constant) and
+//! `out_y{j}[k]`: y^j = C x^j, and the objective with its epigraph rows and cones.
+
+use super::formula::Enc;
+use super::{Norm, ObjectiveKind, bug, time};
+use crate::diag::Diagnostic;
+use crate::milp::{LinExpr, Role, RowOrigin, Sense, VarId, VarKind};
+
+fn origin(role: Role, j: usize) -> RowOrigin {
+    RowOrigin {
+        role,
+        node: None,
+        time: time(j),
+    }
+}
+
+impl Enc<'_> {
+    /// Variables and rows of the dynamics.
+    pub(crate) fn add_dynamics(&mut self) {
+        let (ell, n) = (self.setup.ell, self.setup.n);
+        let relay = self.setup.relay;
+        let (a, b, c) = (self.input.a_d, self.input.b_d, &relay.model.c);
+        for q in 0..n {
+            let j = ell + q;
+            let u: Vec<VarId> = relay
+                .input_bounds
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    self.model
+                        .add_var(format!("u{j}[{k}]"), VarKind::Continuous, r.lo, r.hi)
+                })
+                .collect();
+            self.u.push(u);
+        }
+        for q in 1..=n {
+            let j = ell + q;
+            let x: Vec<VarId> = relay
+                .state_bounds
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    self.model
+                        .add_var(format!("x{j}[{k}]"), VarKind::Continuous, r.lo, r.hi)
+                })
+                .collect();
+            for (i, xi) in x.iter().enumerate() {
+                let mut e = LinExpr::term(*xi, 1.0);
+                let mut rhs = 0.0;
+                for m in 0..a.ncols() {
+                    match q {
+                        1 => rhs += a[(i, m)] * self.input.x0[m],
+                        _ => e.add_term(self.x[q - 2][m], -a[(i, m)]),
+                    }
+                }
+                for (m, um) in self.u[q - 1].iter().enumerate() {
+                    e.add_term(*um, -b[(i, m)]);
+                }
+                self.model.add_row(
+                    format!("dyn_x{j}[{i}]"),
+                    origin(Role::Dynamics, j),
+                    e,
+                    Sense::Eq,
+                    rhs,
+                );
+            }
+            let y: Vec<VarId> = (0..c.nrows())
+                .map(|k| {
+                    self.model.add_var(
+                        format!("y{j}[{k}]"),
+                        VarKind::Continuous,
+                        f64::NEG_INFINITY,
+                        f64::INFINITY,
+                    )
+                })
+                .collect();
+            for (k, yk) in y.iter().enumerate() {
+                let mut e = LinExpr::term(*yk, 1.0);
+                for (m, xm) in x.iter().enumerate() {
+                    e.add_term(*xm, -c[(k, m)]);
+                }
+                self.model.add_row(
+                    format!("out_y{j}[{k}]"),
+                    origin(Role::Dynamics, j),
+                    e,
+                    Sense::Eq,
+                    0.0,
+                );
+            }
+            self.x.push(x);
+            self.y.push(y);
+        }
+    }
+
+    /// The objective and its epigraph rows.
+    pub(crate) fn add_objective(&mut self) -> Result<(), Diagnostic> {
+        let ell = self.setup.ell;
+        match self.opts.objective.clone() {
+            ObjectiveKind::Feasibility => {}
+            ObjectiveKind::Robustness => {
+                let r = self
+                    .rob
+                    .ok_or_else(|| bug("robustness objective without its variable".into()))?;
+                self.model.objective.linear = LinExpr::term(r, -1.0);
+            }
+            ObjectiveKind::InputNorm(norm) => {
+                let mut obj = LinExpr::new();
+                for (q, u) in self.u.clone().iter().enumerate() {
+                    let j = ell + q;
+                    let o = origin(Role::Objective, j);
+                    match norm {
+                        Norm::L1 => {
+                            for (k, uk) in u.iter().enumerate() {
+                                let s = self.model.add_var(
+                                    format!("s{j}[{k}]"),
+                                    VarKind::Continuous,
+                                    0.0,
+                                    f64::INFINITY,
+                                );
+                                self.abs_rows(&format!("obj_u{j}[{k}]"), &o, *uk, s);
+                                obj.add_term(s, 1.0);
+                            }
+                        }
+                        Norm::LInf => {
+                            let t = self.model.add_var(
+                                format!("s{j}"),
+                                VarKind::Continuous,
+                                0.0,
+                                f64::INFINITY,
+                            );
+                            for (k, uk) in u.iter().enumerate() {
+                                self.abs_rows(&format!("obj_u{j}[{k}]"), &o, *uk, t);
+                            }
+                            obj.add_term(t, 1.0);
+                        }
+                        Norm::L2 => {
+                            let t = self.model.add_var(
+                                format!("s{j}"),
+                                VarKind::Continuous,
+                                0.0,
+                                f64::INFINITY,
+                            );
+                            let xs = u.iter().map(|uk| LinExpr::term(*uk, 1.0)).collect();
+                            self.model
+                                .add_cone(format!("obj_u{j}"), o, LinExpr::term(t, 1.0), xs);
+                            obj.add_term(t, 1.0);
+                        }
+                    }
+                }
+                self.model.objective.linear = obj;
+            }
+            ObjectiveKind::Quadratic { q, r } => {
+                let mut quad = Vec::new();
+                for x in &self.x {
+                    quad.extend(
+                        x.iter()
+                            .zip(&q)
+                            .filter(|(_, w)| **w != 0.0)
+                            .map(|(v, w)| (*v, *v, *w)),
+                    );
+                }
+                for u in &self.u {
+                    quad.extend(
+                        u.iter()
+                            .zip(&r)
+                            .filter(|(_, w)| **w != 0.0)
+                            .map(|(v, w)| (*v, *v, *w)),
+                    );
+                }
+                quad.sort_by_key(|(a, b, _)| (*a, *b));
+                self.model.objective.quadratic = quad;
+            }
+        }
+        Ok(())
+    }
+
+    /// s ≥ u and s ≥ −u.
+    fn abs_rows(&mut self, name: &str, o: &RowOrigin, u: VarId, s: VarId) {
+        for (sign, tag) in [(1.0, "+"), (-1.0, "-")] {
+            self.model.add_row(
+                format!("{name}{tag}"),
+                o.clone(),
+                LinExpr::from_terms([(u, sign), (s, -1.0)], 0.0),
+                Sense::Le,
+                0.0,
+            );
+        }
+    }
+}

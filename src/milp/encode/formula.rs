@@ -1,0 +1,700 @@
+//! Boolean and temporal expansion of the NNF spec over the trace, with constant folding.
+//!
+//! Consumes: the NNF arena, the dynamics variables and the output boxes. Produces: the literal
+//! z(φ, j) of every (node, index) the root at index 0 needs, memoised, with the rows that tie it
+//! to its operands. A *required* literal (reached from the root through conjunctions and `G`
+//! windows only) is enforced directly — its rows carry no big-M and no variable stands for it —
+//! and folds to `Const(true)`.
+
+use super::bigm::{self, linear_range};
+use super::nnf::{NKind, Nnf};
+use super::predicate::{self, Half, Pred};
+use super::{
+    EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, Memo, ObjectiveKind, Setup,
+    bug, lit_var, time,
+};
+use crate::diag::{Diagnostic, codes};
+use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind};
+use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
+
+/// The encoder's state.
+pub(crate) struct Enc<'a> {
+    pub(crate) input: EncodeInput<'a>,
+    pub(crate) opts: EncodeOptions,
+    pub(crate) setup: Setup<'a>,
+    nnf: Nnf,
+    root: usize,
+    /// The last index of the trace, ℓ + N.
+    h: usize,
+    pub(crate) model: Model,
+    pub(crate) u: Vec<Vec<VarId>>,
+    pub(crate) x: Vec<Vec<VarId>>,
+    pub(crate) y: Vec<Vec<VarId>>,
+    /// Output boxes of the indices ℓ+1..=ℓ+N (entry q−1).
+    boxes: Vec<Vec<Range>>,
+    memo: Memo,
+    stats: EncodeStats,
+    /// The robustness variable, its big-M rows and cones to widen, and its upper bound.
+    pub(crate) rob: Option<VarId>,
+    rob_rows: Vec<(usize, VarId)>,
+    rob_cones: Vec<(usize, VarId)>,
+    rob_max: f64,
+}
+
+fn origin(role: Role, node: FormulaId, j: usize) -> RowOrigin {
+    RowOrigin {
+        role,
+        node: Some(node),
+        time: time(j),
+    }
+}
+
+impl<'a> Enc<'a> {
+    pub(crate) fn new(
+        input: &EncodeInput<'a>,
+        opts: &EncodeOptions,
+        setup: Setup<'a>,
+    ) -> Result<Self, Diagnostic> {
+        let mut nnf = Nnf::default();
+        let root = nnf.build(&input.mission.formulas, setup.spec.root, false)?;
+        let relay = setup.relay;
+        let boxes = bigm::reach(
+            input.a_d,
+            input.b_d,
+            &relay.model.c,
+            input.x0,
+            &relay.input_bounds,
+            &relay.state_bounds,
+            setup.n,
+        );
+        let mut enc = Enc {
+            input: *input,
+            opts: opts.clone(),
+            h: setup.ell + setup.n,
+            setup,
+            nnf,
+            root,
+            model: Model::new(),
+            u: Vec::new(),
+            x: Vec::new(),
+            y: Vec::new(),
+            boxes,
+            memo: Memo::default(),
+            stats: EncodeStats::default(),
+            rob: None,
+            rob_rows: Vec::new(),
+            rob_cones: Vec::new(),
+            rob_max: 0.0,
+        };
+        enc.intersect_required_regions();
+        enc.add_dynamics();
+        if opts.objective == ObjectiveKind::Robustness {
+            enc.rob = Some(
+                enc.model
+                    .add_var("r", VarKind::Continuous, 0.0, f64::INFINITY),
+            );
+        }
+        Ok(enc)
+    }
+
+    /// Encodes the root, the objective and the statistics.
+    pub(crate) fn run(&mut self) -> Result<Encoded, Diagnostic> {
+        let root = self.lit(self.root, 0, true)?;
+        if root == Lit::Const(false) {
+            return Err(self.violated());
+        }
+        if let Some(r) = self.rob {
+            self.widen_for_robustness(r);
+        }
+        self.add_objective()?;
+        let m = &self.model;
+        self.stats.vars = m.vars.len();
+        self.stats.binaries = m.n_binaries();
+        self.stats.rows = m.rows.len();
+        self.stats.cones = m.cones.len();
+        self.stats.nonzeros = m.n_nonzeros();
+        Ok(Encoded {
+            model: std::mem::take(&mut self.model),
+            u: std::mem::take(&mut self.u),
+            x: std::mem::take(&mut self.x),
+            y: std::mem::take(&mut self.y),
+            root,
+            robustness: self.rob,
+            stats: self.stats.clone(),
+        })
+    }
+
+    /// The conjuncts of the root that every plan must satisfy (nested conjunctions flattened).
+    fn top_conjuncts(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![self.root];
+        while let Some(n) = stack.pop() {
+            match &self.nnf.nodes[n].kind {
+                NKind::And(cs) => stack.extend(cs.iter().rev()),
+                _ => out.push(n),
+            }
+        }
+        out
+    }
+
+    /// E0405 naming the first top-level conjunct that folded to false.
+    fn violated(&self) -> Diagnostic {
+        let conj = self.top_conjuncts();
+        let bad = conj
+            .iter()
+            .copied()
+            .find(|c| self.memo.nodes.get(&(*c, 0)) == Some(&Lit::Const(false)))
+            .unwrap_or(self.root);
+        let node = self.input.mission.formulas.node(self.nnf.nodes[bad].src);
+        Diagnostic::error(
+            codes::E0405_VIOLATED,
+            format!(
+                "spec `{}` can no longer be satisfied at step {}",
+                self.setup.spec.name.value, self.setup.ell
+            ),
+        )
+        .with_label(
+            node.span,
+            "this conjunct is already violated by the history",
+        )
+        .with_help(
+            "the recorded trace or the horizon's reachable outputs falsify it; relax the spec",
+        )
+    }
+
+    /// Intersects the output boxes with the box of every top-level `G_I (relay in D)`: those
+    /// literals are required, so every feasible point has y^j ∈ D and big-Ms need only cover
+    /// the intersection.
+    fn intersect_required_regions(&mut self) {
+        let ell = self.setup.ell;
+        for c in self.top_conjuncts() {
+            let NKind::Al { iv, body } = &self.nnf.nodes[c].kind else {
+                continue;
+            };
+            let NKind::Lit { atom, neg: false } = &self.nnf.nodes[*body].kind else {
+                continue;
+            };
+            let AtomKind::InRegion {
+                pos: PosRef::Relay,
+                region,
+            } = &self.input.mission.formulas.atom(*atom).kind
+            else {
+                continue;
+            };
+            let Some(RegionKind::Box { lo, hi }) = self
+                .input
+                .mission
+                .regions
+                .get(region.index())
+                .map(|r| &r.kind)
+            else {
+                continue;
+            };
+            for q in 1..=self.setup.n {
+                let j = ell + q;
+                if !in_window(iv, 0, j) {
+                    continue;
+                }
+                let bx = &mut self.boxes[q - 1];
+                let cut: Vec<Range> = bx
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| Range {
+                        lo: r.lo.max(lo.get(k).copied().unwrap_or(f64::NEG_INFINITY)),
+                        hi: r.hi.min(hi.get(k).copied().unwrap_or(f64::INFINITY)),
+                    })
+                    .collect();
+                if cut.iter().all(|r| r.lo <= r.hi) {
+                    *bx = cut;
+                }
+            }
+        }
+    }
+
+    /// The indices of the window `j + iv`, clipped: all indices beyond the trace share one value,
+    /// so only the first of them (ℓ+N+1 or the window's start) stands for them.
+    fn window(&self, j: usize, iv: &Interval) -> std::ops::RangeInclusive<usize> {
+        let lo = j + iv.lo as usize;
+        let hi = match iv.hi {
+            Bound::Finite(b) => j + b as usize,
+            Bound::Unbounded => usize::MAX,
+        };
+        lo..=hi.min((self.h + 1).max(lo))
+    }
+
+    fn require(&mut self, l: Lit) -> Lit {
+        match l {
+            Lit::Var(v) => {
+                self.model.vars[v.index()].lo = 1.0;
+                Lit::Const(true)
+            }
+            c => c,
+        }
+    }
+
+    /// z(n, j), enforced when `req`.
+    fn lit(&mut self, n: usize, j: usize, req: bool) -> Result<Lit, Diagnostic> {
+        let node = &self.nnf.nodes[n];
+        if j > self.h {
+            if matches!(node.kind, NKind::Lit { .. }) {
+                self.stats.const_literals += 1;
+            }
+            return Ok(Lit::Const(node.tail));
+        }
+        if let Some(&l) = self.memo.nodes.get(&(n, j)) {
+            self.stats.memo_hits += 1;
+            return Ok(if req { self.require(l) } else { l });
+        }
+        let (src, base) = (node.src, format!("{}_t{j}", node.tag()));
+        let l = match node.kind.clone() {
+            NKind::Const(b) => Lit::Const(b),
+            NKind::Lit { atom, neg } => self.atom_lit(src, atom, neg, j, req)?,
+            NKind::And(cs) => {
+                let mut ls = Vec::with_capacity(cs.len());
+                for c in cs {
+                    ls.push(self.lit(c, j, req)?);
+                }
+                self.and(ls, &base, origin(Role::And, src, j), req)
+            }
+            NKind::Or(cs) => {
+                let mut ls = Vec::with_capacity(cs.len());
+                for c in cs {
+                    ls.push(self.lit(c, j, false)?);
+                }
+                self.or(ls, &base, origin(Role::Or, src, j), req)
+            }
+            NKind::Ev { iv, body } => {
+                let mut ls = Vec::new();
+                for k in self.window(j, &iv) {
+                    let l = self.lit(body, k, false)?;
+                    ls.push(l);
+                    if l == Lit::Const(true) {
+                        break;
+                    }
+                }
+                self.or(ls, &base, origin(Role::Window, src, j), req)
+            }
+            NKind::Al { iv, body } => {
+                let mut ls = Vec::new();
+                for k in self.window(j, &iv) {
+                    ls.push(self.lit(body, k, req)?);
+                }
+                self.and(ls, &base, origin(Role::Window, src, j), req)
+            }
+            NKind::Until { lhs, rhs, iv } => {
+                self.until(src, &base, j, (lhs, rhs, iv), req, false)?
+            }
+            NKind::Release { lhs, rhs, iv } => {
+                self.until(src, &base, j, (lhs, rhs, iv), req, true)?
+            }
+        };
+        self.memo.nodes.insert((n, j), l);
+        Ok(l)
+    }
+
+    /// `[lhs U_I rhs]` at j (the paper's expansion with shared prefix conjunctions), or its dual
+    /// release when `dual`: ⋀_{j'} (rhs_{j'} ∨ ⋁_{j ≤ j'' < j'} lhs_{j''}).
+    fn until(
+        &mut self,
+        src: FormulaId,
+        base: &str,
+        j: usize,
+        (lhs, rhs, iv): (usize, usize, Interval),
+        req: bool,
+        dual: bool,
+    ) -> Result<Lit, Diagnostic> {
+        let win = self.window(j, &iv);
+        let (start, end) = (*win.start(), *win.end());
+        let o = |k| origin(Role::Window, src, k);
+        let mut prefix = Lit::Const(!dual);
+        let mut terms = Vec::new();
+        for k in j..=end {
+            if k >= start {
+                let r = self.lit(rhs, k, false)?;
+                let name = format!("{base}_w{k}");
+                let term = if dual {
+                    self.or(vec![r, prefix], &name, o(k), req)
+                } else {
+                    self.and(vec![r, prefix], &name, o(k), false)
+                };
+                terms.push(term);
+            }
+            if k == end || prefix == Lit::Const(dual) {
+                break;
+            }
+            let l = self.lit(lhs, k, false)?;
+            let name = format!("pre_{base}_{}", k + 1);
+            prefix = if dual {
+                self.or(vec![prefix, l], &name, o(k + 1), false)
+            } else {
+                self.and(vec![prefix, l], &name, o(k + 1), false)
+            };
+        }
+        Ok(if dual {
+            self.and(terms, base, o(j), req)
+        } else {
+            self.or(terms, base, o(j), req)
+        })
+    }
+
+    /// Conjunction with folding: z ≤ zₖ, z continuous.
+    fn and(&mut self, ls: Vec<Lit>, base: &str, o: RowOrigin, req: bool) -> Lit {
+        if ls.contains(&Lit::Const(false)) {
+            return Lit::Const(false);
+        }
+        let vars = distinct_vars(&ls);
+        if req {
+            for v in vars {
+                self.require(Lit::Var(v));
+            }
+            return Lit::Const(true);
+        }
+        match vars.as_slice() {
+            [] => Lit::Const(true),
+            [v] => Lit::Var(*v),
+            _ => {
+                let z = lit_var(&mut self.model, format!("z_{base}"), VarKind::Continuous);
+                for (k, v) in vars.iter().enumerate() {
+                    self.model.add_row(
+                        format!("and_{base}_{k}"),
+                        o.clone(),
+                        LinExpr::from_terms([(z, 1.0), (*v, -1.0)], 0.0),
+                        Sense::Le,
+                        0.0,
+                    );
+                }
+                Lit::Var(z)
+            }
+        }
+    }
+
+    /// Disjunction with folding: z ≤ Σ zₖ (standard) or a selection of one operand with
+    /// ⌈log₂ k⌉ binaries (compact).
+    fn or(&mut self, ls: Vec<Lit>, base: &str, o: RowOrigin, req: bool) -> Lit {
+        if ls.contains(&Lit::Const(true)) {
+            return Lit::Const(true);
+        }
+        let vars = distinct_vars(&ls);
+        match vars.as_slice() {
+            [] => return Lit::Const(false),
+            [v] => {
+                return if req {
+                    self.require(Lit::Var(*v))
+                } else {
+                    Lit::Var(*v)
+                };
+            }
+            _ => {}
+        }
+        let z = (!req).then(|| lit_var(&mut self.model, format!("z_{base}"), VarKind::Continuous));
+        let mut e = LinExpr::new();
+        if self.opts.encoding == Encoding::Compact {
+            let bits = usize::BITS - (vars.len() - 1).leading_zeros();
+            let w: Vec<VarId> = (0..bits)
+                .map(|i| lit_var(&mut self.model, format!("w_{base}_{i}"), VarKind::Binary))
+                .collect();
+            for (k, v) in vars.iter().enumerate() {
+                let lam = lit_var(
+                    &mut self.model,
+                    format!("sel_{base}_{k}"),
+                    VarKind::Continuous,
+                );
+                e.add_term(lam, -1.0);
+                self.model.add_row(
+                    format!("or_{base}_{k}"),
+                    o.clone(),
+                    LinExpr::from_terms([(lam, 1.0), (*v, -1.0)], 0.0),
+                    Sense::Le,
+                    0.0,
+                );
+                for (i, wi) in w.iter().enumerate() {
+                    let (c, rhs) = if (k >> i) & 1 == 1 {
+                        (-1.0, 0.0)
+                    } else {
+                        (1.0, 1.0)
+                    };
+                    self.model.add_row(
+                        format!("or_{base}_{k}_b{i}"),
+                        o.clone(),
+                        LinExpr::from_terms([(lam, 1.0), (*wi, c)], 0.0),
+                        Sense::Le,
+                        rhs,
+                    );
+                }
+            }
+        } else {
+            for v in &vars {
+                e.add_term(*v, -1.0);
+            }
+        }
+        let sense = if self.opts.encoding == Encoding::Compact {
+            Sense::Eq
+        } else {
+            Sense::Le
+        };
+        match z {
+            Some(z) => {
+                e.add_term(z, 1.0);
+                self.model.add_row(format!("or_{base}"), o, e, sense, 0.0);
+                Lit::Var(z)
+            }
+            None => {
+                self.model.add_row(format!("or_{base}"), o, e, sense, -1.0);
+                Lit::Const(true)
+            }
+        }
+    }
+
+    /// The literal of an atom at index j.
+    fn atom_lit(
+        &mut self,
+        src: FormulaId,
+        atom: AtomId,
+        neg: bool,
+        j: usize,
+        req: bool,
+    ) -> Result<Lit, Diagnostic> {
+        let ell = self.setup.ell;
+        if j <= ell {
+            self.stats.const_literals += 1;
+            let v = self
+                .input
+                .history
+                .get(atom.index())
+                .and_then(|h| h.get(j))
+                .ok_or_else(|| bug(format!("no history for atom {} at {j}", atom.0)))?;
+            return Ok(Lit::Const(*v != neg));
+        }
+        let key = (atom.index(), neg, j, 0);
+        if let Some(&l) = self.memo.atoms.get(&key) {
+            self.stats.memo_hits += 1;
+            return Ok(if req { self.require(l) } else { l });
+        }
+        let m = self.input.mission;
+        let a = m.formulas.atom(atom);
+        let pred =
+            predicate::classify(m, a, neg, self.input.estimates, j - ell, self.opts.distance)?;
+        let base = format!("a{}{}_t{j}", atom.0, if neg { "n" } else { "" });
+        let o = origin(Role::Predicate, src, j);
+        let l = match pred {
+            Pred::Const(b) => {
+                self.stats.const_literals += 1;
+                Lit::Const(b)
+            }
+            Pred::Conj(halves) => self.halves(atom, j, &base, &halves, o, req)?,
+            Pred::Disj(halves) => {
+                let mut ls = Vec::with_capacity(halves.len());
+                for (f, h) in halves.iter().enumerate() {
+                    let name = format!("{base}_d{f}");
+                    let fkey = (atom.index(), neg, j, f + 1);
+                    let l = match self.memo.atoms.get(&fkey) {
+                        Some(&l) => l,
+                        None => {
+                            self.halves(atom, j, &name, std::slice::from_ref(h), o.clone(), false)?
+                        }
+                    };
+                    self.memo.atoms.insert(fkey, l);
+                    ls.push(l);
+                }
+                self.or(ls, &base, o, req)
+            }
+            Pred::Ball { center, radius } => self.ball(atom, j, &base, &center, radius, o, req)?,
+        };
+        self.memo.atoms.insert(key, l);
+        Ok(l)
+    }
+
+    fn boxy(&self, j: usize) -> Result<&[Range], Diagnostic> {
+        self.boxes
+            .get(j - self.setup.ell - 1)
+            .map(Vec::as_slice)
+            .ok_or_else(|| bug(format!("no output box at {j}")))
+    }
+
+    fn unbounded(&self, atom: AtomId, j: usize) -> Diagnostic {
+        Diagnostic::error(
+            codes::E0404_UNBOUNDED,
+            format!(
+                "the relay's reachable output at step {j} is unbounded, so this atom has no big-M"
+            ),
+        )
+        .with_label(
+            self.input.mission.formulas.atom(atom).span,
+            "needs a bounded output",
+        )
+        .with_help("give input bounds (and state bounds) for the relay so its outputs stay bounded")
+    }
+
+    fn literal_kind(&self) -> VarKind {
+        match self.opts.encoding {
+            Encoding::Standard => VarKind::Binary,
+            Encoding::Compact => VarKind::Continuous,
+        }
+    }
+
+    fn y_expr(&self, j: usize, terms: &[(usize, f64)]) -> LinExpr {
+        let y = &self.y[j - self.setup.ell - 1];
+        LinExpr::from_terms(
+            terms
+                .iter()
+                .filter_map(|(k, a)| y.get(*k).map(|v| (*v, *a))),
+            0.0,
+        )
+    }
+
+    /// A conjunction of half-spaces sharing one literal: a·y − b ≤ M(1 − z) with
+    /// M = max over the output box of a·y − b; half-spaces true on the whole box are dropped.
+    fn halves(
+        &mut self,
+        atom: AtomId,
+        j: usize,
+        base: &str,
+        halves: &[Half],
+        o: RowOrigin,
+        req: bool,
+    ) -> Result<Lit, Diagnostic> {
+        let boxy = self.boxy(j)?;
+        let mut live = Vec::new();
+        for (f, h) in halves.iter().enumerate() {
+            let r = linear_range(&h.terms, boxy);
+            if r.lo - h.rhs > 0.0 {
+                self.stats.const_literals += 1;
+                return Ok(Lit::Const(false));
+            }
+            let big_m = r.hi - h.rhs;
+            if big_m > 0.0 {
+                live.push((f, h, big_m, h.rhs - r.lo));
+            }
+        }
+        if live.is_empty() {
+            self.stats.const_literals += 1;
+            return Ok(Lit::Const(true));
+        }
+        let z = if req {
+            None
+        } else {
+            if live.iter().any(|(_, _, m, _)| !m.is_finite()) {
+                return Err(self.unbounded(atom, j));
+            }
+            let kind = self.literal_kind();
+            Some(lit_var(&mut self.model, format!("z_{base}"), kind))
+        };
+        for (f, h, big_m, margin) in live {
+            let mut e = self.y_expr(j, &h.terms);
+            let mut rhs = h.rhs;
+            if let Some(r) = self.rob {
+                e.add_term(r, 1.0);
+                if margin.is_finite() {
+                    self.rob_max = self.rob_max.max(margin);
+                }
+            }
+            if let Some(z) = z {
+                e.add_term(z, big_m);
+                rhs += big_m;
+                if self.rob.is_some() {
+                    self.rob_rows.push((self.model.rows.len(), z));
+                }
+            }
+            self.model
+                .add_row(format!("pred_{base}_f{f}"), o.clone(), e, Sense::Le, rhs);
+        }
+        Ok(z.map_or(Lit::Const(true), Lit::Var))
+    }
+
+    /// ‖(y − c)‖₂ ≤ r + M(1 − z), M = max over the box of ‖y − c‖ − r.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "one call site, all parts of the cone"
+    )]
+    fn ball(
+        &mut self,
+        atom: AtomId,
+        j: usize,
+        base: &str,
+        center: &[(usize, f64)],
+        radius: f64,
+        o: RowOrigin,
+        req: bool,
+    ) -> Result<Lit, Diagnostic> {
+        let d = bigm::distance_range(center, self.boxy(j)?);
+        if d.lo > radius {
+            self.stats.const_literals += 1;
+            return Ok(Lit::Const(false));
+        }
+        if d.hi <= radius {
+            self.stats.const_literals += 1;
+            return Ok(Lit::Const(true));
+        }
+        let big_m = d.hi - radius;
+        let mut t = LinExpr::constant(radius);
+        let z = if req {
+            None
+        } else {
+            if !big_m.is_finite() {
+                return Err(self.unbounded(atom, j));
+            }
+            let kind = self.literal_kind();
+            let z = lit_var(&mut self.model, format!("z_{base}"), kind);
+            t.add_constant(big_m);
+            t.add_term(z, -big_m);
+            Some(z)
+        };
+        if let Some(r) = self.rob {
+            t.add_term(r, -1.0);
+            self.rob_max = self.rob_max.max(radius);
+            if let Some(z) = z {
+                self.rob_cones.push((self.model.cones.len(), z));
+            }
+        }
+        let xs = center
+            .iter()
+            .map(|(k, c)| {
+                let mut e = self.y_expr(j, &[(*k, 1.0)]);
+                e.add_constant(-c);
+                e
+            })
+            .collect();
+        self.model.add_cone(format!("cone_{base}"), o, t, xs);
+        Ok(z.map_or(Lit::Const(true), Lit::Var))
+    }
+
+    /// Bounds r by the largest margin any predicate row can have and widens every big-M by it,
+    /// so a row whose literal is 0 stays slack for every r.
+    fn widen_for_robustness(&mut self, r: VarId) {
+        let rm = self.rob_max;
+        self.model.vars[r.index()].hi = rm;
+        for (i, z) in std::mem::take(&mut self.rob_rows) {
+            let row = &mut self.model.rows[i];
+            row.expr.add_term(z, rm);
+            row.rhs += rm;
+        }
+        for (i, z) in std::mem::take(&mut self.rob_cones) {
+            let cone = &mut self.model.cones[i];
+            cone.t.add_constant(rm);
+            cone.t.add_term(z, -rm);
+        }
+    }
+}
+
+/// Whether index `k` lies in the window `j + iv`.
+fn in_window(iv: &Interval, j: usize, k: usize) -> bool {
+    let lo = j + iv.lo as usize;
+    k >= lo
+        && match iv.hi {
+            Bound::Finite(b) => k <= j + b as usize,
+            Bound::Unbounded => true,
+        }
+}
+
+/// The variables among the literals, first occurrence order, without repeats.
+fn distinct_vars(ls: &[Lit]) -> Vec<VarId> {
+    let mut out: Vec<VarId> = Vec::with_capacity(ls.len());
+    for l in ls {
+        if let Lit::Var(v) = l
+            && !out.contains(v)
+        {
+            out.push(*v);
+        }
+    }
+    out
+}

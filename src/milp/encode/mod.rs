@@ -1,0 +1,334 @@
+//! The mixed-integer encoder of the progressed spec `[φ]^ℓ₀` (Section IV of the paper).
+//!
+//! Consumes: a lowered [`ir::Mission`] (no `service` node left), one of its specs, the relay's
+//! discrete dynamics (Ā₀, B̄₀), the current step ℓ, the horizon N, the relay's state x₀^ℓ, the
+//! atom truth values of the recorded trace up to ℓ and the explorers' predicted estimated outputs
+//! ŷᵢ over the horizon — all as numbers ([`EncodeInput`]). Produces: an [`Encoded`] model whose
+//! feasible points are exactly the relay input sequences u^ℓ..u^{ℓ+N−1} under which the trace
+//! y^0..y^{ℓ+N} weakly satisfies the spec at index 0, with the chosen objective.
+//!
+//! The exact form (variables, every row family, the big-M derivation) is in `docs/encoding.md`.
+//! Stages: negation normal form ([`nnf`]), interval reachability for big-M ([`bigm`]), dynamics
+//! and objective ([`dynamics`]), atoms ([`predicate`]), Boolean and temporal expansion
+//! ([`formula`]), and a point checker for tests and debugging ([`check`]).
+
+mod bigm;
+pub mod check;
+mod dynamics;
+mod formula;
+mod nnf;
+mod predicate;
+
+use std::collections::HashMap;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::ir::{self, SpecId};
+use crate::milp::{Model, VarId, VarKind};
+
+pub use check::{Violation, check_point};
+
+/// A literal of the encoding: a folded constant or a variable in [0, 1] whose positive value
+/// implies that the subformula it stands for holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Lit {
+    /// Known truth value (history, beyond the horizon, or decided by the bounds).
+    Const(bool),
+    /// A model variable.
+    Var(VarId),
+}
+
+/// Everything the encoder needs, as numbers (no other stage's types).
+#[derive(Clone, Copy, Debug)]
+pub struct EncodeInput<'a> {
+    /// The mission (relay, regions, formulas).
+    pub mission: &'a ir::Mission,
+    /// The spec to encode.
+    pub spec: SpecId,
+    /// Ā₀, the relay's discrete state matrix.
+    pub a_d: &'a DMatrix<f64>,
+    /// B̄₀, the relay's discrete input matrix.
+    pub b_d: &'a DMatrix<f64>,
+    /// The current step ℓ.
+    pub step: u32,
+    /// The horizon N; `None` takes the mission's `horizon` parameter.
+    pub horizon: Option<u32>,
+    /// The relay's current state x₀^ℓ.
+    pub x0: &'a DVector<f64>,
+    /// Atom truth values on the recorded trace, `history[atom][j]` for j = 0..=ℓ.
+    pub history: &'a [Vec<bool>],
+    /// Predicted estimated outputs, `estimates[explorer][q]` = ŷᵢ at index ℓ+q, q = 0..=N.
+    pub estimates: &'a [Vec<DVector<f64>>],
+}
+
+/// The norm of the input-effort objective Σⱼ ‖u^j‖.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Norm {
+    /// ‖·‖₁ (linear epigraph per component).
+    L1,
+    /// ‖·‖₂ (one second-order cone per step).
+    L2,
+    /// ‖·‖∞ (linear epigraph per step).
+    LInf,
+}
+
+/// What the model minimises.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObjectiveKind {
+    /// Nothing (a feasibility model).
+    Feasibility,
+    /// Σⱼ ‖u^j‖ over the horizon (the paper's objective with [`Norm::L1`]).
+    InputNorm(Norm),
+    /// Maximise a common margin r of every relay predicate chosen true.
+    Robustness,
+    /// Σ x^jᵀ Q x^j + u^jᵀ R u^j with diagonal Q and R.
+    Quadratic {
+        /// Diagonal of Q, one weight per relay state.
+        q: Vec<f64>,
+        /// Diagonal of R, one weight per relay input.
+        r: Vec<f64>,
+    },
+}
+
+/// How distance and ball atoms are encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DistanceEncoding {
+    /// One second-order cone with big-M per (atom, index).
+    Cone,
+    /// A polyhedral inner approximation with the given number of facets per axis pair
+    /// (`--distance polyhedral:K`, K ≥ 3).
+    Polyhedral(u32),
+}
+
+/// Which encoding of disjunctions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// One binary per predicate literal; conjunctions and disjunctions continuous.
+    Standard,
+    /// Continuous predicate literals; each disjunction of k operands selects one with ⌈log₂ k⌉
+    /// binaries.
+    Compact,
+}
+
+/// Options of the encoder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EncodeOptions {
+    /// Objective. Default: [`ObjectiveKind::InputNorm`] with [`Norm::L1`].
+    pub objective: ObjectiveKind,
+    /// Distance atoms. Default: [`DistanceEncoding::Cone`].
+    pub distance: DistanceEncoding,
+    /// Disjunctions. Default: [`Encoding::Standard`].
+    pub encoding: Encoding,
+}
+
+impl Default for EncodeOptions {
+    fn default() -> Self {
+        Self {
+            objective: ObjectiveKind::InputNorm(Norm::L1),
+            distance: DistanceEncoding::Cone,
+            encoding: Encoding::Standard,
+        }
+    }
+}
+
+/// Counts describing an encoding.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct EncodeStats {
+    /// Variables.
+    pub vars: usize,
+    /// Binary variables.
+    pub binaries: usize,
+    /// Linear rows.
+    pub rows: usize,
+    /// Second-order cones.
+    pub cones: usize,
+    /// Non-zero coefficients.
+    pub nonzeros: usize,
+    /// Literal occurrences folded to a constant (history, beyond the horizon, bounds).
+    pub const_literals: usize,
+    /// Lookups answered by the memo of (node, index) and (atom, index).
+    pub memo_hits: usize,
+}
+
+/// The encoded model and the handles a solver's caller needs.
+#[derive(Clone, Debug)]
+pub struct Encoded {
+    /// The model.
+    pub model: Model,
+    /// Inputs u^{ℓ+q}, q = 0..N−1, one variable per input component.
+    pub u: Vec<Vec<VarId>>,
+    /// States x^{ℓ+q}, q = 1..=N (entry q−1).
+    pub x: Vec<Vec<VarId>>,
+    /// Outputs y^{ℓ+q}, q = 1..=N (entry q−1).
+    pub y: Vec<Vec<VarId>>,
+    /// The spec's literal at index 0 (forced true in the model, or `Const(true)`).
+    pub root: Lit,
+    /// The robustness variable r, with [`ObjectiveKind::Robustness`].
+    pub robustness: Option<VarId>,
+    /// Counts.
+    pub stats: EncodeStats,
+}
+
+/// Encodes weak satisfaction of `[φ]^ℓ₀` over the trace y^0..y^{ℓ+N}.
+///
+/// Errors: no relay, no horizon, inconsistent input shapes, atoms that cannot be planned (plain
+/// signals, true explorer positions), unbounded reachable outputs where a big-M is needed, and a
+/// spec already violated by the history.
+pub fn encode(input: &EncodeInput, opts: &EncodeOptions) -> Result<Encoded, Diagnostics> {
+    let setup = Setup::new(input, opts)?;
+    let mut enc = formula::Enc::new(input, opts, setup).map_err(Diagnostics::from)?;
+    enc.run().map_err(Diagnostics::from)
+}
+
+/// Validated sizes and the relay.
+#[derive(Clone, Debug)]
+pub(crate) struct Setup<'a> {
+    pub(crate) relay: &'a ir::Relay,
+    pub(crate) spec: &'a ir::Spec,
+    pub(crate) n: usize,
+    pub(crate) ell: usize,
+}
+
+impl<'a> Setup<'a> {
+    fn new(input: &EncodeInput<'a>, opts: &EncodeOptions) -> Result<Self, Diagnostics> {
+        let m = input.mission;
+        let mut errs = Diagnostics::new();
+        let spec = m.specs.get(input.spec.index());
+        if spec.is_none() {
+            errs.push(bug(format!(
+                "spec index {} out of range",
+                input.spec.index()
+            )));
+        }
+        let relay = m.relay.as_ref();
+        if relay.is_none() {
+            errs.push(
+                Diagnostic::error(codes::E0401_NO_RELAY, "the mission declares no relay agent")
+                    .with_help("declare the relay whose inputs the plan computes"),
+            );
+        }
+        let n = input
+            .horizon
+            .or_else(|| m.params.horizon.as_ref().map(|h| h.value));
+        if n.is_none_or(|n| n == 0) {
+            errs.push(
+                Diagnostic::error(codes::E0402_NO_HORIZON, "no planning horizon is given")
+                    .with_help("set `param horizon = N` with N > 0 or pass a horizon"),
+            );
+        }
+        let (Some(spec), Some(relay), Some(n)) = (spec, relay, n) else {
+            return Err(errs);
+        };
+        let setup = Setup {
+            relay,
+            spec,
+            n: n as usize,
+            ell: input.step as usize,
+        };
+        setup.check_shapes(input, opts, &mut errs);
+        if errs.has_errors() {
+            return Err(errs);
+        }
+        Ok(setup)
+    }
+
+    fn check_shapes(&self, input: &EncodeInput, opts: &EncodeOptions, errs: &mut Diagnostics) {
+        let model = &self.relay.model;
+        let (ns, ni, no) = (model.n_states(), model.n_inputs(), model.n_outputs());
+        let mut shape = |ok: bool, what: String| {
+            if !ok {
+                errs.push(
+                    Diagnostic::error(codes::E0406_SHAPE, format!("{what} has the wrong shape"))
+                        .with_help(format!(
+                            "the relay has {ns} states, {ni} inputs and {no} outputs"
+                        )),
+                );
+            }
+        };
+        shape(
+            input.a_d.nrows() == ns && input.a_d.ncols() == ns,
+            "the discrete state matrix".into(),
+        );
+        shape(
+            input.b_d.nrows() == ns && input.b_d.ncols() == ni,
+            "the discrete input matrix".into(),
+        );
+        shape(
+            model.c.nrows() == no && model.c.ncols() == ns,
+            "the relay's output matrix".into(),
+        );
+        shape(input.x0.len() == ns, "the relay's current state".into());
+        shape(
+            self.relay.input_bounds.len() == ni && self.relay.state_bounds.len() == ns,
+            "the relay's bounds".into(),
+        );
+        let atoms = input.mission.formulas.atoms().len();
+        shape(
+            input.history.len() == atoms && input.history.iter().all(|h| h.len() > self.ell),
+            format!(
+                "the history ({atoms} atoms by {} samples expected)",
+                self.ell + 1
+            ),
+        );
+        let explorers = input.mission.explorers.len();
+        shape(
+            input.estimates.len() == explorers
+                && input.estimates.iter().enumerate().all(|(e, v)| {
+                    v.len() > self.n && v.iter().all(|y| y.len() == self.explorer_outputs(input, e))
+                }),
+            format!(
+                "the estimates ({explorers} explorers by {} samples expected)",
+                self.n + 1
+            ),
+        );
+        if let ObjectiveKind::Quadratic { q, r } = &opts.objective {
+            shape(
+                q.len() == ns && r.len() == ni,
+                "the quadratic weights".into(),
+            );
+        }
+        if let DistanceEncoding::Polyhedral(k) = opts.distance
+            && k < 3
+        {
+            errs.push(
+                Diagnostic::error(
+                    codes::E0407_FACETS,
+                    format!("a polyhedral distance needs at least 3 facets, got `{k}`"),
+                )
+                .with_help("use `--distance polyhedral:K` with K ≥ 3, or `--distance cone`"),
+            );
+        }
+    }
+
+    fn explorer_outputs(&self, input: &EncodeInput, e: usize) -> usize {
+        input
+            .mission
+            .explorers
+            .get(e)
+            .map_or(0, |x| input.mission.model_of(x).n_outputs())
+    }
+}
+
+/// An internal-invariant failure.
+pub(crate) fn bug(what: String) -> Diagnostic {
+    Diagnostic::error(codes::E0000_BUG, format!("encoder: {what}"))
+        .with_help("this is a bug in mtlc; please report it with the mission")
+}
+
+/// Time index as a row origin.
+pub(crate) fn time(j: usize) -> Option<u32> {
+    Some(u32::try_from(j).unwrap_or(u32::MAX))
+}
+
+/// Memo tables keyed by (node, index) and (atom, polarity, index, facet).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Memo {
+    pub(crate) nodes: HashMap<(usize, usize), Lit>,
+    pub(crate) atoms: HashMap<(usize, bool, usize, usize), Lit>,
+}
+
+/// Adds a literal variable of the given kind in [0, 1].
+pub(crate) fn lit_var(model: &mut Model, name: String, kind: VarKind) -> VarId {
+    model.add_var(name, kind, 0.0, 1.0)
+}

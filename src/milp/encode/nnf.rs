@@ -1,0 +1,174 @@
+//! Negation normal form of a spec.
+//!
+//! Consumes: a formula of the IR arena. Produces: a local arena in which negation only sits on
+//! atoms (as a polarity), `¬(φ U ψ)` became a release, `¬F` a `G` and `¬G` an `F`; nodes are
+//! shared by (formula, polarity). Each node also carries its *tail* value: its weak truth value at
+//! any index beyond the trace, where every literal is weakly true.
+
+use std::collections::HashMap;
+
+use super::bug;
+use crate::diag::Diagnostic;
+use crate::ir::{AtomId, FormulaId, FormulaKind, Formulas, Interval};
+
+/// The shape of a node in negation normal form.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum NKind {
+    /// ⊤ or ⊥.
+    Const(bool),
+    /// An atom, negated when `neg`.
+    Lit { atom: AtomId, neg: bool },
+    /// Conjunction.
+    And(Vec<usize>),
+    /// Disjunction.
+    Or(Vec<usize>),
+    /// F_I body.
+    Ev { iv: Interval, body: usize },
+    /// G_I body.
+    Al { iv: Interval, body: usize },
+    /// lhs U_I rhs.
+    Until {
+        lhs: usize,
+        rhs: usize,
+        iv: Interval,
+    },
+    /// lhs R_I rhs ≡ ¬(¬lhs U_I ¬rhs): every index of the window satisfies rhs or is preceded
+    /// in the window's prefix by an index satisfying lhs.
+    Release {
+        lhs: usize,
+        rhs: usize,
+        iv: Interval,
+    },
+}
+
+/// A node with the IR formula it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct NNode {
+    pub(crate) kind: NKind,
+    pub(crate) src: FormulaId,
+    pub(crate) neg: bool,
+    pub(crate) tail: bool,
+}
+
+impl NNode {
+    /// A readable unique tag, `n12` or `n12n` for the negated polarity.
+    pub(crate) fn tag(&self) -> String {
+        format!("n{}{}", self.src.0, if self.neg { "n" } else { "" })
+    }
+}
+
+/// The arena.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Nnf {
+    pub(crate) nodes: Vec<NNode>,
+    memo: HashMap<(FormulaId, bool), usize>,
+}
+
+impl Nnf {
+    /// Converts the formula `root` (negated when `neg`) and returns its node.
+    pub(crate) fn build(
+        &mut self,
+        f: &Formulas,
+        root: FormulaId,
+        neg: bool,
+    ) -> Result<usize, Diagnostic> {
+        if let Some(&n) = self.memo.get(&(root, neg)) {
+            return Ok(n);
+        }
+        let kind = match f.kind(root) {
+            FormulaKind::True => NKind::Const(!neg),
+            FormulaKind::False => NKind::Const(neg),
+            FormulaKind::Atom(a) => NKind::Lit { atom: *a, neg },
+            FormulaKind::Not(c) => {
+                let n = self.build(f, *c, !neg)?;
+                self.memo.insert((root, neg), n);
+                return Ok(n);
+            }
+            FormulaKind::And(cs) | FormulaKind::Or(cs) => {
+                let kids = cs
+                    .iter()
+                    .map(|c| self.build(f, *c, neg))
+                    .collect::<Result<Vec<_>, _>>()?;
+                if matches!(f.kind(root), FormulaKind::And(_)) != neg {
+                    NKind::And(kids)
+                } else {
+                    NKind::Or(kids)
+                }
+            }
+            FormulaKind::Eventually { interval, body } => {
+                let body = self.build(f, *body, neg)?;
+                if neg {
+                    NKind::Al {
+                        iv: *interval,
+                        body,
+                    }
+                } else {
+                    NKind::Ev {
+                        iv: *interval,
+                        body,
+                    }
+                }
+            }
+            FormulaKind::Always { interval, body } => {
+                let body = self.build(f, *body, neg)?;
+                if neg {
+                    NKind::Ev {
+                        iv: *interval,
+                        body,
+                    }
+                } else {
+                    NKind::Al {
+                        iv: *interval,
+                        body,
+                    }
+                }
+            }
+            FormulaKind::Until { lhs, rhs, interval } => {
+                let (lhs, rhs) = (self.build(f, *lhs, neg)?, self.build(f, *rhs, neg)?);
+                if neg {
+                    NKind::Release {
+                        lhs,
+                        rhs,
+                        iv: *interval,
+                    }
+                } else {
+                    NKind::Until {
+                        lhs,
+                        rhs,
+                        iv: *interval,
+                    }
+                }
+            }
+            FormulaKind::Service(_) => {
+                return Err(bug(format!(
+                    "formula node {} is an unexpanded `service`",
+                    root.0
+                )));
+            }
+        };
+        let tail = self.tail(&kind);
+        self.nodes.push(NNode {
+            kind,
+            src: root,
+            neg,
+            tail,
+        });
+        let n = self.nodes.len() - 1;
+        self.memo.insert((root, neg), n);
+        Ok(n)
+    }
+
+    /// The weak value of a node at an index beyond the trace.
+    fn tail(&self, kind: &NKind) -> bool {
+        let t = |n: &usize| self.nodes[*n].tail;
+        match kind {
+            NKind::Const(b) => *b,
+            NKind::Lit { .. } => true,
+            NKind::And(cs) => cs.iter().all(t),
+            NKind::Or(cs) => cs.iter().any(t),
+            NKind::Ev { body, .. } | NKind::Al { body, .. } => t(body),
+            NKind::Until { lhs, rhs, iv } => t(rhs) && (iv.lo == 0 || t(lhs)),
+            NKind::Release { lhs, rhs, iv } => t(rhs) || (iv.lo > 0 && t(lhs)),
+        }
+    }
+}

@@ -1,0 +1,306 @@
+//! Atoms at one planned index, as sets of half-spaces or a ball over the relay's output.
+//!
+//! Consumes: an atom, its polarity and the explorers' estimates at that index. Produces: a
+//! [`Pred`] — a constant (the atom does not read the relay), a conjunction of closed half-spaces
+//! (linear atoms, boxes, polytopes, polyhedral inner balls), a disjunction of closed half-spaces
+//! (complements; strict comparisons are encoded closed, so a point on the boundary satisfies both
+//! an atom and its complement), or a ball (distance atoms, cone encoding).
+
+use std::f64::consts::PI;
+
+use nalgebra::DVector;
+
+use super::DistanceEncoding;
+use crate::diag::{Diagnostic, codes};
+use crate::ir::{self, AtomKind, Cmp, PosRef, RegionKind, SignalRef};
+
+/// Σ a_k y_k ≤ rhs over the relay's output components.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Half {
+    pub(crate) terms: Vec<(usize, f64)>,
+    pub(crate) rhs: f64,
+}
+
+/// An atom at one index.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Pred {
+    /// Known value.
+    Const(bool),
+    /// All half-spaces hold (one binary for all).
+    Conj(Vec<Half>),
+    /// Some half-space holds (one literal per half-space).
+    Disj(Vec<Half>),
+    /// ‖(y − c)_axes‖₂ ≤ radius; `center` pairs an output component with cₖ.
+    Ball {
+        center: Vec<(usize, f64)>,
+        radius: f64,
+    },
+}
+
+fn holds(v: f64, cmp: Cmp, rhs: f64) -> bool {
+    match cmp {
+        Cmp::Lt => v < rhs,
+        Cmp::Le => v <= rhs,
+        Cmp::Gt => v > rhs,
+        Cmp::Ge => v >= rhs,
+    }
+}
+
+fn is_upper(cmp: Cmp) -> bool {
+    matches!(cmp, Cmp::Lt | Cmp::Le)
+}
+
+fn unplannable(atom: &ir::Atom, what: &str) -> Diagnostic {
+    Diagnostic::error(
+        codes::E0403_UNPLANNABLE,
+        format!("this atom reads {what}, which the plan cannot predict"),
+    )
+    .with_label(atom.span, "read here")
+    .with_help(
+        "planned specs may read only the relay's output and the explorers' estimates `est(e)`",
+    )
+}
+
+/// The point a position reference stands for at the index: `None` for the relay's (variable)
+/// output, the estimate otherwise.
+fn point<'e>(
+    atom: &ir::Atom,
+    p: PosRef,
+    est: &'e [Vec<DVector<f64>>],
+    q: usize,
+) -> Result<Option<&'e DVector<f64>>, Diagnostic> {
+    match p {
+        PosRef::Relay => Ok(None),
+        PosRef::Est(e) => est
+            .get(e.index())
+            .and_then(|v| v.get(q))
+            .map(Some)
+            .ok_or_else(|| super::bug(format!("no estimate for explorer {} at {q}", e.0))),
+        PosRef::True(_) => Err(unplannable(atom, "a true explorer position")),
+    }
+}
+
+/// The atom `atom` (negated when `neg`) at horizon offset `q`.
+pub(crate) fn classify(
+    m: &ir::Mission,
+    atom: &ir::Atom,
+    neg: bool,
+    est: &[Vec<DVector<f64>>],
+    q: usize,
+    distance: DistanceEncoding,
+) -> Result<Pred, Diagnostic> {
+    match &atom.kind {
+        AtomKind::Linear { terms, cmp, rhs } => {
+            let mut ys = Vec::new();
+            let mut known = 0.0;
+            for (s, c) in terms {
+                match s {
+                    SignalRef::Relay(k) => ys.push((*k, *c)),
+                    SignalRef::Est(e, k) => {
+                        let v = est
+                            .get(e.index())
+                            .and_then(|v| v.get(q))
+                            .and_then(|y| y.get(*k))
+                            .ok_or_else(|| super::bug(format!("no estimate `{}`[{k}]", e.0)))?;
+                        known += c * v;
+                    }
+                    SignalRef::True(..) => {
+                        return Err(unplannable(atom, "a true explorer position"));
+                    }
+                    SignalRef::Plain(_) => return Err(unplannable(atom, "a plain signal")),
+                }
+            }
+            if ys.is_empty() {
+                return Ok(Pred::Const(holds(known, *cmp, *rhs) != neg));
+            }
+            let upper = is_upper(*cmp) != neg;
+            let sign = if upper { 1.0 } else { -1.0 };
+            Ok(Pred::Conj(vec![Half {
+                terms: ys.iter().map(|(k, c)| (*k, sign * c)).collect(),
+                rhs: sign * (rhs - known),
+            }]))
+        }
+        AtomKind::InRegion { pos, region } => {
+            let reg = m
+                .regions
+                .get(region.index())
+                .ok_or_else(|| super::bug(format!("region {} out of range", region.0)))?;
+            match point(atom, *pos, est, q)? {
+                Some(p) => Ok(Pred::Const(in_region(&reg.kind, p) != neg)),
+                None => Ok(region_pred(&reg.kind, neg, distance)),
+            }
+        }
+        AtomKind::Dist {
+            a,
+            b,
+            axes,
+            cmp,
+            bound,
+        } => {
+            let pa = point(atom, *a, est, q)?;
+            let pb = point(atom, *b, est, q)?;
+            let center = match (pa, pb) {
+                (None, None) => return Ok(Pred::Const(holds(0.0, *cmp, *bound) != neg)),
+                (Some(pa), Some(pb)) => {
+                    let d = axes
+                        .iter()
+                        .map(|k| {
+                            let v = pa.get(*k).copied().unwrap_or(0.0)
+                                - pb.get(*k).copied().unwrap_or(0.0);
+                            v * v
+                        })
+                        .sum::<f64>()
+                        .sqrt();
+                    return Ok(Pred::Const(holds(d, *cmp, *bound) != neg));
+                }
+                (Some(p), None) | (None, Some(p)) => p,
+            };
+            let center: Vec<(usize, f64)> = axes
+                .iter()
+                .map(|k| (*k, center.get(*k).copied().unwrap_or(0.0)))
+                .collect();
+            Ok(ball_pred(center, *bound, is_upper(*cmp) == neg, distance))
+        }
+    }
+}
+
+fn in_region(kind: &RegionKind, p: &DVector<f64>) -> bool {
+    match kind {
+        RegionKind::Box { lo, hi } => (0..lo.len()).all(|k| {
+            let v = p.get(k).copied().unwrap_or(0.0);
+            lo[k] <= v && v <= hi[k]
+        }),
+        RegionKind::Ball { center, radius } => {
+            let d: f64 = (0..center.len())
+                .map(|k| (p.get(k).copied().unwrap_or(0.0) - center[k]).powi(2))
+                .sum();
+            d.sqrt() <= *radius
+        }
+        RegionKind::Polytope { h, rhs } => (0..h.nrows()).all(|i| {
+            let v: f64 = (0..h.ncols())
+                .map(|k| h[(i, k)] * p.get(k).copied().unwrap_or(0.0))
+                .sum();
+            v <= rhs[i]
+        }),
+    }
+}
+
+fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred {
+    match kind {
+        RegionKind::Box { lo, hi } => {
+            let mut halves = Vec::new();
+            for k in 0..lo.len() {
+                if lo[k].is_finite() {
+                    halves.push(Half {
+                        terms: vec![(k, -1.0)],
+                        rhs: -lo[k],
+                    });
+                }
+                if hi[k].is_finite() {
+                    halves.push(Half {
+                        terms: vec![(k, 1.0)],
+                        rhs: hi[k],
+                    });
+                }
+            }
+            halves_pred(halves, neg)
+        }
+        RegionKind::Polytope { h, rhs } => {
+            let halves = (0..h.nrows())
+                .map(|i| Half {
+                    terms: (0..h.ncols())
+                        .map(|k| (k, h[(i, k)]))
+                        .filter(|(_, a)| *a != 0.0)
+                        .collect(),
+                    rhs: rhs[i],
+                })
+                .collect();
+            halves_pred(halves, neg)
+        }
+        RegionKind::Ball { center, radius } => ball_pred(
+            center.iter().copied().enumerate().collect(),
+            *radius,
+            neg,
+            distance,
+        ),
+    }
+}
+
+/// A conjunction of half-spaces, or for the complement the disjunction of the flipped ones.
+fn halves_pred(halves: Vec<Half>, neg: bool) -> Pred {
+    if !neg {
+        return Pred::Conj(halves);
+    }
+    Pred::Disj(
+        halves
+            .into_iter()
+            .map(|h| Half {
+                terms: h.terms.iter().map(|(k, a)| (*k, -a)).collect(),
+                rhs: -h.rhs,
+            })
+            .collect(),
+    )
+}
+
+/// The ball ‖(y − c)‖ ≤ r, or for `outside` the complement of its bounding box (a polyhedral
+/// outer bound of the ball, so being outside it implies being outside the ball).
+fn ball_pred(center: Vec<(usize, f64)>, r: f64, outside: bool, distance: DistanceEncoding) -> Pred {
+    if outside {
+        let halves = center
+            .iter()
+            .flat_map(|(k, c)| {
+                [
+                    Half {
+                        terms: vec![(*k, 1.0)],
+                        rhs: c - r,
+                    },
+                    Half {
+                        terms: vec![(*k, -1.0)],
+                        rhs: -(c + r),
+                    },
+                ]
+            })
+            .collect();
+        return Pred::Disj(halves);
+    }
+    match distance {
+        DistanceEncoding::Cone => Pred::Ball { center, radius: r },
+        DistanceEncoding::Polyhedral(k) => Pred::Conj(inner_polytope(&center, r, k)),
+    }
+}
+
+/// An inner approximation of the ball: the axes are split into pairs (and one singleton for an
+/// odd count); each of the g groups gets radius r/√g (so the product lies in the ball), a pair
+/// the inscribed regular K-gon, a singleton the interval.
+fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
+    let groups: Vec<&[(usize, f64)]> = center.chunks(2).collect();
+    let rho = r / (groups.len().max(1) as f64).sqrt();
+    let mut out = Vec::new();
+    for g in groups {
+        match g {
+            [(a, ca), (b, cb)] => {
+                let off = rho * (PI / f64::from(k)).cos();
+                for i in 0..k {
+                    let th = 2.0 * PI * f64::from(i) / f64::from(k);
+                    let (s, c) = th.sin_cos();
+                    out.push(Half {
+                        terms: vec![(*a, c), (*b, s)],
+                        rhs: off + c * ca + s * cb,
+                    });
+                }
+            }
+            [(a, ca)] => {
+                out.push(Half {
+                    terms: vec![(*a, 1.0)],
+                    rhs: ca + rho,
+                });
+                out.push(Half {
+                    terms: vec![(*a, -1.0)],
+                    rhs: rho - ca,
+                });
+            }
+            _ => {}
+        }
+    }
+    out
+}
