@@ -18,5 +18,6 @@ pub mod ir;
 pub mod lower;
 pub mod milp;
 pub mod semantics;
+pub mod sim;
 pub mod solve;
 pub mod syntax;

@@ -73,9 +73,41 @@ pub const TRACE: &[Code] = &[];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----
 
-/// The codes of this section.
-pub const SOLVE: &[Code] = &[];
+/// A simulation parameter is out of range (E0650–E0699 belong to `sim`).
+pub const E0650_SIM_INVALID_PARAMETER: Code =
+    Code::new("E0650", "a simulation parameter is out of range");
+/// The simulation's matrices, states or axes do not agree in size.
+pub const E0651_SIM_SHAPE_MISMATCH: Code = Code::new(
+    "E0651",
+    "simulation matrices, states or axes disagree in size",
+);
+/// A unicycle explorer's model is not a planar double integrator.
+pub const E0652_SIM_UNICYCLE_SHAPE: Code = Code::new(
+    "E0652",
+    "a unicycle explorer needs a planar double-integrator model",
+);
+/// The planner failed at a step of the closed loop.
+pub const E0653_SIM_PLANNER_FAILED: Code =
+    Code::new("E0653", "the relay planner failed during the closed loop");
+/// The planner returned a plan of the wrong length, width or with non-finite inputs.
+pub const E0654_SIM_PLAN_MALFORMED: Code =
+    Code::new("E0654", "the relay planner returned a malformed plan");
+/// A simulated state became non-finite.
+pub const E0655_SIM_DIVERGED: Code = Code::new("E0655", "a simulated state became non-finite");
+/// Writing a simulation result file failed.
+pub const E0656_SIM_WRITE_FAILED: Code =
+    Code::new("E0656", "writing a simulation result file failed");
 
+/// The codes of this section.
+pub const SOLVE: &[Code] = &[
+    E0650_SIM_INVALID_PARAMETER,
+    E0651_SIM_SHAPE_MISMATCH,
+    E0652_SIM_UNICYCLE_SHAPE,
+    E0653_SIM_PLANNER_FAILED,
+    E0654_SIM_PLAN_MALFORMED,
+    E0655_SIM_DIVERGED,
+    E0656_SIM_WRITE_FAILED,
+];
 
 /// Every declared code, section by section.
 pub fn all() -> Vec<Code> {

@@ -1,0 +1,489 @@
+//! The outcome of a closed-loop run and its writers.
+//!
+//! Consumes: the trace and logs produced by [`super::run`]. Produces: the per-explorer
+//! statistics, the cumulative control effort, `trace.csv`, `solves.csv`, `summary.json`,
+//! `summary.txt` and the four SVG figures. Every writer is deterministic; the only field that
+//! may differ between identical runs is the solve time, written to `solves.csv` only.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::planner::{PlanFailure, SolveStats};
+use super::setup::SimSetup;
+use super::svg::{self, PlotRegion};
+use super::trace::Trace;
+use crate::diag::{Diagnostic, codes};
+
+/// Why a solve was requested.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveReason {
+    /// The first solve, at ℓ = 0 (line 3 of Algorithm 1).
+    Initial,
+    /// At least one explorer was serviced.
+    Service,
+    /// An explorer inside the goal region had its estimate reset.
+    GoalReset,
+    /// The plan was used up (ℓ ≥ ℓ* + N).
+    PlanUsedUp,
+    /// The previous solve failed.
+    Retry,
+}
+
+/// One entry of the solve log.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SolveRecord {
+    /// The step ℓ of the solve.
+    pub step: usize,
+    /// Why it was requested.
+    pub reason: SolveReason,
+    /// Solver status (`malformed` for a plan of the wrong shape).
+    pub status: String,
+    /// Objective value, when reported.
+    pub objective: Option<f64>,
+    /// Branch-and-bound nodes.
+    pub nodes: u64,
+    /// Wall-clock seconds reported by the planner (not written to `summary.json`).
+    #[serde(skip)]
+    pub seconds: f64,
+    /// Number of input components clamped to the relay's input bounds.
+    pub clamped: usize,
+    /// The failure message, when the planner failed.
+    pub failure: Option<String>,
+}
+
+impl SolveRecord {
+    pub(crate) fn solved(step: usize, reason: SolveReason, s: SolveStats, clamped: usize) -> Self {
+        Self {
+            step,
+            reason,
+            status: s.status,
+            objective: s.objective,
+            nodes: s.nodes,
+            seconds: s.seconds,
+            clamped,
+            failure: None,
+        }
+    }
+
+    pub(crate) fn failed(step: usize, reason: SolveReason, f: PlanFailure) -> Self {
+        Self {
+            step,
+            reason,
+            status: f.status,
+            objective: None,
+            nodes: 0,
+            seconds: 0.0,
+            clamped: 0,
+            failure: Some(f.message),
+        }
+    }
+}
+
+/// Why the run stopped; `step` is the last recorded step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "rule")]
+pub enum StopReason {
+    /// Every explorer within R_f (Algorithm 1's loop condition).
+    GoalReached {
+        /// Last step.
+        step: usize,
+    },
+    /// Every explorer within R_f for `k` consecutive steps.
+    Settled {
+        /// Last step.
+        step: usize,
+        /// Consecutive steps required.
+        k: u32,
+    },
+    /// The step limit was reached.
+    StepLimit {
+        /// Last step.
+        step: usize,
+    },
+    /// The planner failed under the `Stop` policy.
+    PlannerFailure {
+        /// Last step.
+        step: usize,
+    },
+    /// A state became non-finite at this step (not recorded).
+    Diverged {
+        /// The step whose state is non-finite.
+        step: usize,
+    },
+}
+
+impl StopReason {
+    /// The step at which the run stopped.
+    pub fn step(self) -> usize {
+        match self {
+            Self::GoalReached { step }
+            | Self::Settled { step, .. }
+            | Self::StepLimit { step }
+            | Self::PlannerFailure { step }
+            | Self::Diverged { step } => step,
+        }
+    }
+
+    /// A short name of the rule that fired.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GoalReached { .. } => "goal_reached",
+            Self::Settled { .. } => "settled",
+            Self::StepLimit { .. } => "step_limit",
+            Self::PlannerFailure { .. } => "planner_failure",
+            Self::Diverged { .. } => "diverged",
+        }
+    }
+}
+
+/// Statistics of one explorer over a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ExplorerStats {
+    /// The explorer's name.
+    pub name: String,
+    /// Steps at which it was serviced.
+    pub service_instants: Vec<usize>,
+    /// Steps at which ζ = 1 but the true distance exceeded R.
+    pub missed_services: Vec<usize>,
+    /// Largest gap in samples between consecutive services, counting from step 0.
+    pub largest_gap: usize,
+    /// Samples from the last service (or step 0) to the last step.
+    pub open_gap: usize,
+    /// Largest recorded ‖e₁‖ (pre-reset values).
+    pub max_e1: f64,
+    /// ‖e‖ = ‖x_g − x‖ at the end.
+    pub final_error: f64,
+    /// ‖y − Cx_g‖ at the end.
+    pub final_goal_distance: f64,
+}
+
+impl ExplorerStats {
+    pub(crate) fn new(name: &str) -> Self {
+        Self {
+            name: name.to_owned(),
+            service_instants: Vec::new(),
+            missed_services: Vec::new(),
+            largest_gap: 0,
+            open_gap: 0,
+            max_e1: 0.0,
+            final_error: 0.0,
+            final_goal_distance: 0.0,
+        }
+    }
+
+    pub(crate) fn finish(&mut self, last_step: usize) {
+        let mut prev = 0usize;
+        let mut gap = 0usize;
+        for &s in &self.service_instants {
+            gap = gap.max(s - prev);
+            prev = s;
+        }
+        self.largest_gap = gap;
+        self.open_gap = last_step.saturating_sub(prev);
+    }
+}
+
+/// Run parameters the writers need.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RunMeta {
+    /// Sampling period T_s.
+    pub ts: f64,
+    /// Horizon N.
+    pub horizon: usize,
+    /// Seed of the disturbances.
+    pub seed: u64,
+    /// Service distance η.
+    pub eta: f64,
+    /// Communication radius R.
+    pub comm_radius: f64,
+    /// Goal radius R_f.
+    pub goal_radius: f64,
+    /// V_T, when given.
+    pub v_t: Option<f64>,
+    /// Relay output names.
+    pub relay_outputs: Vec<String>,
+    /// Relay input names.
+    pub relay_inputs: Vec<String>,
+    /// Explorer names, with their output names.
+    pub explorers: Vec<(String, Vec<String>)>,
+    /// The plan-view axes (output indices).
+    pub plane_axes: [usize; 2],
+    /// The goal centre Cx_g on the plan-view axes (from the first explorer's C).
+    pub goal_plane: [f64; 2],
+}
+
+/// Everything a closed-loop run produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimResult {
+    /// One row per step.
+    pub trace: Trace,
+    /// Every solve, in order.
+    pub solves: Vec<SolveRecord>,
+    /// Per-explorer statistics.
+    pub explorers: Vec<ExplorerStats>,
+    /// N̄: the first step at which every explorer was within R_f.
+    pub n_bar: Option<usize>,
+    /// Σ_{j=0}^{N̄} ‖u₀^j‖₂ (over every recorded step when N̄ is not reached).
+    pub effort_l2: f64,
+    /// Σ_{j=0}^{N̄} ‖u₀^j‖₁ (same range).
+    pub effort_l1: f64,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// Run parameters.
+    pub meta: RunMeta,
+}
+
+#[derive(serde::Serialize)]
+struct SummaryJson<'a> {
+    termination: &'a StopReason,
+    last_step: usize,
+    n_bar: Option<usize>,
+    effort_l2: f64,
+    effort_l1: f64,
+    solves: usize,
+    failed_solves: usize,
+    explorers: &'a [ExplorerStats],
+    solve_log: &'a [SolveRecord],
+    meta: &'a RunMeta,
+}
+
+fn write_err(path: &Path, e: &std::io::Error) -> Diagnostic {
+    Diagnostic::error(
+        codes::E0656_SIM_WRITE_FAILED,
+        format!("cannot write `{}`: {e}", path.display()),
+    )
+    .with_help("check that the output directory exists and is writable")
+}
+
+impl SimResult {
+    pub(crate) fn new(
+        setup: &SimSetup,
+        trace: Trace,
+        solves: Vec<SolveRecord>,
+        explorers: Vec<ExplorerStats>,
+        n_bar: Option<usize>,
+        stop: StopReason,
+    ) -> Self {
+        let u_cols: Vec<usize> = setup
+            .relay
+            .input_names
+            .iter()
+            .filter_map(|u| trace.column_index(&format!("relay.u.{u}")))
+            .collect();
+        let last = n_bar.map_or(trace.len(), |n| (n + 1).min(trace.len()));
+        let (mut l2, mut l1) = (0.0, 0.0);
+        for row in &trace.rows()[..last] {
+            l2 += u_cols.iter().map(|&j| row[j] * row[j]).sum::<f64>().sqrt();
+            l1 += u_cols.iter().map(|&j| row[j].abs()).sum::<f64>();
+        }
+        let [ax, ay] = setup.plane_axes;
+        let goal_plane = setup
+            .explorers
+            .first()
+            .map(|e| {
+                let g = &e.c * &setup.goal;
+                [g[ax], g[ay]]
+            })
+            .unwrap_or([0.0, 0.0]);
+        let meta = RunMeta {
+            ts: setup.ts,
+            horizon: setup.horizon,
+            seed: setup.seed,
+            eta: setup.eta,
+            comm_radius: setup.comm_radius,
+            goal_radius: setup.goal_radius,
+            v_t: setup.v_t,
+            relay_outputs: setup.relay.output_names.clone(),
+            relay_inputs: setup.relay.input_names.clone(),
+            explorers: setup
+                .explorers
+                .iter()
+                .map(|e| (e.name.clone(), e.output_names.clone()))
+                .collect(),
+            plane_axes: setup.plane_axes,
+            goal_plane,
+        };
+        Self {
+            trace,
+            solves,
+            explorers,
+            n_bar,
+            effort_l2: l2,
+            effort_l1: l1,
+            stop,
+            meta,
+        }
+    }
+
+    /// The statistics of the explorer called `name`.
+    pub fn explorer(&self, name: &str) -> Option<&ExplorerStats> {
+        self.explorers.iter().find(|e| e.name == name)
+    }
+
+    /// Warnings for failed solves and an error for a diverged run, in step order.
+    pub fn diagnostics(&self) -> Vec<Diagnostic> {
+        let mut out: Vec<Diagnostic> = self
+            .solves
+            .iter()
+            .filter_map(|s| {
+                let msg = s.failure.as_ref()?;
+                let code = if s.status == "malformed" {
+                    codes::E0654_SIM_PLAN_MALFORMED
+                } else {
+                    codes::E0653_SIM_PLANNER_FAILED
+                };
+                Some(
+                    Diagnostic::warning(
+                        code,
+                        format!(
+                            "planner failed at step `{}` (`{}`): {msg}",
+                            s.step, s.status
+                        ),
+                    )
+                    .with_help("relax the spec or the input bounds, or lengthen the horizon"),
+                )
+            })
+            .collect();
+        if let StopReason::Diverged { step } = self.stop {
+            out.push(
+                Diagnostic::error(
+                    codes::E0655_SIM_DIVERGED,
+                    format!("a simulated state became non-finite at step `{step}`"),
+                )
+                .with_help("check that the closed loop A − BBᵀP is stable and the inputs bounded"),
+            );
+        }
+        out
+    }
+
+    /// `summary.json`: termination, N̄, efforts, per-explorer statistics, the solve log
+    /// (without times) and the run parameters, in this field order.
+    pub fn summary_json(&self) -> String {
+        let s = SummaryJson {
+            termination: &self.stop,
+            last_step: self.stop.step(),
+            n_bar: self.n_bar,
+            effort_l2: self.effort_l2,
+            effort_l1: self.effort_l1,
+            solves: self.solves.len(),
+            failed_solves: self.solves.iter().filter(|s| s.failure.is_some()).count(),
+            explorers: &self.explorers,
+            solve_log: &self.solves,
+            meta: &self.meta,
+        };
+        let mut text = serde_json::to_string_pretty(&s).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+
+    /// `solves.csv`: one line per solve, with the planner's reported time.
+    pub fn solves_csv(&self) -> String {
+        let mut s = String::from("step,reason,status,objective,nodes,seconds,clamped\n");
+        for r in &self.solves {
+            let reason = serde_json::to_string(&r.reason).unwrap_or_default();
+            let obj = r.objective.map(|o| format!("{o:.6}")).unwrap_or_default();
+            let _ = writeln!(
+                s,
+                "{},{},{},{obj},{},{:.6},{}",
+                r.step,
+                reason.trim_matches('"'),
+                r.status,
+                r.nodes,
+                r.seconds,
+                r.clamped
+            );
+        }
+        s
+    }
+
+    /// The human-readable summary table.
+    pub fn summary_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "termination: {} at step {}",
+            self.stop.name(),
+            self.stop.step()
+        );
+        match self.n_bar {
+            Some(n) => {
+                let _ = writeln!(s, "N̄ (all within R_f): {n}");
+            }
+            None => {
+                let _ = writeln!(s, "N̄ (all within R_f): not reached");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "cumulative control effort: {:.6} (2-norm), {:.6} (1-norm)",
+            self.effort_l2, self.effort_l1
+        );
+        let failed = self.solves.iter().filter(|r| r.failure.is_some()).count();
+        let _ = writeln!(s, "solves: {} ({failed} failed)", self.solves.len());
+        let _ = writeln!(
+            s,
+            "{:<12} {:>8} {:>8} {:>8} {:>10} {:>10}",
+            "explorer", "services", "max gap", "open gap", "max ‖e1‖", "final ‖e‖"
+        );
+        for e in &self.explorers {
+            let _ = writeln!(
+                s,
+                "{:<12} {:>8} {:>8} {:>8} {:>10.4} {:>10.4}",
+                e.name,
+                e.service_instants.len(),
+                e.largest_gap,
+                e.open_gap,
+                e.max_e1,
+                e.final_error
+            );
+        }
+        s
+    }
+
+    /// Figure (a): the relay's inputs over time.
+    pub fn svg_inputs(&self) -> String {
+        svg::inputs_figure(self)
+    }
+
+    /// Figure (b): the plan view of the relay and explorer trajectories with `regions`.
+    pub fn svg_plan(&self, regions: &[PlotRegion]) -> String {
+        svg::plan_figure(self, regions)
+    }
+
+    /// Figure (c): ‖e₁ᵢ‖ over time with the V_T line.
+    pub fn svg_e1(&self) -> String {
+        svg::norm_figure(self, "e1", "‖e₁‖", self.meta.v_t)
+    }
+
+    /// Figure (d): ‖e₂ᵢ‖ over time.
+    pub fn svg_e2(&self) -> String {
+        svg::norm_figure(self, "e2", "‖e₂‖", None)
+    }
+
+    /// Writes `trace.csv`, `solves.csv`, `summary.json`, `summary.txt` and `fig_inputs.svg`,
+    /// `fig_plan.svg`, `fig_e1.svg`, `fig_e2.svg` into `dir`; returns the paths written.
+    pub fn write_all(
+        &self,
+        dir: &Path,
+        regions: &[PlotRegion],
+    ) -> Result<Vec<PathBuf>, Diagnostic> {
+        let files = [
+            ("trace.csv", self.trace.to_csv()),
+            ("solves.csv", self.solves_csv()),
+            ("summary.json", self.summary_json()),
+            ("summary.txt", self.summary_text()),
+            ("fig_inputs.svg", self.svg_inputs()),
+            ("fig_plan.svg", self.svg_plan(regions)),
+            ("fig_e1.svg", self.svg_e1()),
+            ("fig_e2.svg", self.svg_e2()),
+        ];
+        let mut written = Vec::with_capacity(files.len());
+        for (name, text) in files {
+            let path = dir.join(name);
+            std::fs::write(&path, text).map_err(|e| write_err(&path, &e))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}

@@ -1,0 +1,305 @@
+//! Algorithm 1: the receding-horizon closed loop of the relay and the explorers.
+//!
+//! Consumes: a [`SimSetup`] and a [`Planner`]. Produces: a [`SimResult`] (trace, solve log,
+//! per-explorer statistics, termination reason), or the setup's validation errors.
+//!
+//! Each step ℓ, in this order:
+//! 1. goal check: explorers with ‖yᵢ − Cx_g‖ ≤ R_f; the termination rule (or the step limit)
+//!    may end the run here, after recording row ℓ without re-solving;
+//! 2. service: ζᵢ = 1 when ‖(y₀ − ŷᵢ)_axes‖ ≤ η; explorer i is serviced (i ∈ W) when also
+//!    the true distance ‖(y₀ − yᵢ)_axes‖ ≤ R (otherwise the attempt is logged as missed);
+//! 3. row ℓ is recorded with the pre-reset estimates (the values the MTL atoms see at ℓ);
+//! 4. resets: x̂ᵢ = xᵢ for i ∈ W and for explorers inside the goal region;
+//! 5. re-solve when ℓ = 0, W ≠ ∅, any reset happened, no plan is left (ℓ ≥ ℓ* + N) or the
+//!    previous solve failed. Re-solving on goal resets deviates from the paper (which re-solves
+//!    only on services): a goal reset changes the predicted estimates the plan relies on;
+//! 6. the input u₀^ℓ of the current plan (zero when none is left) is applied, the relay moves
+//!    by x₀^{ℓ+1} = Ā₀x₀^ℓ + B̄₀u₀^ℓ and every explorer by one exact (or RK4) sample.
+//!
+//! A planner failure is logged; under [`FailurePolicy::Stop`] the run ends at that step, under
+//! [`FailurePolicy::KeepPreviousPlan`] the previous plan's remaining inputs are applied, then
+//! zero input, and the planner is asked again at the next step.
+
+use std::io::{IsTerminal, Write};
+
+use nalgebra::DVector;
+
+use super::explorer::Explorer;
+use super::planner::{Plan, PlanFailure, PlanRequest, Planner};
+use super::result::{ExplorerStats, SimResult, SolveReason, SolveRecord, StopReason};
+use super::setup::{FailurePolicy, SimSetup, Termination};
+use super::trace::Trace;
+use crate::diag::Diagnostic;
+
+struct Progress {
+    on: bool,
+    total: usize,
+}
+
+impl Progress {
+    fn new(enabled: bool, total: usize) -> Self {
+        Self {
+            on: enabled && std::io::stderr().is_terminal(),
+            total: total.max(1),
+        }
+    }
+
+    fn show(&self, step: usize) {
+        if !self.on {
+            return;
+        }
+        let width = 40;
+        let done = (step * width / self.total).min(width);
+        let mut err = std::io::stderr().lock();
+        let bar = format!("{}{}", "#".repeat(done), ".".repeat(width - done));
+        let _ = write!(err, "\rsimulating [{bar}] {step}/{}", self.total);
+        let _ = err.flush();
+    }
+
+    fn finish(&self) {
+        if self.on {
+            let _ = writeln!(std::io::stderr().lock());
+        }
+    }
+}
+
+fn axes_distance(a: &DVector<f64>, b: &DVector<f64>, axes: &[usize]) -> f64 {
+    axes.iter()
+        .map(|&i| (a[i] - b[i]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+fn columns(setup: &SimSetup) -> Vec<String> {
+    let mut cols = vec!["time".to_owned()];
+    cols.extend(
+        setup
+            .relay
+            .output_names
+            .iter()
+            .map(|o| format!("relay.{o}")),
+    );
+    cols.extend(
+        setup
+            .relay
+            .input_names
+            .iter()
+            .map(|u| format!("relay.u.{u}")),
+    );
+    for e in &setup.explorers {
+        cols.extend(e.output_names.iter().map(|o| format!("{}.{o}", e.name)));
+        cols.extend(e.output_names.iter().map(|o| format!("{}.est.{o}", e.name)));
+        cols.push(format!("{}.e1", e.name));
+        cols.push(format!("{}.e2", e.name));
+        cols.push(format!("{}.serviced", e.name));
+    }
+    cols
+}
+
+fn check_plan(plan: &Plan, horizon: usize, width: usize) -> Result<(), PlanFailure> {
+    if plan.inputs.len() != horizon {
+        return Err(PlanFailure {
+            message: format!(
+                "the plan has `{}` inputs instead of the horizon's `{horizon}`",
+                plan.inputs.len()
+            ),
+            status: "malformed".to_owned(),
+        });
+    }
+    if plan.inputs.iter().any(|u| u.len() != width) {
+        return Err(PlanFailure {
+            message: format!("a planned input is not of the relay's width `{width}`"),
+            status: "malformed".to_owned(),
+        });
+    }
+    if plan.inputs.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(PlanFailure {
+            message: "a planned input is not finite".to_owned(),
+            status: "malformed".to_owned(),
+        });
+    }
+    Ok(())
+}
+
+/// Runs Algorithm 1 on a setup with a planner.
+pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec<Diagnostic>> {
+    setup.validate()?;
+    let mut explorers = setup
+        .explorers
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            Explorer::new(
+                e,
+                &setup.goal,
+                setup.ts,
+                setup.rk4_substeps,
+                setup.unicycle_v_min,
+                setup.seed,
+                i,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|d| vec![d])?;
+    let relay = &setup.relay;
+    let n_in = relay.b.ncols();
+    let q = explorers.len();
+    let mut trace = Trace::new(columns(setup));
+    let u_col = 1 + relay.c.nrows();
+    let mut x0 = relay.x0.clone();
+    let mut plan: Vec<DVector<f64>> = Vec::new();
+    let mut plan_start = 0usize;
+    let mut last_failed = false;
+    let mut solves: Vec<SolveRecord> = Vec::new();
+    let mut stats: Vec<ExplorerStats> = explorers
+        .iter()
+        .map(|e| ExplorerStats::new(e.name()))
+        .collect();
+    let mut n_bar: Option<usize> = None;
+    let mut settled = 0u32;
+    let progress = Progress::new(setup.progress, setup.max_steps);
+    let mut step = 0usize;
+    let stop = loop {
+        progress.show(step);
+        let inside: Vec<bool> = explorers
+            .iter()
+            .map(|e| e.goal_distance() <= setup.goal_radius)
+            .collect();
+        let all_inside = inside.iter().all(|&b| b);
+        if all_inside && n_bar.is_none() {
+            n_bar = Some(step);
+        }
+        settled = if all_inside { settled + 1 } else { 0 };
+        let mut stop = match setup.termination {
+            Termination::Paper if all_inside => Some(StopReason::GoalReached { step }),
+            Termination::Settled { k } if settled >= k => Some(StopReason::Settled { step, k }),
+            _ if step >= setup.max_steps => Some(StopReason::StepLimit { step }),
+            _ => None,
+        };
+        let y0 = &relay.c * &x0;
+        let mut serviced = vec![false; q];
+        let mut row = vec![step as f64 * setup.ts];
+        row.extend(y0.iter());
+        row.extend(std::iter::repeat_n(0.0, n_in));
+        for (i, e) in explorers.iter().enumerate() {
+            let y = e.output();
+            let yhat = e.estimated_output();
+            if axes_distance(&y0, &yhat, &setup.service_axes) <= setup.eta {
+                if axes_distance(&y0, &y, &setup.service_axes) <= setup.comm_radius {
+                    serviced[i] = true;
+                    stats[i].service_instants.push(step);
+                } else {
+                    stats[i].missed_services.push(step);
+                }
+            }
+            let e1 = e.e1().norm();
+            stats[i].max_e1 = stats[i].max_e1.max(e1);
+            row.extend(y.iter());
+            row.extend(yhat.iter());
+            row.push(e1);
+            row.push(e.e2().norm());
+            row.push(if serviced[i] { 1.0 } else { 0.0 });
+        }
+        trace.push_row(row);
+        let mut any_reset = false;
+        for (i, e) in explorers.iter_mut().enumerate() {
+            if serviced[i] || inside[i] {
+                e.reset_estimate();
+                any_reset = true;
+            }
+        }
+        let offset = step - plan_start;
+        let used_up = offset >= plan.len();
+        if stop.is_none() {
+            let reason = if step == 0 {
+                Some(SolveReason::Initial)
+            } else if serviced.iter().any(|&s| s) {
+                Some(SolveReason::Service)
+            } else if any_reset {
+                Some(SolveReason::GoalReset)
+            } else if used_up {
+                Some(SolveReason::PlanUsedUp)
+            } else if last_failed {
+                Some(SolveReason::Retry)
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                let predicted: Vec<Vec<DVector<f64>>> = explorers
+                    .iter()
+                    .map(|e| e.predict_outputs(setup.horizon))
+                    .collect();
+                let warm = (!used_up).then(|| &plan[offset..]);
+                let req = PlanRequest {
+                    step,
+                    ts: setup.ts,
+                    horizon: setup.horizon,
+                    n_inputs: n_in,
+                    relay_state: &x0,
+                    trace: &trace,
+                    predicted: &predicted,
+                    serviced: &serviced,
+                    warm_start: warm,
+                };
+                let outcome = planner
+                    .plan(&req)
+                    .and_then(|p| check_plan(&p, setup.horizon, n_in).map(|()| p));
+                match outcome {
+                    Ok(p) => {
+                        let mut clamped = 0usize;
+                        plan = p
+                            .inputs
+                            .into_iter()
+                            .map(|mut u| {
+                                for (v, b) in u.iter_mut().zip(&relay.input_bounds) {
+                                    let c = v.clamp(b.lo, b.hi);
+                                    if c != *v {
+                                        clamped += 1;
+                                        *v = c;
+                                    }
+                                }
+                                u
+                            })
+                            .collect();
+                        plan_start = step;
+                        last_failed = false;
+                        solves.push(SolveRecord::solved(step, reason, p.stats, clamped));
+                    }
+                    Err(f) => {
+                        last_failed = true;
+                        solves.push(SolveRecord::failed(step, reason, f));
+                        if setup.on_failure == FailurePolicy::Stop {
+                            stop = Some(StopReason::PlannerFailure { step });
+                        }
+                    }
+                }
+            }
+        }
+        let u = plan
+            .get(step - plan_start)
+            .cloned()
+            .unwrap_or_else(|| DVector::zeros(n_in));
+        for (j, v) in u.iter().enumerate() {
+            trace.set_last(u_col + j, *v);
+        }
+        if let Some(s) = stop {
+            break s;
+        }
+        x0 = &relay.a * &x0 + &relay.b * &u;
+        for e in &mut explorers {
+            e.step();
+        }
+        step += 1;
+        let finite = x0.iter().all(|v| v.is_finite()) && explorers.iter().all(Explorer::is_finite);
+        if !finite {
+            break StopReason::Diverged { step };
+        }
+    };
+    progress.finish();
+    for (s, e) in stats.iter_mut().zip(&explorers) {
+        s.final_error = e.error().norm();
+        s.final_goal_distance = e.goal_distance();
+        s.finish(stop.step());
+    }
+    Ok(SimResult::new(setup, trace, solves, stats, n_bar, stop))
+}
