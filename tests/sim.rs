@@ -373,3 +373,25 @@ fn effort_and_files_are_written() {
     assert_eq!(json["termination"]["rule"], "goal_reached");
     std::fs::remove_dir_all(&dir).expect("cleanup");
 }
+#[test]
+fn unicycle_flat_state_follows_the_linear_model_while_moving() {
+    let run_plant = |plant| {
+        let mut e = explorer("e", [20.0, 10.0], 0.04, plant);
+        e.x0[2] = 0.5;
+        e.x0[3] = 3.0;
+        let mut s = setup([1000.0, 1000.0], vec![e]);
+        s.max_steps = 20;
+        run(&s, &mut ZeroPlanner).expect("valid setup")
+    };
+    let (lin, uni) = (run_plant(Plant::Linear), run_plant(Plant::Unicycle));
+    assert_eq!(lin.trace.len(), uni.trace.len());
+    let mut moved = 0.0f64;
+    for col in ["e.x", "e.y", "e.est.x", "e.e1"] {
+        let (a, b) = (column(&lin, col), column(&uni, col));
+        for (j, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!((x - y).abs() < 1e-6, "{col} step {j}: {x} vs {y}");
+        }
+        moved = moved.max((a[0] - a[a.len() - 1]).abs());
+    }
+    assert!(moved > 5.0);
+}
