@@ -395,3 +395,111 @@ fn unicycle_flat_state_follows_the_linear_model_while_moving() {
     }
     assert!(moved > 5.0);
 }
+
+fn spanned<T>(v: T) -> mtlc::ir::Spanned<T> {
+    mtlc::ir::Spanned::new(v, mtlc::diag::Span::new(0, 0))
+}
+
+fn model(name: &str, states: &[&str], inputs: &[&str], outputs: &[&str]) -> mtlc::ir::LinearModel {
+    let (a, b, c) = double_integrator();
+    let list = |v: &[&str]| v.iter().map(|s| spanned((*s).to_owned())).collect();
+    mtlc::ir::LinearModel {
+        name: spanned(name.to_owned()),
+        states: list(states),
+        inputs: list(inputs),
+        outputs: list(outputs),
+        a,
+        b,
+        c,
+        span: mtlc::diag::Span::new(0, 0),
+    }
+}
+
+#[test]
+fn setup_from_a_lowered_mission_runs() {
+    use mtlc::ir::{Explorer, Mission, ModelId, Params, Region, RegionKind, Relay};
+    let mut relay_model = model("quad", &["x", "y", "vx", "vy"], &["ax", "ay"], &["x", "y"]);
+    relay_model.c = DMatrix::from_row_slice(2, 4, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+    let mut mission = Mission {
+        params: Params {
+            ts: Some(spanned(TS)),
+            horizon: Some(spanned(5)),
+            comm_radius: Some(spanned(5.0)),
+            goal_radius: Some(spanned(1.0)),
+            eta: Some(spanned(1.0)),
+            max_steps: Some(spanned(8)),
+            ..Params::default()
+        },
+        relay: Some(Relay {
+            model: relay_model,
+            x0: DVector::from_vec(vec![0.0, 0.0, 0.0, 0.0]),
+            input_bounds: vec![Range { lo: -1.0, hi: 1.0 }; 2],
+            state_bounds: vec![Range::FREE; 4],
+        }),
+        models: vec![model(
+            "ground",
+            &["x", "y", "vx", "vy"],
+            &["ux", "uy"],
+            &["x", "y"],
+        )],
+        goal: Some(spanned(DVector::zeros(4))),
+        explorers: vec![Explorer {
+            name: spanned("rover".to_owned()),
+            model: ModelId(0),
+            x0: DVector::from_vec(vec![30.0, -20.0, 0.0, 0.0]),
+            dbar: spanned(0.02),
+            plant: Plant::Linear,
+            span: mtlc::diag::Span::new(0, 0),
+        }],
+        regions: vec![Region {
+            name: spanned("G1".to_owned()),
+            kind: RegionKind::Ball {
+                center: DVector::from_vec(vec![3.0, 4.0]),
+                radius: 2.0,
+            },
+            span: mtlc::diag::Span::new(0, 0),
+        }],
+        ..Mission::default()
+    };
+    let (a_bar, b_bar) = {
+        let step = LinearStep::new(
+            &mission.relay.as_ref().expect("relay").model.a,
+            &DMatrix::zeros(4, 2),
+            &DMatrix::zeros(2, 4),
+            TS,
+        );
+        let mut b = DMatrix::zeros(4, 2);
+        b[(0, 0)] = TS * TS / 2.0;
+        b[(1, 1)] = TS * TS / 2.0;
+        b[(2, 0)] = TS;
+        b[(3, 1)] = TS;
+        (step.xx, b)
+    };
+    let s = mtlc::sim::setup_from_mission(&mission, &a_bar, &b_bar, &[paper_p()])
+        .expect("complete mission");
+    assert_eq!(s.service_axes, vec![0, 1]);
+    let big = |_: &PlanRequest<'_>| -> Result<Plan, PlanFailure> {
+        Ok(Plan {
+            inputs: vec![DVector::from_vec(vec![5.0, -5.0]); 5],
+            stats: SolveStats::default(),
+        })
+    };
+    let res = run(&s, &mut FnPlanner(big)).expect("valid setup");
+    assert_eq!(res.stop, StopReason::StepLimit { step: 8 });
+    assert!(column(&res, "relay.u.ax").iter().all(|&u| u == 1.0));
+    assert!(res.solves.iter().all(|r| r.clamped == 10));
+    let regions = mtlc::sim::plot_regions(&mission, s.plane_axes);
+    assert_eq!(regions.len(), 1);
+    mission.params.ts = None;
+    mission.params.eta = None;
+    let errs = mtlc::sim::setup_from_mission(&mission, &a_bar, &b_bar, &[paper_p()])
+        .expect_err("incomplete mission");
+    let msgs: Vec<&str> = errs.iter().map(|d| d.message.as_str()).collect();
+    assert_eq!(
+        msgs,
+        vec![
+            "the simulation needs the parameter `ts`",
+            "the simulation needs the parameter `eta`"
+        ]
+    );
+}

@@ -8,11 +8,12 @@
 //! with CSV, JSON, text and SVG writers.
 //!
 //! The stages: [`setup`] (types and validation), [`rng`] (seeded disturbance streams),
-//! [`explorer`] (plant, observer with resets, controller), [`planner`] (the MILP-sol
-//! interface), [`run`] (the loop), [`trace`], [`result`] and [`svg`] (outputs). See
-//! `docs/simulation.md`.
+//! [`explorer`] (plant, observer with resets, controller), [`mission`] (setup from a lowered
+//! mission), [`planner`] (the MILP-sol interface), [`run`] (the loop), [`trace`], [`result`]
+//! and [`svg`] (outputs). See `docs/simulation.md`.
 
 pub mod explorer;
+pub mod mission;
 pub mod planner;
 pub mod result;
 pub mod rng;
@@ -22,6 +23,7 @@ pub mod svg;
 pub mod trace;
 
 pub use explorer::{Explorer, LinearStep};
+pub use mission::{DEFAULT_MAX_STEPS, plot_regions, setup_from_mission};
 pub use planner::{FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, ZeroPlanner};
 pub use result::{ExplorerStats, RunMeta, SimResult, SolveReason, SolveRecord, StopReason};
 pub use run::run;
