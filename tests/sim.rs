@@ -503,3 +503,25 @@ fn setup_from_a_lowered_mission_runs() {
         ]
     );
 }
+
+#[test]
+fn predicted_estimates_match_the_observer_between_resets() {
+    for plant in [Plant::Linear, Plant::Unicycle] {
+        let mut e = explorer("e", [12.0, -7.0], 0.05, plant);
+        e.x0[2] = 1.0;
+        let goal = DVector::zeros(4);
+        let mut sim = mtlc::sim::Explorer::new(&e, &goal, TS, 50, 1e-2, 3, 0).expect("model");
+        let predicted = sim.predict_outputs(6);
+        assert_eq!(predicted.len(), 7);
+        for (q, yhat) in predicted.iter().enumerate() {
+            assert!(
+                (&sim.estimated_output() - yhat).amax() < 1e-9,
+                "{plant:?} q={q}"
+            );
+            sim.step();
+        }
+        assert!(sim.e1().norm() > 0.0);
+        sim.reset_estimate();
+        assert_eq!(sim.e1().norm(), 0.0);
+    }
+}
