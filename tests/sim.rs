@@ -191,7 +191,9 @@ fn unserviced_e1_stays_below_theorem_1_bound() {
     assert!(lone.service_instants.is_empty());
     let (a, _, _) = double_integrator();
     let smax = a.singular_values().max();
-    let kappa = smax * 0.0 + dbar;
+    // κ = S_max(A) x̄_g + d̄ with x_g = 0.
+    let xg_bar = 0.0;
+    let kappa = smax * xg_bar + dbar;
     let t = column(&res, "time");
     let e1 = column(&res, "lone.e1");
     let x = column(&res, "lone.x");
@@ -322,9 +324,11 @@ fn malformed_plan_and_invalid_setup_are_errors_not_panics() {
     assert_eq!(res.diagnostics()[0].code.as_str(), "E0654");
     s.ts = 0.0;
     s.explorers[0].x0 = DVector::zeros(3);
+    s.relay.input_bounds[1] = Range { lo: 1.0, hi: -1.0 };
     let errs = run(&s, &mut ZeroPlanner).expect_err("invalid setup");
     let codes: Vec<&str> = errs.iter().map(|d| d.code.as_str()).collect();
-    assert_eq!(codes, vec!["E0650", "E0651"]);
+    assert_eq!(codes, vec!["E0650", "E0650", "E0651"]);
+    assert!(errs[1].message.contains("`vy`"));
     assert!(errs.iter().all(|d| d.help.is_some()));
 }
 

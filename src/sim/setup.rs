@@ -236,6 +236,17 @@ impl SimSetup {
                 r.input_names.len()
             )));
         }
+        if let Some(k) = r
+            .input_bounds
+            .iter()
+            .position(|b| b.lo.is_nan() || b.hi.is_nan() || b.lo > b.hi)
+        {
+            let name = r.input_names.get(k).map_or("?", String::as_str);
+            errs.push(invalid(
+                format!("the bounds of relay input `{name}` are empty or not numbers"),
+                "give each input bound as `[lo, hi]` with lo ≤ hi",
+            ));
+        }
         if r.output_names.len() != r.c.nrows() {
             errs.push(shape(format!(
                 "relay has `{}` outputs but `{}` output names",
