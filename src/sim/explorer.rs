@@ -155,8 +155,9 @@ fn is_double_integrator(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
 }
 
 impl Explorer {
-    /// Builds explorer `index` of a validated setup; its disturbance stream is stream `index`
-    /// of `seed`.
+    /// Builds explorer `index` of a setup; its disturbance stream is stream `index` of `seed`.
+    /// Inconsistent shapes or non-finite entries give an error (details from
+    /// [`super::SimSetup::validate`]).
     pub fn new(
         setup: &ExplorerSetup,
         goal: &DVector<f64>,
@@ -166,6 +167,30 @@ impl Explorer {
         seed: u64,
         index: usize,
     ) -> Result<Self, Diagnostic> {
+        let m = setup.a.nrows();
+        let n = setup.b.ncols();
+        let shapes_agree = setup.a.shape() == (m, m)
+            && setup.b.nrows() == m
+            && setup.c.ncols() == m
+            && setup.p.shape() == (m, m)
+            && setup.x0.len() == m
+            && goal.len() == m;
+        let finite = [&setup.a, &setup.b, &setup.c, &setup.p]
+            .iter()
+            .all(|x| x.iter().all(|v| v.is_finite()))
+            && ts.is_finite()
+            && ts > 0.0
+            && rk4_substeps > 0;
+        if !shapes_agree || !finite || (setup.plant == Plant::Unicycle && n != 2) {
+            return Err(Diagnostic::error(
+                codes::E0651_SIM_SHAPE_MISMATCH,
+                format!(
+                    "explorer `{}` has matrices that disagree in size or are not finite",
+                    setup.name
+                ),
+            )
+            .with_help("validate the setup with `SimSetup::validate` for the details"));
+        }
         let k = setup.gain();
         let acl = setup.closed_loop();
         let phi = (&acl * ts).exp();

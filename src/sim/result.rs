@@ -487,3 +487,19 @@ impl SimResult {
         Ok(written)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaps_count_from_step_zero_and_to_the_end() {
+        let mut s = ExplorerStats::new("e");
+        s.service_instants = vec![3, 10, 12];
+        s.finish(20);
+        assert_eq!((s.largest_gap, s.open_gap), (7, 8));
+        let mut never = ExplorerStats::new("n");
+        never.finish(5);
+        assert_eq!((never.largest_gap, never.open_gap), (0, 5));
+    }
+}
