@@ -445,3 +445,14 @@ mod tests {
         assert!(text.contains("NOT held"), "{text}");
     }
 }
+
+#[cfg(test)]
+mod snapshot_tests {
+    use super::testing::paper_mission;
+
+    #[test]
+    fn paper_report_text() {
+        let a = super::analyse(paper_mission()).unwrap();
+        insta::assert_snapshot!(a.report.render_text());
+    }
+}

@@ -7,7 +7,7 @@ use super::Report;
 use super::horizon::Horizon;
 use super::linalg::{fmt_complex, fmt_matrix, fmt_num};
 
-const INDENT: &str = "    ";
+const INDENT: &str = "      ";
 
 /// Renders every table of the report that was computed, then the notes.
 pub(crate) fn render(r: &Report) -> String {
