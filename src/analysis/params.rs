@@ -29,3 +29,21 @@ pub(crate) fn positive(
     .with_label(p.span, format!("`{name}` = {}", p.value))
     .with_help(format!("{needed_by} needs `{name}` {want}")))
 }
+
+/// The value of a parameter that must be finite (any sign).
+pub(crate) fn finite(
+    param: Option<&Spanned<f64>>,
+    name: &str,
+    needed_by: &str,
+) -> Result<f64, Diagnostic> {
+    match param {
+        Some(p) if p.value.is_finite() => Ok(p.value),
+        Some(p) => Err(Diagnostic::error(
+            codes::E0304_BAD_PARAM,
+            format!("parameter `{name}` must be a finite number"),
+        )
+        .with_label(p.span, format!("`{name}` = {}", p.value))
+        .with_help(format!("{needed_by} needs a finite `{name}`"))),
+        None => positive(None, name, needed_by, false),
+    }
+}

@@ -479,6 +479,26 @@ mod tests {
         assert_eq!(solve_care(&bad, &b, 0.1), Err(CareError::BadInput));
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn random_full_input_systems_are_solved(
+            n in 1usize..5,
+            entries in proptest::collection::vec(-3.0f64..3.0, 16),
+            k in 0.01f64..10.0,
+        ) {
+            // B = I makes every (A, B) controllable; the solution must satisfy the equation.
+            let a = DMatrix::from_fn(n, n, |i, j| entries[i * 4 + j]);
+            let b = DMatrix::<f64>::identity(n, n);
+            let s = solve_care(&a, &b, k).unwrap();
+            let scale = 1.0 + s.p.norm() * (a.norm() + s.p.norm());
+            proptest::prop_assert!(s.residual < 1e-9 * scale, "residual {}", s.residual);
+            proptest::prop_assert!(s.lambda_min() > 0.0);
+            proptest::prop_assert!(s.closed_loop_eigenvalues.iter().all(|l| l.re < 0.0));
+        }
+    }
+
     #[test]
     fn lyapunov_solution_satisfies_the_equation() {
         let a = DMatrix::from_row_slice(2, 2, &[-1.0, 2.0, 0.0, -3.0]);

@@ -539,6 +539,28 @@ mod tests {
     }
 
     #[test]
+    fn single_explorer_service_becomes_the_always_node_itself() {
+        let mut m = paper_mission();
+        m.explorers.truncate(1);
+        let d = dwell(&m).unwrap();
+        expand_service(&mut m, Some(&d)).unwrap();
+        let FormulaKind::And(cs) = m.formulas.kind(m.spec("main").unwrap().root).clone() else {
+            panic!("main is a conjunction");
+        };
+        let svc = cs[0];
+        assert_eq!(
+            service_window(&m.formulas, svc, ExplorerId(0), 4.0, &[0, 1]),
+            Some(5)
+        );
+        assert_eq!(m.formulas.node(svc).origin, Origin::Direct);
+        let paper = m.spec("paper").unwrap().root;
+        assert_eq!(
+            service_window(&m.formulas, paper, ExplorerId(0), 4.0, &[0, 1]),
+            Some(6)
+        );
+    }
+
+    #[test]
     fn service_without_explorers_eta_or_relay_is_an_error() {
         let mut m = paper_mission();
         m.explorers.clear();

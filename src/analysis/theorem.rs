@@ -107,8 +107,8 @@ pub fn theorem4(
     let p = &mission.params;
     let results = [
         params::positive(p.comm_radius.as_ref(), "comm_radius", needed, false),
-        params::positive(p.eta.as_ref(), "eta", needed, true),
-        params::positive(p.v_t.as_ref(), "v_t", needed, false),
+        params::finite(p.eta.as_ref(), "eta", needed),
+        params::finite(p.v_t.as_ref(), "v_t", needed),
         params::positive(p.goal_radius.as_ref(), "goal_radius", needed, false),
     ];
     let mut errors = Diagnostics::new();
@@ -353,6 +353,19 @@ mod tests {
         let b = &t.explorers[0];
         assert!((b.rho - rho).abs() < 1e-10);
         assert!((b.lambda_rho - lmax * rho / (lmin * k)).abs() < 1e-8);
+    }
+
+    #[test]
+    fn negative_eta_is_a_warning_not_an_error() {
+        let mut m = paper_mission();
+        m.params.eta = Some(ir::Spanned::new(-1.0, Span::new(3, 4)));
+        let ric = riccati(&m).unwrap();
+        let (t, w) = theorem4(&m, &ric).unwrap();
+        assert!(!t.conditions[1].holds);
+        assert!(
+            w.iter()
+                .any(|d| d.code == codes::W0311_ETA_RANGE && !d.is_error())
+        );
     }
 
     #[test]
