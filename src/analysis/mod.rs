@@ -427,6 +427,20 @@ mod tests {
     }
 
     #[test]
+    fn analysis_codes_are_in_their_range_and_unique() {
+        let ids: Vec<&str> = codes::ANALYSIS.iter().map(|c| c.as_str()).collect();
+        assert!(
+            ids.iter()
+                .all(|c| c.starts_with("E03") || c.starts_with("W03"))
+        );
+        let mut numbers: Vec<&str> = ids.iter().map(|c| &c[1..]).collect();
+        numbers.sort_unstable();
+        numbers.dedup();
+        assert_eq!(numbers.len(), ids.len());
+        assert!(codes::ANALYSIS.iter().all(|c| !c.summary().ends_with('.')));
+    }
+
+    #[test]
     fn report_serialises_and_renders_deterministically() {
         let a = analyse(paper_mission()).unwrap();
         let b = analyse(paper_mission()).unwrap();
