@@ -116,7 +116,12 @@ pub fn necessary_length(formulas: &Formulas, root: FormulaId) -> Horizon {
 
 /// The necessary length of every spec of the mission.
 pub fn horizons(mission: &ir::Mission) -> HorizonTable {
-    let ts = mission.params.ts.as_ref().map(|t| t.value);
+    let ts = mission
+        .params
+        .ts
+        .as_ref()
+        .map(|t| t.value)
+        .filter(|t| t.is_finite() && *t > 0.0);
     let rows = mission
         .specs
         .iter()

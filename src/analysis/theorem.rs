@@ -305,7 +305,11 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
         };
         let mut d = Diagnostic::warning(code, message).with_help(help);
         if let Some(span) = span {
-            d = d.with_label(span, "this value");
+            let text = match c.kind {
+                ConditionKind::Consensus => "this explorer",
+                ConditionKind::VtRange | ConditionKind::EtaRange => "this value",
+            };
+            d = d.with_label(span, text);
         }
         out.push(d);
     }
