@@ -358,6 +358,15 @@ mod tests {
             r.horizons.get("low").map(|h| h.steps),
             Some(Horizon::Finite(3))
         );
+        assert_eq!(r.horizons.get("low").and_then(|h| h.seconds), None);
+        let mut m = monitoring_mission();
+        m.params.ts = Some(ir::Spanned::new(0.25, crate::diag::Span::new(0, 1)));
+        let a = analyse(m).unwrap();
+        assert_eq!(
+            a.report.horizons.get("low").and_then(|h| h.seconds),
+            Some(0.75)
+        );
+        assert!(a.report.discretization.is_none() && a.report.notes.is_empty());
     }
 
     #[test]
