@@ -175,6 +175,27 @@ mod tests {
         assert!((&one * &one - two).norm() < 1e-13);
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn two_half_steps_make_one_step(
+            n in 1usize..5,
+            m in 1usize..3,
+            entries in proptest::collection::vec(-2.0f64..2.0, 24),
+            ts in 0.01f64..2.0,
+        ) {
+            // Holding u over 2T equals holding it over T twice: (Ā², ĀB̄ + B̄).
+            let a = DMatrix::from_fn(n, n, |i, j| entries[i * 4 + j]);
+            let b = DMatrix::from_fn(n, m, |i, j| entries[16 + i * 2 + j]);
+            let (a1, b1) = zoh(&a, &b, ts).unwrap();
+            let (a2, b2) = zoh(&a, &b, 2.0 * ts).unwrap();
+            let scale = 1.0 + a2.norm() + b2.norm();
+            proptest::prop_assert!((&a1 * &a1 - &a2).norm() < 1e-11 * scale);
+            proptest::prop_assert!((&a1 * &b1 + &b1 - &b2).norm() < 1e-11 * scale);
+        }
+    }
+
     #[test]
     fn mis_shaped_input_gives_none() {
         let a = DMatrix::from_element(2, 2, 0.0);
