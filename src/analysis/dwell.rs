@@ -166,11 +166,11 @@ pub fn dwell(mission: &ir::Mission) -> Result<DwellTable, Diagnostics> {
                 Diagnostic::error(
                     codes::E0305_DWELL_TOO_SHORT,
                     format!(
-                        "explorer `{name}` must be serviced every {} s, less than one sampling period",
+                        "explorer `{name}` must be serviced at least every {} s, which is less than one sampling period",
                         linalg::fmt_num(tau)
                     ),
                 )
-                .with_label(e.dbar.span, format!("κ = S_max(A)·‖x_g‖ + d̄ = {}", linalg::fmt_num(kappa)))
+                .with_label(e.dbar.span, format!("κ = S_max(A)·‖x_g‖ + dbar = {}", linalg::fmt_num(kappa)))
                 .with_help(format!(
                     "no sampled schedule meets τ = {} s with ts = {ts}: decrease `ts` below τ, \
                      increase `v_t`, or lower the disturbance bound of `{name}`",
