@@ -461,6 +461,35 @@ mod tests {
     }
 
     #[test]
+    fn defective_uncontrollable_mode_is_found_in_rotated_coordinates() {
+        // A Jordan block (λ = 0.5, size 3) that B cannot reach, hidden by a change of basis:
+        // its computed eigenvalues are perturbed, the PBH test must still see the rank drop.
+        let j = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.5, 1.0, 0.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, -1.0,
+            ],
+        );
+        let t = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                1.0, 2.0, 0.3, -1.0, 0.5, 1.0, 2.0, 0.1, -0.7, 0.2, 1.0, 0.4, 0.3, -0.2, 0.6, 1.0,
+            ],
+        );
+        let ti = t.clone().try_inverse().unwrap();
+        let a = &t * j * &ti;
+        let hidden = &t * DMatrix::from_row_slice(4, 1, &[0.0, 0.0, 0.0, 1.0]);
+        assert!(matches!(
+            solve_care(&a, &hidden, 1.0),
+            Err(CareError::NotStabilisable { eigenvalue }) if (eigenvalue.re - 0.5).abs() < 1e-3
+        ));
+        let reaching = &t * DMatrix::from_row_slice(4, 1, &[0.0, 0.0, 1.0, 1.0]);
+        assert!(solve_care(&a, &reaching, 1.0).unwrap().residual < 1e-9);
+    }
+
+    #[test]
     fn stable_uncontrolled_mode_is_stabilisable() {
         let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, 1.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
