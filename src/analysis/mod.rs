@@ -23,7 +23,7 @@ pub mod service;
 mod testing;
 pub mod theorem;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{self, ExplorerId, LinearModel, ModelId};
@@ -72,6 +72,29 @@ pub struct ExplorerModel<'a> {
     pub gain: &'a DMatrix<f64>,
     /// Φ = e^{(A − BBᵀP) T_s}.
     pub phi: &'a DMatrix<f64>,
+}
+
+impl ExplorerModel<'_> {
+    /// The estimate one sample later, x_g − Φ(x_g − x̂), when no service resets it (the
+    /// estimate follows ė₂ = (A − BBᵀP)e₂ exactly between samples). `None` on a length mismatch.
+    pub fn next_estimate(&self, x_g: &DVector<f64>, x_hat: &DVector<f64>) -> Option<DVector<f64>> {
+        let n = self.phi.nrows();
+        (x_g.len() == n && x_hat.len() == n).then(|| x_g - self.phi * (x_g - x_hat))
+    }
+
+    /// The explorer input uᵢ = K e₂ᵢ = Bᵀ P (x_g − x̂). `None` on a length mismatch.
+    pub fn input(&self, x_g: &DVector<f64>, x_hat: &DVector<f64>) -> Option<DVector<f64>> {
+        let n = self.gain.ncols();
+        (x_g.len() == n && x_hat.len() == n).then(|| self.gain * (x_g - x_hat))
+    }
+}
+
+impl Analysed {
+    /// (Ā, B̄, P, K, Φ) of explorer `e`'s model, when all of them were computed.
+    pub fn explorer_model(&self, e: ExplorerId) -> Option<ExplorerModel<'_>> {
+        let model = self.mission.explorers.get(e.index())?.model;
+        self.report.explorer_model(model)
+    }
 }
 
 impl Report {
@@ -345,6 +368,23 @@ mod tests {
             e = &e + &care.closed_loop * &e * h;
         }
         assert!((phi * start - e).norm() < 1e-2);
+    }
+
+    #[test]
+    fn estimate_converges_to_the_goal_without_services() {
+        let a = analyse(paper_mission()).unwrap();
+        let em = a.explorer_model(ExplorerId(1)).unwrap();
+        let goal = DVector::zeros(4);
+        let mut x_hat = DVector::from_row_slice(&[100.0, 150.0, 0.0, 0.0]);
+        let u0 = em.input(&goal, &x_hat).unwrap();
+        // The controller pulls towards the goal: u = Bᵀ P (x_g − x̂) points against x̂.
+        assert!(u0[0] < 0.0 && u0[1] < 0.0);
+        let start = x_hat.norm();
+        for _ in 0..200 {
+            x_hat = em.next_estimate(&goal, &x_hat).unwrap();
+        }
+        assert!(x_hat.norm() < 1e-6 * start);
+        assert!(em.next_estimate(&DVector::zeros(3), &x_hat).is_none());
     }
 
     #[test]
