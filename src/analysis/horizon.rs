@@ -4,7 +4,7 @@
 //! [`HorizonTable`] with one row per spec, in spec order.
 //!
 //! L(π) = L(⊤) = L(⊥) = 0, L(¬φ) = L(φ), L(φ₁ ∧ φ₂) = L(φ₁ ∨ φ₂) = max(L(φ₁), L(φ₂)),
-//! L(φ₁ U[j₁,j₂] φ₂) = max(L(φ₁), L(φ₂)) + j₂; `F` and `G` are `⊤ U` and `¬F¬`, so they add
+//! L(φ₁ U\[j₁,j₂\] φ₂) = max(L(φ₁), L(φ₂)) + j₂; `F` and `G` are `⊤ U` and `¬F¬`, so they add
 //! their upper bound to the length of their body. An operator without upper bound, and an
 //! unexpanded `service` (which stands for `G …`), make the length unbounded. Sums saturate at
 //! `u32::MAX` steps.
