@@ -231,6 +231,9 @@ pub struct Mission {
     pub formulas: Formulas,
     /// Named specs, indexed by [`super::SpecId`], in source order.
     pub specs: Vec<Spec>,
+    /// Relay output components (ascending) that the `service` distance ‖y₀ − ŷᵢ‖ compares, from
+    /// `service over [..];`; `None` means all of them.
+    pub service_axes: Option<Spanned<Vec<usize>>>,
 }
 
 impl Mission {

@@ -211,6 +211,7 @@ pub(super) fn structure(cx: &mut Ctx, ast: &ast::Mission) {
             _ => {}
         }
     }
+    service_axes(cx, ast);
     let relay_dim = cx.mission.relay.as_ref().map(|r| r.model.n_outputs());
     for d in &ast.decls {
         if let Decl::Region { name, shape, span } = d {
@@ -309,6 +310,8 @@ fn spanned(id: &Ident) -> Spanned<String> {
 struct Items<'a> {
     by_key: BTreeMap<&'a str, &'a Item>,
     bounds: Vec<&'a Item>,
+    /// Whether an unknown item was reported (then a "missing item" is most likely the same typo).
+    had_unknown: bool,
 }
 
 fn item_key(item: &Item) -> Option<&Ident> {
@@ -341,6 +344,7 @@ fn collect_items<'a>(cx: &mut Ctx, items: &'a [Item], kind: BlockKind) -> Items<
     let mut out = Items {
         by_key: BTreeMap::new(),
         bounds: Vec::new(),
+        had_unknown: false,
     };
     for item in items {
         let Some(key) = item_key(item) else {
@@ -371,6 +375,7 @@ fn collect_items<'a>(cx: &mut Ctx, items: &'a [Item], kind: BlockKind) -> Items<
             continue;
         }
         if !allowed.contains(&k) {
+            out.had_unknown = true;
             let help = match did_you_mean(k, allowed.iter().copied()) {
                 Some(s) => format!("did you mean `{s}`?"),
                 None => format!("a {block} block accepts {}", list(allowed)),
@@ -400,7 +405,10 @@ fn collect_items<'a>(cx: &mut Ctx, items: &'a [Item], kind: BlockKind) -> Items<
     out
 }
 
-fn missing(cx: &mut Ctx, block: &Ident, what: &str, example: &str) {
+fn missing(cx: &mut Ctx, items: &Items<'_>, block: &Ident, what: &str, example: &str) {
+    if items.had_unknown {
+        return;
+    }
     cx.error(
         Diagnostic::error(
             codes::E0216_MISSING_ITEM,
@@ -417,7 +425,7 @@ fn names_of<'a>(cx: &mut Ctx, items: &Items<'a>, block: &Ident, key: &str) -> Op
             names::distinct(cx, list, "component").then_some(list.as_slice())
         }
         _ => {
-            missing(cx, block, key, &format!("{key} a, b;"));
+            missing(cx, items, block, key, &format!("{key} a, b;"));
             None
         }
     }
@@ -432,7 +440,7 @@ fn matrix_of(
     meaning: &str,
 ) -> Option<DMatrix<f64>> {
     let Some(Item::Matrix { value, .. }) = items.by_key.get(key) else {
-        missing(cx, block, key, &format!("{key} = [..];"));
+        missing(cx, items, block, key, &format!("{key} = [..];"));
         return None;
     };
     let m = cx.matrix(value)?;
@@ -500,7 +508,7 @@ fn state_vector(cx: &mut Ctx, items: &Items<'_>, block: &Ident, n: usize) -> Opt
             return None;
         }
         None => {
-            missing(cx, block, "x0", "x0 = [..];");
+            missing(cx, items, block, "x0", "x0 = [..];");
             return None;
         }
     };
@@ -639,7 +647,7 @@ fn explorer(cx: &mut Ctx, name: &Ident, items: &Items<'_>, span: Span) -> Option
             None
         }
         None => {
-            missing(cx, name, "model", "model = NAME;");
+            missing(cx, items, name, "model", "model = NAME;");
             None
         }
     };
@@ -678,7 +686,7 @@ fn explorer(cx: &mut Ctx, name: &Ident, items: &Items<'_>, span: Span) -> Option
             None
         }
         None => {
-            missing(cx, name, "dbar", "dbar = 0.04;");
+            missing(cx, items, name, "dbar", "dbar = 0.04;");
             None
         }
     };
@@ -854,4 +862,48 @@ fn same_len(cx: &mut Ctx, a: (&DVector<f64>, Span), b: (&DVector<f64>, Span), wh
         .with_help("give both vectors one entry per output"),
     );
     false
+}
+
+/// `service over [..];`: resolved against the relay's outputs.
+fn service_axes(cx: &mut Ctx, ast: &ast::Mission) {
+    let mut seen: Option<Span> = None;
+    for d in &ast.decls {
+        let Decl::ServiceAxes { axes, span } = d else {
+            continue;
+        };
+        if let Some(prev) = seen {
+            cx.error(
+                Diagnostic::error(codes::E0217_DUPLICATE_ITEM, "`service over` is given twice")
+                    .with_label(*span, "given again here")
+                    .with_label(prev, "first given here")
+                    .with_help("the service distance has one set of axes"),
+            );
+            continue;
+        }
+        seen = Some(*span);
+        let Some(relay) = cx.mission.relay.clone() else {
+            cx.error(
+                Diagnostic::error(codes::E0221_NO_RELAY, "the mission declares no `relay`")
+                    .with_label(*span, "names relay outputs")
+                    .with_help(
+                        "`service over [..]` chooses outputs of the relay; declare the relay first",
+                    ),
+            );
+            continue;
+        };
+        if !names::distinct(cx, axes, "axis") {
+            continue;
+        }
+        let mut out = Vec::new();
+        for ax in axes {
+            match relay.model.output_index(&ax.name) {
+                Some(k) => out.push(k),
+                None => cx.error(super::eval::unknown_component(ax, &relay.model, *span)),
+            }
+        }
+        if out.len() == axes.len() {
+            out.sort_unstable();
+            cx.mission.service_axes = Some(Spanned::new(out, *span));
+        }
+    }
 }

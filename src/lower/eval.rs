@@ -176,6 +176,7 @@ impl Ctx {
             .with_label(id.span, "used here")
             .with_label(e.span, "declared here")
             .with_help("declare a constant before the constants and parameters that use it")),
+            Some(e) if e.kind == Kind::Signal && !signals => Err(not_constant(id.span)),
             Some(e) => Err(wrong_kind(id, "a number or signal", e.kind)),
             None => Err(self.unknown(
                 id,
@@ -246,7 +247,7 @@ pub(super) fn wrong_kind(id: &ast::Ident, expected: &str, found: Kind) -> Diagno
             id.name
         ),
     )
-    .with_label(id.span, format!("this is a {}", found.describe()))
+    .with_label(id.span, format!("this is {}", found.with_article()))
     .with_help(format!(
         "`{}` cannot be used here; see docs/language.md",
         id.name

@@ -100,6 +100,7 @@ impl Ctx {
                 flatten(f, is_and, &mut parts);
                 let ids: Vec<Option<FormulaId>> = parts.iter().map(|p| self.formula(p)).collect();
                 let ids: Vec<FormulaId> = ids.into_iter().collect::<Option<_>>()?;
+                let ids = self.splice(ids, is_and);
                 let kind = if is_and { K::And(ids) } else { K::Or(ids) };
                 Some(self.node(kind, sp, Origin::Direct))
             }
@@ -111,7 +112,7 @@ impl Ctx {
                 let (na, ids) = (na?, ids.into_iter().collect::<Option<Vec<_>>>()?);
                 let not = self.node(K::Not(na), a.span, Origin::Indirect);
                 let mut all = vec![not];
-                all.extend(ids);
+                all.extend(self.splice(ids, false));
                 Some(self.node(K::Or(all), sp, Origin::Indirect))
             }
             FormulaKind::Until { lhs, rhs, interval } => {
@@ -217,6 +218,20 @@ impl Ctx {
                 ))
             }
         }
+    }
+
+    /// Replaces operands that are themselves `&` (or `|`) nodes, e.g. from a `let`, by their
+    /// operands, so conjunctions and disjunctions are flat.
+    fn splice(&self, ids: Vec<FormulaId>, is_and: bool) -> Vec<FormulaId> {
+        let mut out = Vec::with_capacity(ids.len());
+        for id in ids {
+            match self.mission.formulas.kind(id) {
+                K::And(cs) if is_and => out.extend(cs.iter().copied()),
+                K::Or(cs) if !is_and => out.extend(cs.iter().copied()),
+                _ => out.push(id),
+            }
+        }
+        out
     }
 
     fn dist(

@@ -4,7 +4,7 @@
 //! every name resolved to a typed id, every matrix shape-checked against the declared components,
 //! constants folded, intervals converted to steps, `->` desugared and `&`/`|` flattened — or the
 //! E02xx diagnostics of every defect found (errors accumulate: one bad declaration does not hide
-//! the next). Warnings (W0224) travel with the result.
+//! the next) and are returned in source order. Warnings (W0224) travel with the result.
 //!
 //! The passes run in a fixed order so that forward references work where they make sense:
 //! names of every declaration are registered first; then constants and parameters (in source
@@ -58,6 +58,15 @@ impl Kind {
             Kind::Spec => "spec",
         }
     }
+
+    fn with_article(self) -> String {
+        let d = self.describe();
+        if d.starts_with(['a', 'e', 'i', 'o', 'u']) {
+            format!("an {d}")
+        } else {
+            format!("a {d}")
+        }
+    }
 }
 
 /// A registered name: its kind and the span of its declaration.
@@ -107,12 +116,16 @@ pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
     decls::structure(&mut cx, ast);
     decls::explorers(&mut cx, ast);
     formula::specs(&mut cx, ast);
-    if cx.diags.has_errors() {
-        Err(cx.diags)
+    let mut all = cx.diags.into_vec();
+    all.sort_by_key(|d| d.labels.first().map_or(usize::MAX, |l| l.span.start));
+    let mut diags = Diagnostics::new();
+    all.into_iter().for_each(|d| diags.push(d));
+    if diags.has_errors() {
+        Err(diags)
     } else {
         Ok(Lowered {
             mission: cx.mission,
-            warnings: cx.diags,
+            warnings: diags,
         })
     }
 }

@@ -23,7 +23,7 @@ pub(super) fn register(cx: &mut Ctx, ast: &ast::Mission) {
             Decl::Region { name, .. } => add(cx, name, Kind::Region),
             Decl::Let { name, .. } => add(cx, name, Kind::Let),
             Decl::Spec { name, .. } => add(cx, name, Kind::Spec),
-            Decl::Param { .. } | Decl::Goal { .. } => {}
+            Decl::Param { .. } | Decl::Goal { .. } | Decl::ServiceAxes { .. } => {}
         }
     }
 }
@@ -37,7 +37,7 @@ fn add(cx: &mut Ctx, name: &Ident, kind: Kind) {
                 format!("`{}` is declared twice", name.name),
             )
             .with_label(name.span, format!("second declaration of `{}`", name.name))
-            .with_label(prev.span, format!("first declared here as a {}", prev.kind.describe()))
+            .with_label(prev.span, format!("first declared here as {}", prev.kind.with_article()))
             .with_help("constants, models, explorers, signals, regions, lets and specs share one namespace; rename one of them"),
         );
         return;

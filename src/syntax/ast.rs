@@ -375,6 +375,13 @@ pub enum Decl {
         /// The whole declaration.
         span: Span,
     },
+    /// `service over [a, b];`: the output axes the service distance compares.
+    ServiceAxes {
+        /// Axis names (relay output components).
+        axes: Vec<Ident>,
+        /// The whole declaration.
+        span: Span,
+    },
     /// `let NAME = φ;`
     Let {
         /// Name.

@@ -174,6 +174,7 @@ fn describe(r: Rule) -> &'static str {
         | Rule::matrix_key
         | Rule::bounds_item
         | Rule::value_item
+        | Rule::model_key
         | Rule::value => "a block item",
         Rule::box_center | Rule::box_corners | Rule::ball | Rule::poly => "a region shape",
         Rule::EOI => "end of input",

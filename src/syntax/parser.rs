@@ -86,6 +86,15 @@ fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
             value: vector(next(&mut it, sp, "goal")?)?,
             span: sp,
         },
+        Rule::service_decl => {
+            let _kw = next(&mut it, sp, "service")?;
+            let axes = next(&mut it, sp, "axes")?;
+            let asp = span(&axes);
+            Decl::ServiceAxes {
+                axes: names(next(&mut axes.into_inner(), asp, "axes")?),
+                span: sp,
+            }
+        }
         Rule::let_decl | Rule::spec_decl => {
             let name = ident(next(&mut it, sp, "name")?);
             let formula = formula(next(&mut it, sp, "formula")?)?;
@@ -349,7 +358,10 @@ fn time(p: Pair<'_, Rule>) -> Res<Time> {
 }
 
 fn optional_interval(p: Pair<'_, Rule>) -> Res<Option<Interval>> {
-    p.into_inner().next().map(interval).transpose()
+    p.into_inner()
+        .find(|q| q.as_rule() == Rule::interval)
+        .map(interval)
+        .transpose()
 }
 
 fn formula(p: Pair<'_, Rule>) -> Res<Formula> {

@@ -1,0 +1,109 @@
+//! `mtlc check FILE [--spec NAME] [--format text|json]`: parse, lower and analyse a mission.
+
+use std::io::{self, Write};
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+
+use super::{Exit, Renderer, Source, failure, front, select_spec};
+use crate::analysis;
+
+/// Arguments of `mtlc check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The mission file.
+    pub file: PathBuf,
+    /// Check only this spec.
+    #[arg(long)]
+    pub spec: Option<String>,
+    /// Output format of the report.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: ReportFormat,
+}
+
+/// Output format of the `check` report.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ReportFormat {
+    /// Human-readable tables.
+    Text,
+    /// One JSON document.
+    Json,
+}
+
+pub(super) fn run(
+    a: &CheckArgs,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    let Some(src) = Source::read(&a.file, err)? else {
+        return Ok(Exit::Usage);
+    };
+    let lowered = match front(&src.text) {
+        Ok(l) => l,
+        Err(d) => {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(failure(&d));
+        }
+    };
+    err.write_all(r.render(&lowered.warnings, &src.name, &src.text).as_bytes())?;
+    let mut mission = lowered.mission;
+    if let Some(name) = &a.spec {
+        if let Err(d) = select_spec(&mut mission, name) {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(Exit::Usage);
+        }
+    }
+    let analysed = match analysis::analyse(mission) {
+        Ok(x) => x,
+        Err(d) => {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(failure(&d));
+        }
+    };
+    err.write_all(
+        r.render(&analysed.warnings, &src.name, &src.text)
+            .as_bytes(),
+    )?;
+    let m = &analysed.mission;
+    let specs: Vec<&str> = m.specs.iter().map(|s| s.name.value.as_str()).collect();
+    match a.format {
+        ReportFormat::Text => {
+            writeln!(out, "`{}` is valid", src.name)?;
+            if let Some(relay) = &m.relay {
+                writeln!(
+                    out,
+                    "  relay: {} states, {} inputs, {} outputs",
+                    relay.model.n_states(),
+                    relay.model.n_inputs(),
+                    relay.model.n_outputs()
+                )?;
+            }
+            let explorers: Vec<&str> = m.explorers.iter().map(|e| e.name.value.as_str()).collect();
+            let regions: Vec<&str> = m.regions.iter().map(|x| x.name.value.as_str()).collect();
+            let signals: Vec<&str> = m.signals.iter().map(|x| x.name.value.as_str()).collect();
+            for (title, list) in [
+                ("explorers", explorers),
+                ("signals", signals),
+                ("regions", regions),
+                ("specs", specs),
+            ] {
+                if !list.is_empty() {
+                    writeln!(out, "  {title}: {}", list.join(", "))?;
+                }
+            }
+            out.write_all(analysed.report.render_text().as_bytes())?;
+        }
+        ReportFormat::Json => {
+            let doc = serde_json::json!({
+                "file": src.name,
+                "valid": true,
+                "specs": specs,
+                "report": analysed.report,
+            });
+            let text = serde_json::to_string_pretty(&doc).map_err(io::Error::other)?;
+            writeln!(out, "{text}")?;
+        }
+    }
+    Ok(Exit::Valid)
+}

@@ -1,0 +1,195 @@
+//! The `mtlc` command line: argument parsing, the front-end pipeline and diagnostic rendering.
+//!
+//! Consumes: command-line arguments and the files they name. Produces: text on the given output
+//! and error streams and an [`Exit`] status. [`run`] is the whole program, so tests run it
+//! in-process; `main.rs` only forwards the process arguments and streams.
+
+mod check;
+mod debug;
+pub mod render;
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::path::Path;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::diag::{Diagnostics, codes};
+use crate::{ir, lower, syntax};
+
+pub use render::Renderer;
+
+/// The process exit status of `mtlc`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// 0: the input is valid.
+    Valid,
+    /// 1: the input is invalid (a syntax, name, shape or analysis error).
+    Invalid,
+    /// 2: the command line is wrong or a file cannot be read.
+    Usage,
+    /// 3: an internal error (a bug in mtlc).
+    Internal,
+}
+
+impl Exit {
+    /// The numeric exit code (4 and 5 are reserved for "infeasible" and "solver failure").
+    pub fn code(self) -> u8 {
+        match self {
+            Exit::Valid => 0,
+            Exit::Invalid => 1,
+            Exit::Usage => 2,
+            Exit::Internal => 3,
+        }
+    }
+}
+
+/// How diagnostics are rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ErrorFormat {
+    /// Graphical, with the source excerpt underlined.
+    Human,
+    /// Plain narrated text (screen readers, logs).
+    Plain,
+    /// One JSON object per diagnostic, one per line.
+    Json,
+}
+
+/// When to use colour in human-readable diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Color {
+    /// Colour when standard error is a terminal and `NO_COLOR` is unset.
+    Auto,
+    /// Always colour.
+    Always,
+    /// Never colour.
+    Never,
+}
+
+/// Compiler and checker for MTL relay–explorer missions.
+#[derive(Debug, Parser)]
+#[command(name = "mtlc", version, about)]
+pub struct Cli {
+    /// How diagnostics are rendered.
+    #[arg(
+        long,
+        global = true,
+        value_enum,
+        env = "MTLC_ERROR_FORMAT",
+        default_value = "human"
+    )]
+    pub error_format: ErrorFormat,
+    /// When to colour diagnostics.
+    #[arg(long, global = true, value_enum, default_value = "auto")]
+    pub color: Color,
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Parse, lower and analyse a mission and print the report.
+    Check(check::CheckArgs),
+    /// Print intermediate representations (unstable: the output may change at any time).
+    #[command(subcommand)]
+    Debug(debug::DebugCommand),
+}
+
+/// Runs `mtlc` with `args` (including the program name), writing to `out` and `err`.
+pub fn run<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> Exit
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let text = e.render().to_string();
+            return if e.use_stderr() {
+                let _ = write!(err, "{text}");
+                Exit::Usage
+            } else {
+                let _ = write!(out, "{text}");
+                Exit::Valid
+            };
+        }
+    };
+    let renderer = Renderer::new(cli.error_format, cli.color);
+    let result = match &cli.command {
+        Command::Check(a) => check::run(a, &renderer, out, err),
+        Command::Debug(d) => debug::run(d, &renderer, out, err),
+    };
+    result.unwrap_or(Exit::Internal)
+}
+
+/// A mission file read from disk.
+pub struct Source {
+    /// The name shown in diagnostics (the path as given).
+    pub name: String,
+    /// The text.
+    pub text: String,
+}
+
+impl Source {
+    /// Reads `path`; on failure writes a message to `err`.
+    fn read(path: &Path, err: &mut dyn Write) -> std::io::Result<Option<Source>> {
+        match std::fs::read_to_string(path) {
+            Ok(text) => Ok(Some(Source {
+                name: path.display().to_string(),
+                text,
+            })),
+            Err(e) => {
+                writeln!(err, "error: cannot read `{}`: {e}", path.display())?;
+                Ok(None)
+            }
+        }
+    }
+}
+
+/// Parses and lowers `src`: the mission and its warnings, or every diagnostic found.
+pub fn front(src: &str) -> Result<lower::Lowered, Diagnostics> {
+    let ast = syntax::parse(src)?;
+    lower::lower(&ast)
+}
+
+/// The exit status for a failed stage: internal if any diagnostic is a bug, invalid otherwise.
+fn failure(diags: &Diagnostics) -> Exit {
+    if diags.iter().any(|d| d.code == codes::E0000_BUG) {
+        Exit::Internal
+    } else {
+        Exit::Invalid
+    }
+}
+
+/// Keeps only the spec called `name`, or returns the E0222 diagnostic.
+fn select_spec(mission: &mut ir::Mission, name: &str) -> Result<(), Diagnostics> {
+    if mission.spec(name).is_some() {
+        mission.specs.retain(|s| s.name.value == name);
+        return Ok(());
+    }
+    let names: Vec<&str> = mission
+        .specs
+        .iter()
+        .map(|s| s.name.value.as_str())
+        .collect();
+    let help = match lower::did_you_mean(name, names.iter().copied()) {
+        Some(s) => format!("did you mean `{s}`?"),
+        None if names.is_empty() => "the mission declares no spec".to_string(),
+        None => format!(
+            "the specs are {}",
+            names
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    Err(crate::diag::Diagnostic::error(
+        codes::E0222_UNKNOWN_SPEC,
+        format!("the mission has no spec `{name}`"),
+    )
+    .with_help(help)
+    .into())
+}

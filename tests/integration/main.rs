@@ -1,0 +1,27 @@
+//! Integration tests: corpus snapshots per stage, diagnostics of bad inputs, the CLI run
+//! in-process, and a no-panic property over random and mutated inputs.
+
+#![allow(
+    clippy::unwrap_used,
+    reason = "test code: a failed unwrap is a failed test"
+)]
+
+mod cli;
+mod corpus;
+mod diagnostics;
+mod no_panic;
+
+use mtlc::cli::{Color, ErrorFormat, Renderer};
+use mtlc::diag::Diagnostics;
+
+/// Renders diagnostics as the snapshots show them: graphical, no colour, width 80, no urls.
+pub fn render(diags: &Diagnostics, name: &str, src: &str) -> String {
+    Renderer::new(ErrorFormat::Human, Color::Never).render(diags, name, src)
+}
+
+/// The file name of `path` (snapshots must not depend on where the repository lives).
+pub fn file_name(path: &std::path::Path) -> String {
+    path.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
