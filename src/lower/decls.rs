@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::eval::{list, wrong_kind};
+use super::eval::{entries, list, wrong_kind};
 use super::{Ctx, Kind, did_you_mean, names};
 use crate::diag::{Diagnostic, Span, codes};
 use crate::ir::{self, Range, Spanned};
@@ -194,6 +194,7 @@ pub(super) fn structure(cx: &mut Ctx, ast: &ast::Mission) {
                     continue;
                 }
                 relay_span = Some(name.span);
+                cx.relay_declared = true;
                 let items = collect_items(cx, items, BlockKind::Relay);
                 if let Some(r) = relay(cx, name, &items, *span) {
                     cx.mission.relay = Some(r);
@@ -281,13 +282,13 @@ pub(super) fn explorers(cx: &mut Ctx, ast: &ast::Mission) {
                             Diagnostic::error(
                                 codes::E0204_SHAPE,
                                 format!(
-                                    "`goal` has {} entries but model `{}` has {} states",
-                                    g.len(),
+                                    "`goal` has {} but model `{}` has {} states",
+                                    entries(g.len()),
                                     m.name.value,
                                     m.n_states()
                                 ),
                             )
-                            .with_label(value.span, format!("{} entries", g.len()))
+                            .with_label(value.span, entries(g.len()))
                             .with_label(m.name.span, format!("{} states", m.n_states()))
                             .with_help("the goal x_g is a state of the explorer models"),
                         );
@@ -518,12 +519,12 @@ fn state_vector(cx: &mut Ctx, items: &Items<'_>, block: &Ident, n: usize) -> Opt
             Diagnostic::error(
                 codes::E0204_SHAPE,
                 format!(
-                    "`x0` of `{}` has {} entries but there are {n} states",
+                    "`x0` of `{}` has {} but there are {n} states",
                     block.name,
-                    x0.len()
+                    entries(x0.len())
                 ),
             )
-            .with_label(value.span, format!("{} entries", x0.len()))
+            .with_label(value.span, entries(x0.len()))
             .with_help("give one initial value per state component, in declaration order"),
         );
         return None;
@@ -815,7 +816,7 @@ fn region_kind(cx: &mut Ctx, shape: &Shape, relay_dim: Option<usize>) -> Option<
                         ),
                     )
                     .with_label(h.span, format!("{} rows", hm.nrows()))
-                    .with_label(rhs.span, format!("{} entries", hv.len()))
+                    .with_label(rhs.span, entries(hv.len()))
                     .with_help("the polytope is {y : Hy <= h}: one entry of `h` per row of `H`"),
                 );
                 return None;
@@ -857,8 +858,8 @@ fn same_len(cx: &mut Ctx, a: (&DVector<f64>, Span), b: (&DVector<f64>, Span), wh
                 b.0.len()
             ),
         )
-        .with_label(a.1, format!("{} entries", a.0.len()))
-        .with_label(b.1, format!("{} entries", b.0.len()))
+        .with_label(a.1, entries(a.0.len()))
+        .with_label(b.1, entries(b.0.len()))
         .with_help("give both vectors one entry per output"),
     );
     false

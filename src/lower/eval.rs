@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{Ctx, Kind, did_you_mean};
+use super::{Ctx, Kind, already_reported, did_you_mean};
 use crate::diag::{Diagnostic, Span, codes};
 use crate::ir::{self, SignalRef};
 use crate::syntax::ast::{self, BinOp, Expr, ExprKind, PointKind};
@@ -76,10 +76,10 @@ impl Ctx {
             self.error(
                 Diagnostic::error(
                     codes::E0205_RAGGED,
-                    format!("matrix row {} has {} entries but row 1 has {ncols}", i + 1, r.len()),
+                    format!("matrix row {} has {} but row 1 has {ncols}", i + 1, entries(r.len())),
                 )
-                .with_label(m.rows[i].span, format!("{} entries", r.len()))
-                .with_label(m.rows[0].span, format!("{ncols} entries"))
+                .with_label(m.rows[i].span, entries(r.len()))
+                .with_label(m.rows[0].span, entries(ncols))
                 .with_help("every row of a matrix literal needs the same number of entries; rows are separated by `;`"),
             );
             return None;
@@ -194,6 +194,7 @@ impl Ctx {
         match &p.kind {
             PointKind::Relay => match &self.mission.relay {
                 Some(r) => Ok((ir::PosRef::Relay, &r.model)),
+                None if self.relay_declared => Err(already_reported()),
                 None => Err(Diagnostic::error(codes::E0221_NO_RELAY, "the mission declares no `relay`")
                     .with_label(p.span, "reads the relay")
                     .with_help("declare the agent with `relay { states ..; inputs ..; outputs ..; A = ..; B = ..; C = ..; x0 = ..; }`, or use plain signals")),
@@ -201,6 +202,7 @@ impl Ctx {
             PointKind::Est(e) | PointKind::Pos(e) => {
                 let Some(x) = self.explorers.get(&e.name) else {
                     return Err(match self.names.get(&e.name) {
+                        Some(entry) if entry.kind == Kind::Explorer => already_reported(),
                         Some(entry) => wrong_kind(e, "an explorer", entry.kind),
                         None => self.unknown(e, "an explorer", &[Kind::Explorer]),
                     });
@@ -297,4 +299,13 @@ pub(super) fn list(names: &[&str]) -> String {
         .map(|n| format!("`{n}`"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `1 entry`, `3 entries`.
+pub(super) fn entries(n: usize) -> String {
+    if n == 1 {
+        "1 entry".to_string()
+    } else {
+        format!("{n} entries")
+    }
 }

@@ -13,8 +13,8 @@ const STEP_EPS: f64 = 1e-9;
 pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
     for d in &ast.decls {
         match d {
-            Decl::Let { name, formula, .. } => {
-                if let Some(id) = cx.formula(formula) {
+            Decl::Let { name, formula, .. } => match cx.formula(formula) {
+                Some(id) => {
                     if cx
                         .names
                         .get(&name.name)
@@ -23,7 +23,10 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
                         cx.lets.insert(name.name.clone(), id);
                     }
                 }
-            }
+                None => {
+                    cx.failed.insert(name.name.clone());
+                }
+            },
             Decl::Spec {
                 name,
                 formula,
@@ -73,6 +76,9 @@ impl Ctx {
             FormulaKind::LetRef(id) => {
                 if let Some(f) = self.lets.get(&id.name) {
                     return Some(*f);
+                }
+                if self.failed.contains(&id.name) {
+                    return None;
                 }
                 let d = match self.names.get(&id.name) {
                     Some(e) if e.kind == Kind::Let => Diagnostic::error(
@@ -319,6 +325,18 @@ impl Ctx {
         let Some(i) = i else {
             return Some(ir::Interval::unbounded(0));
         };
+        if (i.lo.seconds || i.hi.seconds) && self.mission.params.ts.is_none() {
+            let at = if i.lo.seconds { i.lo.span } else { i.hi.span };
+            self.error(
+                Diagnostic::error(
+                    codes::E0207_NO_TS,
+                    "interval in seconds but the mission has no `Ts`",
+                )
+                .with_label(at, "in seconds")
+                .with_help("declare the sampling period, e.g. `param Ts = 0.5;`, or give the interval in steps"),
+            );
+            return None;
+        }
         let lo = self.time(&i.lo);
         let hi = self.time(&i.hi);
         let (lo, hi) = (lo?, hi?);
@@ -408,17 +426,8 @@ impl Ctx {
                 steps: v,
             });
         }
-        let Some(ts) = self.mission.params.ts.as_ref().map(|t| t.value) else {
-            self.error(
-                Diagnostic::error(
-                    codes::E0207_NO_TS,
-                    "interval in seconds but the mission has no `Ts`",
-                )
-                .with_label(t.span, "in seconds")
-                .with_help("declare the sampling period, e.g. `param Ts = 0.5;`, or give the interval in steps"),
-            );
-            return None;
-        };
+        // `interval` reported a missing `Ts` before converting any end.
+        let ts = self.mission.params.ts.as_ref()?.value;
         Some(Time {
             written: v,
             steps: v / ts,

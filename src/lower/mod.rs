@@ -17,7 +17,7 @@ mod formula;
 mod names;
 mod suggest;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir;
@@ -86,14 +86,27 @@ struct Ctx {
     signals: BTreeMap<String, ir::SignalId>,
     regions: BTreeMap<String, ir::RegionId>,
     lets: BTreeMap<String, ir::FormulaId>,
+    /// Names whose declaration failed to lower (their errors are already reported).
+    failed: BTreeSet<String>,
+    /// Whether a `relay` block was written (even if it failed to lower).
+    relay_declared: bool,
     mission: ir::Mission,
     diags: Diagnostics,
 }
 
 impl Ctx {
+    /// Records an error, unless it is [`already_reported`].
     fn error(&mut self, d: Diagnostic) {
-        self.diags.push(d);
+        if !d.message.is_empty() {
+            self.diags.push(d);
+        }
     }
+}
+
+/// The error of a use whose declaration failed to lower: its cause was reported at the
+/// declaration, so [`Ctx::error`] drops it (one defect, one diagnostic).
+fn already_reported() -> Diagnostic {
+    Diagnostic::error(crate::diag::codes::E0000_BUG, "")
 }
 
 /// Lowers a parsed mission to the IR; on failure returns every diagnostic found (errors and
@@ -108,6 +121,8 @@ pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
         signals: BTreeMap::new(),
         regions: BTreeMap::new(),
         lets: BTreeMap::new(),
+        failed: BTreeSet::new(),
+        relay_declared: false,
         mission: ir::Mission::default(),
         diags: Diagnostics::new(),
     };

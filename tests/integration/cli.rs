@@ -97,3 +97,8 @@ fn debug_parse_prints_the_tree() {
     assert!(text.contains("Signal {"), "{text}");
     assert!(text.contains("Until {"), "{text}");
 }
+
+#[test]
+fn check_renders_warnings() {
+    insta::assert_snapshot!(mtlc(&["check", "tests/fixtures/ok/inexact_seconds.mtl"]));
+}

@@ -6,12 +6,15 @@ use mtlc::ir::print;
 
 fn lowered_ir(path: &Path) -> String {
     let src = std::fs::read_to_string(path).unwrap();
+    let name = crate::file_name(path);
     match mtlc::cli::front(&src) {
-        Ok(l) => {
-            assert!(l.warnings.is_empty(), "{:?}", l.warnings);
-            print::mission(&l.mission)
-        }
-        Err(d) => panic!("{}", crate::render(&d, &crate::file_name(path), &src)),
+        Ok(l) if l.warnings.is_empty() => print::mission(&l.mission),
+        Ok(l) => format!(
+            "{}--- warnings\n{}",
+            print::mission(&l.mission),
+            crate::render(&l.warnings, &name, &src)
+        ),
+        Err(d) => panic!("{}", crate::render(&d, &name, &src)),
     }
 }
 

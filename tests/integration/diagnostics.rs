@@ -172,3 +172,49 @@ fn codes_are_unique_and_registered() {
         );
     }
 }
+
+#[test]
+fn uses_of_failed_declarations_are_not_reported_again() {
+    let bad_relay = RELAY.replace("C = [1, 0]", "C = [1]");
+    let src = format!("{bad_relay}spec s = G (relay.p >= 0);");
+    let codes: Vec<&str> = diagnose(&src).iter().map(|d| d.code.as_str()).collect();
+    assert_eq!(codes, ["E0204"]);
+    let src = "signal x;\nlet a = G (x > y);\nspec s = a & F (x > 1);";
+    let codes: Vec<&str> = diagnose(src).iter().map(|d| d.code.as_str()).collect();
+    assert_eq!(codes, ["E0201"]);
+}
+
+#[test]
+fn explorer_points_and_distances() {
+    let model =
+        "model m { states p, v; inputs u; outputs p; A = [0, 1; 0, 0]; B = [0; 1]; C = [1, 0]; }\n";
+    let ex = "explorer e { model = m; x0 = [1, 0]; dbar = 0.1; }\n";
+    let base = format!("{RELAY}{model}{ex}");
+    expect_err(&format!("{base}spec s = G (est(f).p > 0);"), "E0201", "f");
+    expect_err(&format!("{base}spec s = G (est(m).p > 0);"), "E0203", "m");
+    expect_err(
+        &format!("{base}spec s = G (dist[q](relay, pos(e)) <= 1);"),
+        "E0213",
+        "q",
+    );
+    expect_err(
+        &format!("{base}spec s = G (dist(relay, pos(e)) <= -1);"),
+        "E0219",
+        "-1",
+    );
+    expect_err(
+        &format!("{base}spec s = G (dist[p, p](relay, pos(e)) <= 1);"),
+        "E0202",
+        "p",
+    );
+    let ok = mtlc::cli::front(&format!(
+        "{base}spec s = G (est(e).p - 2 * pos(e).p + relay.p * 3 > 1);"
+    ))
+    .unwrap();
+    let m = ok.mission;
+    let atom = &m.formulas.atoms()[0].kind;
+    assert_eq!(
+        mtlc::ir::print::atom(&m, atom),
+        "3.0000*relay.p + est(e).p - 2.0000*pos(e).p > 1.0000"
+    );
+}
