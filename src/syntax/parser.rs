@@ -2,7 +2,7 @@
 //! unexpected shape is reported as an internal error, never a panic.
 
 use pest::Parser as _;
-use pest::iterators::{Pair, Pairs};
+use pest::iterators::Pair;
 
 use super::ast::*;
 use super::errors;
@@ -23,7 +23,7 @@ pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
     };
     let file = pairs.next().ok_or_else(|| bug(Span::default(), "file"))?;
     let mut decls = Vec::new();
-    for pair in file.into_inner() {
+    for pair in inner(file) {
         if pair.as_rule() == Rule::EOI {
             break;
         }
@@ -45,8 +45,31 @@ fn bug(span: Span, what: &str) -> Diagnostic {
     .with_help("this is a bug in mtlc; please report it with the input file")
 }
 
-fn next<'a>(it: &mut Pairs<'a, Rule>, at: Span, what: &str) -> Res<Pair<'a, Rule>> {
+fn next<'a>(
+    it: &mut impl Iterator<Item = Pair<'a, Rule>>,
+    at: Span,
+    what: &str,
+) -> Res<Pair<'a, Rule>> {
     it.next().ok_or_else(|| bug(at, what))
+}
+
+/// The children of `p` without punctuation (`=`, braces, brackets, parentheses, commas, `;`),
+/// which the grammar names only so that syntax errors can say which one was expected.
+fn inner(p: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    p.into_inner().filter(|q| {
+        !matches!(
+            q.as_rule(),
+            Rule::eq
+                | Rule::lbrace
+                | Rule::rbrace
+                | Rule::lparen
+                | Rule::rparen
+                | Rule::lbrack
+                | Rule::rbrack
+                | Rule::comma
+                | Rule::semi
+        )
+    })
 }
 
 fn ident(p: Pair<'_, Rule>) -> Ident {
@@ -59,7 +82,7 @@ fn ident(p: Pair<'_, Rule>) -> Ident {
 fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
     let sp = span(&p);
     let rule = p.as_rule();
-    let mut it = p.into_inner();
+    let mut it = inner(p);
     Ok(match rule {
         Rule::const_decl | Rule::param_decl => {
             let name = ident(next(&mut it, sp, "name")?);
@@ -91,7 +114,7 @@ fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
             let axes = next(&mut it, sp, "axes")?;
             let asp = span(&axes);
             Decl::ServiceAxes {
-                axes: names(next(&mut axes.into_inner(), asp, "axes")?),
+                axes: names(next(&mut inner(axes), asp, "axes")?),
                 span: sp,
             }
         }
@@ -141,13 +164,13 @@ fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
 }
 
 fn names(p: Pair<'_, Rule>) -> Vec<Ident> {
-    p.into_inner().map(ident).collect()
+    inner(p).map(ident).collect()
 }
 
 fn item(p: Pair<'_, Rule>) -> Res<Item> {
     let sp = span(&p);
     let rule = p.as_rule();
-    let mut it = p.into_inner();
+    let mut it = inner(p);
     Ok(match rule {
         Rule::names_item => Item::Names {
             key: ident(next(&mut it, sp, "key")?),
@@ -164,7 +187,7 @@ fn item(p: Pair<'_, Rule>) -> Res<Item> {
             let _in = next(&mut it, sp, "in")?;
             let r = next(&mut it, sp, "range")?;
             let rsp = span(&r);
-            let mut ri = r.into_inner();
+            let mut ri = inner(r);
             let lo = expr(next(&mut ri, rsp, "lo")?)?;
             let hi = expr(next(&mut ri, rsp, "hi")?)?;
             Item::Bounds {
@@ -176,7 +199,7 @@ fn item(p: Pair<'_, Rule>) -> Res<Item> {
         Rule::value_item => {
             let key = ident(next(&mut it, sp, "key")?);
             let v = next(&mut it, sp, "value")?;
-            let inner = next(&mut v.into_inner(), sp, "value")?;
+            let inner = next(&mut inner(v), sp, "value")?;
             let value = if inner.as_rule() == Rule::vector {
                 Value::Vector(vector(inner)?)
             } else {
@@ -195,7 +218,7 @@ fn item(p: Pair<'_, Rule>) -> Res<Item> {
 fn shape(p: Pair<'_, Rule>) -> Res<Shape> {
     let sp = span(&p);
     let rule = p.as_rule();
-    let mut it = p.into_inner();
+    let mut it = inner(p);
     Ok(match rule {
         Rule::box_center => Shape::BoxCenter {
             center: vector(next(&mut it, sp, "center")?)?,
@@ -219,13 +242,13 @@ fn shape(p: Pair<'_, Rule>) -> Res<Shape> {
 
 fn vector(p: Pair<'_, Rule>) -> Res<Vector> {
     let sp = span(&p);
-    let items = p.into_inner().map(expr).collect::<Res<Vec<_>>>()?;
+    let items = inner(p).map(expr).collect::<Res<Vec<_>>>()?;
     Ok(Vector { items, span: sp })
 }
 
 fn matrix(p: Pair<'_, Rule>) -> Res<Matrix> {
     let sp = span(&p);
-    let rows = p.into_inner().map(vector).collect::<Res<Vec<_>>>()?;
+    let rows = inner(p).map(vector).collect::<Res<Vec<_>>>()?;
     Ok(Matrix { rows, span: sp })
 }
 
@@ -233,7 +256,7 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
     let sp = span(&p);
     match p.as_rule() {
         Rule::expr | Rule::term => {
-            let mut it = p.into_inner();
+            let mut it = inner(p);
             let mut acc = expr(next(&mut it, sp, "operand")?)?;
             while let Some(op) = it.next() {
                 let op = match op.as_rule() {
@@ -257,15 +280,15 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
         }
         Rule::factor => {
             let mut negs = Vec::new();
-            let mut inner = None;
-            for q in p.into_inner() {
+            let mut operand = None;
+            for q in inner(p) {
                 if q.as_rule() == Rule::neg {
                     negs.push(span(&q));
                 } else {
-                    inner = Some(expr(q)?);
+                    operand = Some(expr(q)?);
                 }
             }
-            let mut acc = inner.ok_or_else(|| bug(sp, "factor"))?;
+            let mut acc = operand.ok_or_else(|| bug(sp, "factor"))?;
             for n in negs.into_iter().rev() {
                 let span = n.join(acc.span);
                 acc = Expr {
@@ -276,7 +299,7 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
             Ok(acc)
         }
         Rule::primary => {
-            let q = next(&mut p.into_inner(), sp, "primary")?;
+            let q = next(&mut inner(p), sp, "primary")?;
             match q.as_rule() {
                 Rule::number => {
                     let v = q.as_str().parse::<f64>().ok().filter(|v| v.is_finite());
@@ -298,7 +321,7 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
                     span: sp,
                 }),
                 Rule::signal_ref => {
-                    let mut it = q.into_inner();
+                    let mut it = inner(q);
                     let point = point(next(&mut it, sp, "point")?)?;
                     let component = ident(next(&mut it, sp, "component")?);
                     Ok(Expr {
@@ -319,11 +342,11 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
 
 fn point(p: Pair<'_, Rule>) -> Res<Point> {
     let sp = span(&p);
-    let q = next(&mut p.into_inner(), sp, "point")?;
+    let q = next(&mut inner(p), sp, "point")?;
     let kind = match q.as_rule() {
         Rule::relay_kw => PointKind::Relay,
-        Rule::est_point => PointKind::Est(ident(next(&mut q.into_inner(), sp, "explorer")?)),
-        Rule::pos_point => PointKind::Pos(ident(next(&mut q.into_inner(), sp, "explorer")?)),
+        Rule::est_point => PointKind::Est(ident(next(&mut inner(q), sp, "explorer")?)),
+        Rule::pos_point => PointKind::Pos(ident(next(&mut inner(q), sp, "explorer")?)),
         _ => return Err(bug(sp, "point")),
     };
     Ok(Point { kind, span: sp })
@@ -340,7 +363,7 @@ fn cmp(p: &Pair<'_, Rule>) -> Cmp {
 
 fn interval(p: Pair<'_, Rule>) -> Res<Interval> {
     let sp = span(&p);
-    let mut it = p.into_inner();
+    let mut it = inner(p);
     let lo = time(next(&mut it, sp, "interval start")?)?;
     let hi = time(next(&mut it, sp, "interval end")?)?;
     Ok(Interval { lo, hi, span: sp })
@@ -348,7 +371,7 @@ fn interval(p: Pair<'_, Rule>) -> Res<Interval> {
 
 fn time(p: Pair<'_, Rule>) -> Res<Time> {
     let sp = span(&p);
-    let mut it = p.into_inner();
+    let mut it = inner(p);
     let value = expr(next(&mut it, sp, "time")?)?;
     Ok(Time {
         value,
@@ -358,7 +381,7 @@ fn time(p: Pair<'_, Rule>) -> Res<Time> {
 }
 
 fn optional_interval(p: Pair<'_, Rule>) -> Res<Option<Interval>> {
-    p.into_inner()
+    inner(p)
         .find(|q| q.as_rule() == Rule::interval)
         .map(interval)
         .transpose()
@@ -368,7 +391,7 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
     let sp = span(&p);
     match p.as_rule() {
         Rule::formula => {
-            let mut it = p.into_inner();
+            let mut it = inner(p);
             let lhs = formula(next(&mut it, sp, "formula")?)?;
             match it.next() {
                 None => Ok(lhs),
@@ -383,7 +406,7 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
         }
         Rule::disj | Rule::conj => {
             let is_or = p.as_rule() == Rule::disj;
-            let mut parts = p.into_inner().map(formula).collect::<Res<Vec<_>>>()?;
+            let mut parts = inner(p).map(formula).collect::<Res<Vec<_>>>()?;
             if parts.len() == 1 {
                 return parts.pop().ok_or_else(|| bug(sp, "operand"));
             }
@@ -395,7 +418,7 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
             Ok(Formula { kind, span: sp })
         }
         Rule::until => {
-            let mut it = p.into_inner();
+            let mut it = inner(p);
             let lhs = formula(next(&mut it, sp, "until")?)?;
             match it.next() {
                 None => Ok(lhs),
@@ -416,7 +439,7 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
         Rule::unary => {
             let mut prefixes = Vec::new();
             let mut body = None;
-            for q in p.into_inner() {
+            for q in inner(p) {
                 if q.as_rule() == Rule::prefix {
                     prefixes.push(q);
                 } else {
@@ -426,7 +449,7 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
             let mut acc = body.ok_or_else(|| bug(sp, "unary"))?;
             for pre in prefixes.into_iter().rev() {
                 let psp = span(&pre);
-                let op = next(&mut pre.into_inner(), psp, "prefix")?;
+                let op = next(&mut inner(pre), psp, "prefix")?;
                 let boxed = Box::new(acc);
                 let span = psp.join(boxed.span);
                 let kind = match op.as_rule() {
@@ -461,20 +484,20 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
             f.span = sp;
             return Ok(f);
         }
-        Rule::let_ref => FormulaKind::LetRef(ident(next(&mut p.into_inner(), sp, "name")?)),
+        Rule::let_ref => FormulaKind::LetRef(ident(next(&mut inner(p), sp, "name")?)),
         Rule::in_region => {
-            let mut it = p.into_inner();
+            let mut it = inner(p);
             let point = point(next(&mut it, sp, "point")?)?;
             let _in = next(&mut it, sp, "in")?;
             let region = ident(next(&mut it, sp, "region")?);
             FormulaKind::InRegion { point, region }
         }
         Rule::dist => {
-            let mut parts: Vec<Pair<'_, Rule>> = p.into_inner().collect();
+            let mut parts: Vec<Pair<'_, Rule>> = inner(p).collect();
             let axes = if parts.first().map(Pair::as_rule) == Some(Rule::axes) {
                 let q = parts.remove(0);
                 let qsp = span(&q);
-                Some(names(next(&mut q.into_inner(), qsp, "axes")?))
+                Some(names(next(&mut inner(q), qsp, "axes")?))
             } else {
                 None
             };
@@ -492,7 +515,7 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
             }
         }
         Rule::compare => {
-            let mut it = p.into_inner();
+            let mut it = inner(p);
             let lhs = expr(next(&mut it, sp, "lhs")?)?;
             let c = cmp(&next(&mut it, sp, "comparison")?);
             let rhs = expr(next(&mut it, sp, "rhs")?)?;
