@@ -13,8 +13,8 @@ const STEP_EPS: f64 = 1e-9;
 pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
     for d in &ast.decls {
         match d {
-            Decl::Let { name, formula, .. } => {
-                if let Some(id) = cx.formula(formula) {
+            Decl::Let { name, formula, .. } => match cx.formula(formula) {
+                Some(id) => {
                     if cx
                         .names
                         .get(&name.name)
@@ -23,7 +23,10 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
                         cx.lets.insert(name.name.clone(), id);
                     }
                 }
-            }
+                None => {
+                    cx.failed.insert(name.name.clone());
+                }
+            },
             Decl::Spec {
                 name,
                 formula,
@@ -74,6 +77,9 @@ impl Ctx {
                 if let Some(f) = self.lets.get(&id.name) {
                     return Some(*f);
                 }
+                if self.failed.contains(&id.name) {
+                    return None;
+                }
                 let d = match self.names.get(&id.name) {
                     Some(e) if e.kind == Kind::Let => Diagnostic::error(
                         codes::E0201_UNKNOWN_NAME,
@@ -100,6 +106,7 @@ impl Ctx {
                 flatten(f, is_and, &mut parts);
                 let ids: Vec<Option<FormulaId>> = parts.iter().map(|p| self.formula(p)).collect();
                 let ids: Vec<FormulaId> = ids.into_iter().collect::<Option<_>>()?;
+                let ids = self.splice(ids, is_and);
                 let kind = if is_and { K::And(ids) } else { K::Or(ids) };
                 Some(self.node(kind, sp, Origin::Direct))
             }
@@ -111,7 +118,7 @@ impl Ctx {
                 let (na, ids) = (na?, ids.into_iter().collect::<Option<Vec<_>>>()?);
                 let not = self.node(K::Not(na), a.span, Origin::Indirect);
                 let mut all = vec![not];
-                all.extend(ids);
+                all.extend(self.splice(ids, false));
                 Some(self.node(K::Or(all), sp, Origin::Indirect))
             }
             FormulaKind::Until { lhs, rhs, interval } => {
@@ -219,6 +226,20 @@ impl Ctx {
         }
     }
 
+    /// Replaces operands that are themselves `&` (or `|`) nodes, e.g. from a `let`, by their
+    /// operands, so conjunctions and disjunctions are flat.
+    fn splice(&self, ids: Vec<FormulaId>, is_and: bool) -> Vec<FormulaId> {
+        let mut out = Vec::with_capacity(ids.len());
+        for id in ids {
+            match self.mission.formulas.kind(id) {
+                K::And(cs) if is_and => out.extend(cs.iter().copied()),
+                K::Or(cs) if !is_and => out.extend(cs.iter().copied()),
+                _ => out.push(id),
+            }
+        }
+        out
+    }
+
     fn dist(
         &mut self,
         axes: Option<&[ast::Ident]>,
@@ -304,6 +325,18 @@ impl Ctx {
         let Some(i) = i else {
             return Some(ir::Interval::unbounded(0));
         };
+        if (i.lo.seconds || i.hi.seconds) && self.mission.params.ts.is_none() {
+            let at = if i.lo.seconds { i.lo.span } else { i.hi.span };
+            self.error(
+                Diagnostic::error(
+                    codes::E0207_NO_TS,
+                    "interval in seconds but the mission has no `Ts`",
+                )
+                .with_label(at, "in seconds")
+                .with_help("declare the sampling period, e.g. `param Ts = 0.5;`, or give the interval in steps"),
+            );
+            return None;
+        }
         let lo = self.time(&i.lo);
         let hi = self.time(&i.hi);
         let (lo, hi) = (lo?, hi?);
@@ -393,17 +426,8 @@ impl Ctx {
                 steps: v,
             });
         }
-        let Some(ts) = self.mission.params.ts.as_ref().map(|t| t.value) else {
-            self.error(
-                Diagnostic::error(
-                    codes::E0207_NO_TS,
-                    "interval in seconds but the mission has no `Ts`",
-                )
-                .with_label(t.span, "in seconds")
-                .with_help("declare the sampling period, e.g. `param Ts = 0.5;`, or give the interval in steps"),
-            );
-            return None;
-        };
+        // `interval` reported a missing `Ts` before converting any end.
+        let ts = self.mission.params.ts.as_ref()?.value;
         Some(Time {
             written: v,
             steps: v / ts,

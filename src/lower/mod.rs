@@ -4,7 +4,7 @@
 //! every name resolved to a typed id, every matrix shape-checked against the declared components,
 //! constants folded, intervals converted to steps, `->` desugared and `&`/`|` flattened — or the
 //! E02xx diagnostics of every defect found (errors accumulate: one bad declaration does not hide
-//! the next). Warnings (W0224) travel with the result.
+//! the next) and are returned in source order. Warnings (W0224) travel with the result.
 //!
 //! The passes run in a fixed order so that forward references work where they make sense:
 //! names of every declaration are registered first; then constants and parameters (in source
@@ -17,7 +17,7 @@ mod formula;
 mod names;
 mod suggest;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir;
@@ -58,6 +58,15 @@ impl Kind {
             Kind::Spec => "spec",
         }
     }
+
+    fn with_article(self) -> String {
+        let d = self.describe();
+        if d.starts_with(['a', 'e', 'i', 'o', 'u']) {
+            format!("an {d}")
+        } else {
+            format!("a {d}")
+        }
+    }
 }
 
 /// A registered name: its kind and the span of its declaration.
@@ -77,14 +86,27 @@ struct Ctx {
     signals: BTreeMap<String, ir::SignalId>,
     regions: BTreeMap<String, ir::RegionId>,
     lets: BTreeMap<String, ir::FormulaId>,
+    /// Names whose declaration failed to lower (their errors are already reported).
+    failed: BTreeSet<String>,
+    /// Whether a `relay` block was written (even if it failed to lower).
+    relay_declared: bool,
     mission: ir::Mission,
     diags: Diagnostics,
 }
 
 impl Ctx {
+    /// Records an error, unless it is [`already_reported`].
     fn error(&mut self, d: Diagnostic) {
-        self.diags.push(d);
+        if !d.message.is_empty() {
+            self.diags.push(d);
+        }
     }
+}
+
+/// The error of a use whose declaration failed to lower: its cause was reported at the
+/// declaration, so [`Ctx::error`] drops it (one defect, one diagnostic).
+fn already_reported() -> Diagnostic {
+    Diagnostic::error(crate::diag::codes::E0000_BUG, "")
 }
 
 /// Lowers a parsed mission to the IR; on failure returns every diagnostic found (errors and
@@ -99,6 +121,8 @@ pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
         signals: BTreeMap::new(),
         regions: BTreeMap::new(),
         lets: BTreeMap::new(),
+        failed: BTreeSet::new(),
+        relay_declared: false,
         mission: ir::Mission::default(),
         diags: Diagnostics::new(),
     };
@@ -107,12 +131,16 @@ pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
     decls::structure(&mut cx, ast);
     decls::explorers(&mut cx, ast);
     formula::specs(&mut cx, ast);
-    if cx.diags.has_errors() {
-        Err(cx.diags)
+    let mut all = cx.diags.into_vec();
+    all.sort_by_key(|d| d.labels.first().map_or(usize::MAX, |l| l.span.start));
+    let mut diags = Diagnostics::new();
+    all.into_iter().for_each(|d| diags.push(d));
+    if diags.has_errors() {
+        Err(diags)
     } else {
         Ok(Lowered {
             mission: cx.mission,
-            warnings: cx.diags,
+            warnings: diags,
         })
     }
 }

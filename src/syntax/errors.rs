@@ -140,6 +140,14 @@ fn describe(r: Rule) -> &'static str {
         Rule::ident | Rule::let_ref => "a name",
         Rule::number => "a number",
         Rule::semi => "`;`",
+        Rule::eq => "`=`",
+        Rule::lbrace => "`{`",
+        Rule::rbrace => "`}`",
+        Rule::lparen => "`(`",
+        Rule::rparen => "`)`",
+        Rule::lbrack => "`[`",
+        Rule::rbrack => "`]`",
+        Rule::comma => "`,`",
         Rule::expr | Rule::term | Rule::factor | Rule::primary | Rule::neg => "an expression",
         Rule::add | Rule::sub | Rule::mul | Rule::div => "an operator",
         Rule::formula
@@ -174,6 +182,7 @@ fn describe(r: Rule) -> &'static str {
         | Rule::matrix_key
         | Rule::bounds_item
         | Rule::value_item
+        | Rule::model_key
         | Rule::value => "a block item",
         Rule::box_center | Rule::box_corners | Rule::ball | Rule::poly => "a region shape",
         Rule::EOI => "end of input",
