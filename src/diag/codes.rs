@@ -68,14 +68,40 @@ pub const ENCODING: &[Code] = &[];
 
 // ---- E05xx: traces (owned by `semantics::trace`) ----
 
+/// The trace CSV has no header line.
+pub const E0501_EMPTY_TRACE: Code = Code::new("E0501", "the trace file is empty");
+/// A column the mission reads (or `time`) is absent from the trace header.
+pub const E0502_MISSING_COLUMN: Code = Code::new("E0502", "a column is missing from the trace");
+/// A data row has a different number of cells than the header.
+pub const E0503_RAGGED_ROW: Code = Code::new("E0503", "a trace row has the wrong number of cells");
+/// A cell of a column that is read is not a number.
+pub const E0504_NOT_A_NUMBER: Code = Code::new("E0504", "a trace cell is not a number");
+/// A cell of a column that is read is NaN or infinite.
+pub const E0505_NON_FINITE: Code = Code::new("E0505", "a trace cell is not finite");
+/// The `time` column is not strictly increasing.
+pub const E0506_TIME_NOT_INCREASING: Code =
+    Code::new("E0506", "trace time is not strictly increasing");
+/// Two header cells have the same name.
+pub const E0507_DUPLICATE_COLUMN: Code = Code::new("E0507", "a trace column appears twice");
+/// `check --trace --spec NAME` names no spec of the mission.
+pub const E0508_UNKNOWN_SPEC: Code = Code::new("E0508", "no spec has the requested name");
+
 /// The codes of this section.
-pub const TRACE: &[Code] = &[];
+pub const TRACE: &[Code] = &[
+    E0501_EMPTY_TRACE,
+    E0502_MISSING_COLUMN,
+    E0503_RAGGED_ROW,
+    E0504_NOT_A_NUMBER,
+    E0505_NON_FINITE,
+    E0506_TIME_NOT_INCREASING,
+    E0507_DUPLICATE_COLUMN,
+    E0508_UNKNOWN_SPEC,
+];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----
 
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[];
-
 
 /// Every declared code, section by section.
 pub fn all() -> Vec<Code> {

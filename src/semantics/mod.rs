@@ -1,1 +1,22 @@
 //! Finite-trace semantics (strong/weak), robustness, progression and trace checking.
+//!
+//! Consumes: an [`ir::Mission`](crate::ir::Mission) whose formulas no longer contain `service`
+//! (the analysis expanded it) and a trace: either a CSV text ([`trace`]) or a [`Samples`] table
+//! built by the simulator. Produces: verdicts and robustness per spec ([`eval`]), the progressed
+//! formula [φ]^ℓ_0 ([`progress`]) and a [`check::TraceReport`] for `mtlc check --trace`.
+//!
+//! Conventions (paper, Section II-D): atoms at an index j > H are strongly false and weakly
+//! true; ¬ swaps the strong and the weak view; `U_[a,b]` needs φ₁ on `[j, j')`. See
+//! `docs/semantics.md` for the exact definitions and `docs/trace-format.md` for the CSV columns.
+
+pub mod atoms;
+pub mod check;
+pub mod eval;
+pub mod progress;
+pub mod trace;
+
+pub use atoms::Samples;
+pub use check::{SpecReport, TraceReport, check_trace};
+pub use eval::{Evaluator, Robustness, Signal, Verdict};
+pub use progress::{Residual, progress};
+pub use trace::Trace;

@@ -1,0 +1,393 @@
+//! Numeric evaluation of atomic propositions on sampled signals.
+//!
+//! Consumes: an [`ir::AtomKind`](crate::ir::AtomKind), the mission's regions and a [`Samples`]
+//! table (one column per [`SignalRef`]). Produces, per sample index, the atom's Boolean value and
+//! its space robustness ρ, with `ρ > 0 ⇒ true` and `ρ < 0 ⇒ false`. At `ρ = 0` the Boolean value
+//! is decided by the comparison itself: non-strict comparisons (`<=`, `>=`, region membership of
+//! the closed region, `dist <= d`) are true, strict ones (`<`, `>`) false.
+
+use std::collections::BTreeMap;
+
+use crate::diag::{Diagnostic, codes};
+use crate::ir::{AtomKind, Cmp, PosRef, Region, RegionKind, SignalRef};
+
+/// Sampled values of the scalar signals a set of atoms reads: y⁰…y^H, column by column.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Samples {
+    len: usize,
+    columns: BTreeMap<SignalRef, Vec<f64>>,
+}
+
+impl Samples {
+    /// An empty table of `len` samples (indices `0..len`).
+    pub fn new(len: usize) -> Self {
+        Self {
+            len,
+            columns: BTreeMap::new(),
+        }
+    }
+
+    /// Number of samples H + 1.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there is no sample.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Sets the column of `signal`; fails when its length differs from [`Samples::len`].
+    pub fn insert(&mut self, signal: SignalRef, values: Vec<f64>) -> Result<(), Diagnostic> {
+        if values.len() != self.len {
+            return Err(bug(format!(
+                "column of length {} in a table of {} samples",
+                values.len(),
+                self.len
+            )));
+        }
+        self.columns.insert(signal, values);
+        Ok(())
+    }
+
+    /// The column of `signal`, if present.
+    pub fn column(&self, signal: SignalRef) -> Option<&[f64]> {
+        self.columns.get(&signal).map(Vec::as_slice)
+    }
+
+    /// The first `len` samples only (the prefix y⁰…y^{len−1}).
+    pub fn prefix(&self, len: usize) -> Samples {
+        let len = len.min(self.len);
+        Samples {
+            len,
+            columns: self
+                .columns
+                .iter()
+                .map(|(k, v)| (*k, v[..len].to_vec()))
+                .collect(),
+        }
+    }
+
+    fn need(&self, signal: SignalRef) -> Result<&[f64], Diagnostic> {
+        self.column(signal)
+            .ok_or_else(|| bug(format!("no samples for signal {signal:?}")))
+    }
+
+    fn point(
+        &self,
+        pos: PosRef,
+        axes: impl Iterator<Item = usize>,
+    ) -> Result<Vec<&[f64]>, Diagnostic> {
+        axes.map(|k| self.need(component(pos, k))).collect()
+    }
+}
+
+/// The scalar signal holding output component `k` of the point `pos`.
+pub fn component(pos: PosRef, k: usize) -> SignalRef {
+    match pos {
+        PosRef::Relay => SignalRef::Relay(k),
+        PosRef::Est(e) => SignalRef::Est(e, k),
+        PosRef::True(e) => SignalRef::True(e, k),
+    }
+}
+
+/// Every scalar signal the atom reads, ascending.
+pub fn signals_of(kind: &AtomKind, regions: &[Region]) -> Vec<SignalRef> {
+    let mut out: Vec<SignalRef> = match kind {
+        AtomKind::Linear { terms, .. } => terms.iter().map(|(s, _)| *s).collect(),
+        AtomKind::InRegion { pos, region } => {
+            let dim = regions.get(region.index()).map_or(0, Region::dim);
+            (0..dim).map(|k| component(*pos, k)).collect()
+        }
+        AtomKind::Dist { a, b, axes, .. } => axes
+            .iter()
+            .flat_map(|k| [component(*a, *k), component(*b, *k)])
+            .collect(),
+    };
+    out.sort();
+    out.dedup();
+    out
+}
+
+pub(crate) fn bug(what: String) -> Diagnostic {
+    Diagnostic::error(codes::E0000_BUG, format!("internal error: {what}"))
+        .with_help("this is a bug in mtlc; please report it with the mission and the trace")
+}
+
+fn compare(lhs: f64, cmp: Cmp, rhs: f64) -> bool {
+    match cmp {
+        Cmp::Lt => lhs < rhs,
+        Cmp::Le => lhs <= rhs,
+        Cmp::Gt => lhs > rhs,
+        Cmp::Ge => lhs >= rhs,
+    }
+}
+
+fn margin(lhs: f64, cmp: Cmp, rhs: f64) -> f64 {
+    match cmp {
+        Cmp::Lt | Cmp::Le => rhs - lhs,
+        Cmp::Gt | Cmp::Ge => lhs - rhs,
+    }
+}
+
+/// The quantity an atom compares, per sample, and how it is turned into a verdict.
+enum Measure {
+    /// `value ⋈ rhs`.
+    Compare(Vec<f64>, Cmp, f64),
+    /// Signed distance to the closed set (≥ 0 inside), true iff ≥ 0.
+    Inside(Vec<f64>),
+}
+
+fn measure(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Measure, Diagnostic> {
+    let n = s.len();
+    match kind {
+        AtomKind::Linear { terms, cmp, rhs } => {
+            let mut lhs = vec![0.0; n];
+            for (sig, c) in terms {
+                let col = s.need(*sig)?;
+                for (acc, v) in lhs.iter_mut().zip(col) {
+                    *acc += c * v;
+                }
+            }
+            Ok(Measure::Compare(lhs, *cmp, *rhs))
+        }
+        AtomKind::Dist {
+            a,
+            b,
+            axes,
+            cmp,
+            bound,
+        } => {
+            let pa = s.point(*a, axes.iter().copied())?;
+            let pb = s.point(*b, axes.iter().copied())?;
+            let mut sq = vec![0.0; n];
+            for (ca, cb) in pa.iter().zip(&pb) {
+                for ((acc, x), y) in sq.iter_mut().zip(*ca).zip(*cb) {
+                    let d = x - y;
+                    *acc += d * d;
+                }
+            }
+            let d = sq.into_iter().map(f64::sqrt).collect();
+            Ok(Measure::Compare(d, *cmp, *bound))
+        }
+        AtomKind::InRegion { pos, region } => {
+            let r = regions
+                .get(region.index())
+                .ok_or_else(|| bug(format!("region {region:?} out of range")))?;
+            let p = s.point(*pos, 0..r.dim())?;
+            Ok(Measure::Inside(signed_distance(&r.kind, &p, n)))
+        }
+    }
+}
+
+fn signed_distance(kind: &RegionKind, p: &[&[f64]], n: usize) -> Vec<f64> {
+    match kind {
+        RegionKind::Box { lo, hi } => {
+            let mut out = vec![f64::INFINITY; n];
+            for (k, col) in p.iter().enumerate() {
+                for (o, y) in out.iter_mut().zip(*col) {
+                    *o = o.min(y - lo[k]).min(hi[k] - y);
+                }
+            }
+            out
+        }
+        RegionKind::Ball { center, radius } => {
+            let mut sq = vec![0.0; n];
+            for (k, col) in p.iter().enumerate() {
+                for (o, y) in sq.iter_mut().zip(*col) {
+                    let d = y - center[k];
+                    *o += d * d;
+                }
+            }
+            sq.into_iter().map(|q| radius - q.sqrt()).collect()
+        }
+        RegionKind::Polytope { h, rhs } => {
+            let mut out = vec![f64::INFINITY; n];
+            for row in 0..h.nrows() {
+                let norm = h.row(row).norm();
+                let mut hy = vec![0.0; n];
+                for (k, col) in p.iter().enumerate() {
+                    let c = h[(row, k)];
+                    for (o, y) in hy.iter_mut().zip(*col) {
+                        *o += c * y;
+                    }
+                }
+                for (o, v) in out.iter_mut().zip(hy) {
+                    let slack = rhs[row] - v;
+                    let term = if norm > 0.0 {
+                        slack / norm
+                    } else if slack >= 0.0 {
+                        f64::INFINITY
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    *o = o.min(term);
+                }
+            }
+            out
+        }
+    }
+}
+
+/// The atom's Boolean value at every sample index.
+pub fn truth(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Vec<bool>, Diagnostic> {
+    Ok(match measure(kind, regions, s)? {
+        Measure::Compare(v, cmp, rhs) => v.into_iter().map(|x| compare(x, cmp, rhs)).collect(),
+        Measure::Inside(v) => v.into_iter().map(|x| x >= 0.0).collect(),
+    })
+}
+
+/// The atom's space robustness at every sample index.
+pub fn robustness(
+    kind: &AtomKind,
+    regions: &[Region],
+    s: &Samples,
+) -> Result<Vec<f64>, Diagnostic> {
+    Ok(match measure(kind, regions, s)? {
+        Measure::Compare(v, cmp, rhs) => v.into_iter().map(|x| margin(x, cmp, rhs)).collect(),
+        Measure::Inside(v) => v,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::Span;
+    use crate::ir::{ExplorerId, Spanned};
+    use nalgebra::{DMatrix, DVector};
+
+    fn region(kind: RegionKind) -> Region {
+        Region {
+            name: Spanned::new("r".to_string(), Span::default()),
+            kind,
+            span: Span::default(),
+        }
+    }
+
+    fn relay_xy(xs: &[f64], ys: &[f64]) -> Samples {
+        let mut s = Samples::new(xs.len());
+        s.insert(SignalRef::Relay(0), xs.to_vec()).unwrap();
+        s.insert(SignalRef::Relay(1), ys.to_vec()).unwrap();
+        s
+    }
+
+    #[test]
+    fn strict_and_non_strict_differ_at_ties() {
+        let s = relay_xy(&[-1.0, 0.0, 1.0], &[0.0; 3]);
+        let atom = |cmp| AtomKind::Linear {
+            terms: vec![(SignalRef::Relay(0), 1.0)],
+            cmp,
+            rhs: 0.0,
+        };
+        assert_eq!(
+            truth(&atom(Cmp::Gt), &[], &s).unwrap(),
+            [false, false, true]
+        );
+        assert_eq!(truth(&atom(Cmp::Ge), &[], &s).unwrap(), [false, true, true]);
+        assert_eq!(
+            truth(&atom(Cmp::Lt), &[], &s).unwrap(),
+            [true, false, false]
+        );
+        assert_eq!(truth(&atom(Cmp::Le), &[], &s).unwrap(), [true, true, false]);
+        assert_eq!(
+            robustness(&atom(Cmp::Le), &[], &s).unwrap(),
+            [1.0, 0.0, -1.0]
+        );
+        assert_eq!(
+            robustness(&atom(Cmp::Gt), &[], &s).unwrap(),
+            [-1.0, 0.0, 1.0]
+        );
+    }
+
+    #[test]
+    fn regions_are_closed_with_signed_distance() {
+        let s = relay_xy(&[0.5, 1.0, 2.0], &[0.5, 0.5, 0.5]);
+        let unit_box = region(RegionKind::Box {
+            lo: DVector::from_vec(vec![0.0, 0.0]),
+            hi: DVector::from_vec(vec![1.0, 1.0]),
+        });
+        let ball = region(RegionKind::Ball {
+            center: DVector::from_vec(vec![0.0, 0.5]),
+            radius: 1.0,
+        });
+        let poly = region(RegionKind::Polytope {
+            h: DMatrix::from_row_slice(1, 2, &[3.0, 4.0]),
+            rhs: DVector::from_vec(vec![5.0]),
+        });
+        let regions = [unit_box, ball, poly];
+        let inside = |r: u32| AtomKind::InRegion {
+            pos: PosRef::Relay,
+            region: crate::ir::RegionId(r),
+        };
+        assert_eq!(
+            truth(&inside(0), &regions, &s).unwrap(),
+            [true, true, false]
+        );
+        assert_eq!(
+            robustness(&inside(0), &regions, &s).unwrap(),
+            [0.5, 0.0, -1.0]
+        );
+        assert_eq!(
+            truth(&inside(1), &regions, &s).unwrap(),
+            [true, true, false]
+        );
+        assert_eq!(
+            robustness(&inside(1), &regions, &s).unwrap(),
+            [0.5, 0.0, -1.0]
+        );
+        let rho = robustness(&inside(2), &regions, &s).unwrap();
+        assert!((rho[0] - 0.3).abs() < 1e-12 && rho[1] == 0.0 && (rho[2] + 0.6).abs() < 1e-12);
+        assert_eq!(
+            truth(&inside(2), &regions, &s).unwrap(),
+            [true, true, false]
+        );
+    }
+
+    #[test]
+    fn distance_on_chosen_axes() {
+        let e = ExplorerId(0);
+        let mut s = relay_xy(&[0.0, 3.0], &[0.0, 0.0]);
+        s.insert(SignalRef::Est(e, 0), vec![0.0, 0.0]).unwrap();
+        s.insert(SignalRef::Est(e, 1), vec![4.0, 4.0]).unwrap();
+        let dist = |axes: Vec<usize>, cmp| AtomKind::Dist {
+            a: PosRef::Relay,
+            b: PosRef::Est(e),
+            axes,
+            cmp,
+            bound: 4.0,
+        };
+        assert_eq!(
+            robustness(&dist(vec![0, 1], Cmp::Le), &[], &s).unwrap(),
+            [0.0, -1.0]
+        );
+        assert_eq!(
+            truth(&dist(vec![0, 1], Cmp::Le), &[], &s).unwrap(),
+            [true, false]
+        );
+        assert_eq!(
+            truth(&dist(vec![0, 1], Cmp::Lt), &[], &s).unwrap(),
+            [false, false]
+        );
+        assert_eq!(
+            robustness(&dist(vec![0], Cmp::Ge), &[], &s).unwrap(),
+            [-4.0, -1.0]
+        );
+    }
+
+    #[test]
+    fn missing_signal_is_an_internal_error() {
+        let s = Samples::new(2);
+        let atom = AtomKind::Linear {
+            terms: vec![(SignalRef::Relay(0), 1.0)],
+            cmp: Cmp::Gt,
+            rhs: 0.0,
+        };
+        let err = truth(&atom, &[], &s).unwrap_err();
+        assert_eq!(err.code, codes::E0000_BUG);
+        assert!(
+            Samples::new(2)
+                .insert(SignalRef::Relay(0), vec![1.0])
+                .is_err()
+        );
+    }
+}

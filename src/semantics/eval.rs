@@ -1,0 +1,694 @@
+//! The fast bottom-up evaluator: strong/weak verdicts and robustness of a formula over a finite
+//! trace y⁰…y^H.
+//!
+//! Consumes: an IR formula arena ([`Formulas`]), the mission's regions and a [`Samples`] table.
+//! Produces, for a root node, its whole signal over `0..=H` plus the value it takes at every index
+//! `j > H` (a constant per node: atoms there are strongly false and weakly true, and every
+//! operator maps its children's constants to its own). Signals are stored with that constant as
+//! one extra trailing element, so windows reaching past H are clamped onto it.
+//!
+//! Verdicts use the three-valued chain `Violated < Undetermined < Satisfied` (strong ⇒ weak
+//! always holds, so the pair (strong, weak) is one of three values): ∧ is min, ∨ is max, ¬ swaps
+//! the ends. Robustness is the pair (ρ_S, ρ_W): atoms beyond H at (−∞, +∞), ¬ maps (ρ_S, ρ_W) to
+//! (−ρ_W, −ρ_S), ∧/∨/F/G/U act componentwise.
+//!
+//! Cost: one pass per node; bounded `F`/`G` use a sliding-window extremum (a next-occurrence scan
+//! for verdicts, a monotone deque for robustness), so time is O(H) whatever the interval width.
+//! Bounded until uses the identity φ₁ U_[a,b] φ₂ = (min over [j, j+a) of φ₁) ∧ (F_[0,b−a] φ₂ ∧
+//! φ₁ U φ₂)(j + a), exact in both the Boolean and the robustness semantics, with the unbounded
+//! until computed by the backward recursion U(j) = φ₂(j) ∨ (φ₁(j) ∧ U(j+1)). A child's signal
+//! is freed as soon as its last parent has been computed.
+
+use std::collections::VecDeque;
+
+use super::atoms::{self, Samples, bug};
+use crate::diag::Diagnostic;
+use crate::ir::{Bound, FormulaId, FormulaKind, Formulas, Interval, Region};
+
+/// The finite-trace verdict of a formula at one index, ordered `Violated < Undetermined <
+/// Satisfied`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Not weakly satisfied: no continuation of the trace satisfies the formula.
+    Violated,
+    /// Weakly but not strongly satisfied: the trace is too short to decide.
+    Undetermined,
+    /// Strongly satisfied: every continuation satisfies the formula.
+    Satisfied,
+}
+
+impl std::ops::Not for Verdict {
+    type Output = Verdict;
+
+    /// The verdict of ¬φ.
+    fn not(self) -> Verdict {
+        match self {
+            Verdict::Violated => Verdict::Satisfied,
+            Verdict::Undetermined => Verdict::Undetermined,
+            Verdict::Satisfied => Verdict::Violated,
+        }
+    }
+}
+
+impl Verdict {
+    /// From the strong and weak values (`strong` implies `weak`; an inconsistent pair counts as
+    /// violated).
+    pub fn from_pair(strong: bool, weak: bool) -> Self {
+        match (strong, weak) {
+            (true, true) => Verdict::Satisfied,
+            (false, true) => Verdict::Undetermined,
+            _ => Verdict::Violated,
+        }
+    }
+
+    /// (y, j) ⊨_S φ.
+    pub fn strong(self) -> bool {
+        self == Verdict::Satisfied
+    }
+
+    /// (y, j) ⊨_W φ.
+    pub fn weak(self) -> bool {
+        self != Verdict::Violated
+    }
+
+    /// Lower-case name (`satisfied`, `undetermined`, `violated`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Violated => "violated",
+            Verdict::Undetermined => "undetermined",
+            Verdict::Satisfied => "satisfied",
+        }
+    }
+}
+
+/// A signal over `0..=H` followed by the constant value it takes at every `j > H`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Signal<T> {
+    ext: Vec<T>,
+}
+
+impl<T: Copy> Signal<T> {
+    /// The value at index `j` (the trailing constant for `j > H`).
+    pub fn at(&self, j: usize) -> T {
+        self.ext[j.min(self.ext.len() - 1)]
+    }
+
+    /// The value at every `j > H`.
+    pub fn beyond(&self) -> T {
+        self.ext[self.ext.len() - 1]
+    }
+
+    /// The values at `0..=H`.
+    pub fn values(&self) -> &[T] {
+        &self.ext[..self.ext.len() - 1]
+    }
+}
+
+/// The robustness pair of a formula at one index.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Robustness {
+    /// ρ_S, atoms beyond H at −∞: `ρ_S > 0` ⇒ strongly satisfied, `ρ_S < 0` ⇒ not strongly
+    /// satisfied.
+    #[serde(serialize_with = "ser_f64")]
+    pub strong: f64,
+    /// ρ_W, atoms beyond H at +∞: `ρ_W < 0` ⇒ strongly violated, `ρ_W > 0` ⇒ weakly satisfied.
+    #[serde(serialize_with = "ser_f64")]
+    pub weak: f64,
+}
+
+/// Serialises a finite float as a number and ±∞ as the strings `"inf"` / `"-inf"`.
+pub(crate) fn ser_f64<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else if *v > 0.0 {
+        s.serialize_str("inf")
+    } else {
+        s.serialize_str("-inf")
+    }
+}
+
+/// A value domain with an involutive negation: verdicts (a chain) and robustness pairs
+/// (componentwise).
+trait Value: Copy {
+    fn neg(self) -> Self;
+    fn meet(self, o: Self) -> Self;
+    fn join(self, o: Self) -> Self;
+    const TOP: Self;
+    const BOT: Self;
+
+    /// For every `j` in `0..sig.len()`, the extremum (max if `max`) of `sig` over
+    /// `[j+lo, j+hi]` clamped onto the last index.
+    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self>;
+}
+
+impl Value for Verdict {
+    fn neg(self) -> Self {
+        !self
+    }
+    fn meet(self, o: Self) -> Self {
+        self.min(o)
+    }
+    fn join(self, o: Self) -> Self {
+        self.max(o)
+    }
+    const TOP: Self = Verdict::Satisfied;
+    const BOT: Self = Verdict::Violated;
+
+    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self> {
+        scan_window(sig, lo, hi, max)
+    }
+}
+
+/// ¬ maps (ρ_S, ρ_W) to (−ρ_W, −ρ_S); ∧/∨ act componentwise.
+impl Value for Robustness {
+    fn neg(self) -> Self {
+        Robustness {
+            strong: -self.weak,
+            weak: -self.strong,
+        }
+    }
+    fn meet(self, o: Self) -> Self {
+        Robustness {
+            strong: self.strong.min(o.strong),
+            weak: self.weak.min(o.weak),
+        }
+    }
+    fn join(self, o: Self) -> Self {
+        Robustness {
+            strong: self.strong.max(o.strong),
+            weak: self.weak.max(o.weak),
+        }
+    }
+    const TOP: Self = Robustness {
+        strong: f64::INFINITY,
+        weak: f64::INFINITY,
+    };
+    const BOT: Self = Robustness {
+        strong: f64::NEG_INFINITY,
+        weak: f64::NEG_INFINITY,
+    };
+
+    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self> {
+        let strong: Vec<f64> = sig.iter().map(|r| r.strong).collect();
+        let s = deque_window(&strong, lo, hi, max);
+        let weak: Vec<f64> = sig.iter().map(|r| r.weak).collect();
+        let w = deque_window(&weak, lo, hi, max);
+        s.into_iter()
+            .zip(w)
+            .map(|(strong, weak)| Robustness { strong, weak })
+            .collect()
+    }
+}
+
+fn window_bounds(j: usize, last: usize, lo: usize, hi: Option<usize>) -> (usize, usize) {
+    let l = j.saturating_add(lo).min(last);
+    let r = hi.map_or(last, |h| j.saturating_add(h).min(last));
+    (l, r)
+}
+
+/// Sliding-window extremum with a monotone deque (both window ends are non-decreasing in `j`).
+fn deque_window<T: Copy + PartialOrd>(
+    sig: &[T],
+    lo: usize,
+    hi: Option<usize>,
+    max: bool,
+) -> Vec<T> {
+    let n = sig.len();
+    let last = n - 1;
+    let better = |a: T, b: T| if max { a >= b } else { a <= b };
+    let mut out = Vec::with_capacity(n);
+    let mut dq: VecDeque<usize> = VecDeque::new();
+    let mut next = 0usize;
+    for j in 0..n {
+        let (l, r) = window_bounds(j, last, lo, hi);
+        while next <= r {
+            while dq.back().is_some_and(|&b| better(sig[next], sig[b])) {
+                dq.pop_back();
+            }
+            dq.push_back(next);
+            next += 1;
+        }
+        while dq.front().is_some_and(|&f| f < l) {
+            dq.pop_front();
+        }
+        out.push(dq.front().map_or(sig[l], |&f| sig[f]));
+    }
+    out
+}
+
+/// Sliding-window extremum of a three-valued signal: a backward scan keeping, for the window's
+/// left end, the next index holding each value.
+fn scan_window(sig: &[Verdict], lo: usize, hi: Option<usize>, max: bool) -> Vec<Verdict> {
+    let n = sig.len();
+    let last = n - 1;
+    let (best, mid) = if max {
+        (Verdict::Satisfied, Verdict::Undetermined)
+    } else {
+        (Verdict::Violated, Verdict::Undetermined)
+    };
+    let worst = !best;
+    let mut out = vec![worst; n];
+    let mut next_best = usize::MAX;
+    let mut next_mid = usize::MAX;
+    let mut scanned = n;
+    for j in (0..n).rev() {
+        let (l, r) = window_bounds(j, last, lo, hi);
+        while scanned > l {
+            scanned -= 1;
+            let v = sig[scanned];
+            if v == best {
+                next_best = scanned;
+                next_mid = scanned;
+            } else if v == mid {
+                next_mid = scanned;
+            }
+        }
+        out[j] = if next_best <= r {
+            best
+        } else if next_mid <= r {
+            mid
+        } else {
+            worst
+        };
+    }
+    out
+}
+
+fn until<T: Value>(s1: &[T], s2: &[T], iv: Interval) -> Vec<T> {
+    let n = s1.len();
+    let last = n - 1;
+    let mut unb = vec![s2[last]; n];
+    for j in (0..last).rev() {
+        unb[j] = s2[j].join(s1[j].meet(unb[j + 1]));
+    }
+    let lo = iv.lo as usize;
+    let inner = match iv.hi {
+        Bound::Unbounded => unb,
+        Bound::Finite(hi) => {
+            let f = T::window(s2, 0, Some((hi as usize).saturating_sub(lo)), true);
+            f.into_iter().zip(unb).map(|(a, b)| a.meet(b)).collect()
+        }
+    };
+    if lo == 0 {
+        return inner;
+    }
+    let prefix = T::window(s1, 0, Some(lo - 1), false);
+    (0..n)
+        .map(|j| prefix[j].meet(inner[j.saturating_add(lo).min(last)]))
+        .collect()
+}
+
+fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool) -> Vec<T> {
+    let hi = match iv.hi {
+        Bound::Finite(h) => Some(h as usize),
+        Bound::Unbounded => None,
+    };
+    T::window(sig, iv.lo as usize, hi, max)
+}
+
+/// Evaluates formulas of one arena over one trace.
+#[derive(Clone, Copy, Debug)]
+pub struct Evaluator<'a> {
+    formulas: &'a Formulas,
+    regions: &'a [Region],
+    samples: &'a Samples,
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator over the trace `samples` (y⁰…y^H with H + 1 = `samples.len()`).
+    pub fn new(formulas: &'a Formulas, regions: &'a [Region], samples: &'a Samples) -> Self {
+        Self {
+            formulas,
+            regions,
+            samples,
+        }
+    }
+
+    /// The verdict of `root` at every index.
+    pub fn verdicts(&self, root: FormulaId) -> Result<Signal<Verdict>, Diagnostic> {
+        self.run(root, &|kind: &crate::ir::AtomKind| {
+            let t = atoms::truth(kind, self.regions, self.samples)?;
+            let mut ext: Vec<Verdict> = t
+                .into_iter()
+                .map(|b| {
+                    if b {
+                        Verdict::Satisfied
+                    } else {
+                        Verdict::Violated
+                    }
+                })
+                .collect();
+            ext.push(Verdict::Undetermined);
+            Ok(ext)
+        })
+    }
+
+    /// The verdict of `root` at index 0.
+    pub fn verdict(&self, root: FormulaId) -> Result<Verdict, Diagnostic> {
+        Ok(self.verdicts(root)?.at(0))
+    }
+
+    /// The robustness pair of `root` at every index.
+    pub fn robustness_signal(&self, root: FormulaId) -> Result<Signal<Robustness>, Diagnostic> {
+        self.run(root, &|kind: &crate::ir::AtomKind| {
+            let rho = atoms::robustness(kind, self.regions, self.samples)?;
+            let mut ext: Vec<Robustness> = rho
+                .into_iter()
+                .map(|r| Robustness { strong: r, weak: r })
+                .collect();
+            ext.push(Robustness {
+                strong: f64::NEG_INFINITY,
+                weak: f64::INFINITY,
+            });
+            Ok(ext)
+        })
+    }
+
+    /// The robustness pair of `root` at index 0.
+    pub fn robustness(&self, root: FormulaId) -> Result<Robustness, Diagnostic> {
+        Ok(self.robustness_signal(root)?.at(0))
+    }
+
+    fn run<T: Value>(
+        &self,
+        root: FormulaId,
+        leaf: &dyn Fn(&crate::ir::AtomKind) -> Result<Vec<T>, Diagnostic>,
+    ) -> Result<Signal<T>, Diagnostic> {
+        let order = self.post_order(root)?;
+        let n = self.samples.len() + 1;
+        let count = self.formulas.nodes().len();
+        let mut uses = vec![0usize; count];
+        for id in &order {
+            for c in self.formulas.children(*id) {
+                uses[c.index()] += 1;
+            }
+        }
+        let mut sigs: Vec<Option<Vec<T>>> = vec![None; count];
+        for id in order {
+            let kind = self.formulas.kind(id);
+            let children = self.formulas.children(id);
+            let out: Vec<T> = match kind {
+                FormulaKind::True => vec![T::TOP; n],
+                FormulaKind::False => vec![T::BOT; n],
+                FormulaKind::Atom(a) => leaf(&self.formulas.atom(*a).kind)?,
+                FormulaKind::Not(c) => {
+                    let mut v = take(&mut sigs, &mut uses, *c)?;
+                    v.iter_mut().for_each(|x| *x = x.neg());
+                    v
+                }
+                FormulaKind::And(cs) | FormulaKind::Or(cs) => {
+                    let and = matches!(kind, FormulaKind::And(_));
+                    let mut acc = vec![if and { T::TOP } else { T::BOT }; n];
+                    for c in cs {
+                        let v = borrow(&sigs, *c)?;
+                        for (a, b) in acc.iter_mut().zip(v) {
+                            *a = if and { a.meet(*b) } else { a.join(*b) };
+                        }
+                    }
+                    acc
+                }
+                FormulaKind::Eventually { interval, body } => {
+                    window_of(borrow(&sigs, *body)?, *interval, true)
+                }
+                FormulaKind::Always { interval, body } => {
+                    window_of(borrow(&sigs, *body)?, *interval, false)
+                }
+                FormulaKind::Until { lhs, rhs, interval } => {
+                    until(borrow(&sigs, *lhs)?, borrow(&sigs, *rhs)?, *interval)
+                }
+                FormulaKind::Service(_) => {
+                    return Err(bug("`service` reached the semantics unexpanded".to_string()));
+                }
+            };
+            if !matches!(kind, FormulaKind::Not(_)) {
+                for c in children {
+                    release(&mut sigs, &mut uses, c);
+                }
+            }
+            sigs[id.index()] = Some(out);
+        }
+        sigs[root.index()]
+            .take()
+            .map(|ext| Signal { ext })
+            .ok_or_else(|| bug("root not evaluated".to_string()))
+    }
+
+    /// Nodes reachable from `root`, children before parents, each once.
+    fn post_order(&self, root: FormulaId) -> Result<Vec<FormulaId>, Diagnostic> {
+        let count = self.formulas.nodes().len();
+        if root.index() >= count {
+            return Err(bug(format!("formula {root:?} out of range")));
+        }
+        let mut state = vec![0u8; count];
+        let mut order = Vec::new();
+        let mut stack = vec![(root, false)];
+        while let Some((id, done)) = stack.pop() {
+            if done {
+                state[id.index()] = 2;
+                order.push(id);
+                continue;
+            }
+            if state[id.index()] != 0 {
+                continue;
+            }
+            state[id.index()] = 1;
+            stack.push((id, true));
+            for c in self.formulas.children(id).into_iter().rev() {
+                if c.index() >= count || state[c.index()] == 1 {
+                    return Err(bug(format!("formula arena is not acyclic at {c:?}")));
+                }
+                if state[c.index()] == 0 {
+                    stack.push((c, false));
+                }
+            }
+        }
+        Ok(order)
+    }
+}
+
+fn borrow<T>(sigs: &[Option<Vec<T>>], c: FormulaId) -> Result<&[T], Diagnostic> {
+    sigs[c.index()]
+        .as_deref()
+        .ok_or_else(|| bug(format!("child {c:?} evaluated out of order")))
+}
+
+/// Takes the child's signal, moving it when this is its last use.
+fn take<T: Clone>(
+    sigs: &mut [Option<Vec<T>>],
+    uses: &mut [usize],
+    c: FormulaId,
+) -> Result<Vec<T>, Diagnostic> {
+    uses[c.index()] = uses[c.index()].saturating_sub(1);
+    let slot = &mut sigs[c.index()];
+    let v = if uses[c.index()] == 0 {
+        slot.take()
+    } else {
+        slot.clone()
+    };
+    v.ok_or_else(|| bug(format!("child {c:?} evaluated out of order")))
+}
+
+fn release<T>(sigs: &mut [Option<Vec<T>>], uses: &mut [usize], c: FormulaId) {
+    uses[c.index()] = uses[c.index()].saturating_sub(1);
+    if uses[c.index()] == 0 {
+        sigs[c.index()] = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::Span;
+    use crate::ir::{AtomKind, Cmp, Origin, SignalId, SignalRef};
+
+    use Verdict::{Satisfied as S, Undetermined as U, Violated as V};
+
+    struct Fx {
+        f: Formulas,
+        s: Samples,
+    }
+
+    impl Fx {
+        fn new(xs: &[f64]) -> Self {
+            let mut s = Samples::new(xs.len());
+            s.insert(SignalRef::Plain(SignalId(0)), xs.to_vec())
+                .unwrap();
+            Self {
+                f: Formulas::new(),
+                s,
+            }
+        }
+
+        fn atom(&mut self, cmp: Cmp, rhs: f64) -> FormulaId {
+            let a = self.f.add_atom(
+                AtomKind::Linear {
+                    terms: vec![(SignalRef::Plain(SignalId(0)), 1.0)],
+                    cmp,
+                    rhs,
+                },
+                Span::default(),
+            );
+            self.node(FormulaKind::Atom(a))
+        }
+
+        fn node(&mut self, kind: FormulaKind) -> FormulaId {
+            self.f.add(kind, Span::default(), Origin::Direct)
+        }
+
+        fn always(&mut self, interval: Interval, body: FormulaId) -> FormulaId {
+            self.node(FormulaKind::Always { interval, body })
+        }
+
+        fn eventually(&mut self, interval: Interval, body: FormulaId) -> FormulaId {
+            self.node(FormulaKind::Eventually { interval, body })
+        }
+
+        fn verdicts(&self, id: FormulaId) -> Vec<Verdict> {
+            let sig = Evaluator::new(&self.f, &[], &self.s).verdicts(id).unwrap();
+            let mut v = sig.values().to_vec();
+            v.push(sig.beyond());
+            v
+        }
+
+        fn rob(&self, id: FormulaId) -> Robustness {
+            Evaluator::new(&self.f, &[], &self.s)
+                .robustness(id)
+                .unwrap()
+        }
+    }
+
+    #[test]
+    fn paper_example_always_over_a_short_trace() {
+        let mut fx = Fx::new(&[1.0, 1.0, 1.0, 1.0]);
+        let p = fx.atom(Cmp::Gt, 0.0);
+        let g = fx.always(Interval::bounded(0, 5), p);
+        assert_eq!(
+            fx.verdicts(g)[0],
+            U,
+            "cannot be strongly satisfied on y^0:3"
+        );
+        let r = fx.rob(g);
+        assert_eq!((r.strong, r.weak), (f64::NEG_INFINITY, 1.0));
+        let mut fx = Fx::new(&[1.0, 1.0, -1.0, 1.0]);
+        let p = fx.atom(Cmp::Gt, 0.0);
+        let g = fx.always(Interval::bounded(0, 5), p);
+        assert_eq!(fx.verdicts(g)[0], V, "can be strongly violated on y^0:3");
+        assert_eq!(fx.rob(g).weak, -1.0);
+    }
+
+    #[test]
+    fn point_intervals() {
+        let mut fx = Fx::new(&[-1.0, -1.0, 2.0]);
+        let p = fx.atom(Cmp::Gt, 0.0);
+        let f00 = fx.eventually(Interval::bounded(0, 0), p);
+        let g00 = fx.always(Interval::bounded(0, 0), p);
+        let f22 = fx.eventually(Interval::bounded(2, 2), p);
+        assert_eq!(fx.verdicts(f00), [V, V, S, U]);
+        assert_eq!(fx.verdicts(g00), [V, V, S, U]);
+        assert_eq!(fx.verdicts(f22), [S, U, U, U]);
+        assert_eq!(fx.rob(f22).strong, 2.0);
+    }
+
+    #[test]
+    fn one_sample_traces() {
+        let mut fx = Fx::new(&[0.0]);
+        let gt = fx.atom(Cmp::Gt, 0.0);
+        let ge = fx.atom(Cmp::Ge, 0.0);
+        assert_eq!(fx.verdicts(gt), [V, U]);
+        assert_eq!(fx.verdicts(ge), [S, U]);
+        let f = fx.eventually(Interval::bounded(0, 3), gt);
+        let g = fx.always(Interval::bounded(0, 3), ge);
+        let g0 = fx.always(Interval::bounded(0, 0), ge);
+        assert_eq!(fx.verdicts(f)[0], U);
+        assert_eq!(fx.verdicts(g)[0], U);
+        assert_eq!(fx.verdicts(g0)[0], S);
+        let r = fx.rob(ge);
+        assert_eq!(
+            (r.strong, r.weak),
+            (0.0, 0.0),
+            "a tie: the sign decides nothing"
+        );
+    }
+
+    #[test]
+    fn until_with_a_positive_lower_bound() {
+        let mut fx = Fx::new(&[1.0, 1.0, 3.0, 0.0, 3.0]);
+        let pos = fx.atom(Cmp::Gt, 0.0);
+        let big = fx.atom(Cmp::Gt, 2.0);
+        let u = fx.node(FormulaKind::Until {
+            lhs: pos,
+            rhs: big,
+            interval: Interval::bounded(2, 3),
+        });
+        let v = fx.verdicts(u);
+        assert_eq!(v[0], S, "witness at 2, lhs on [0,2)");
+        assert_eq!(v[1], V, "witnesses 3 (not big) and 4 (lhs fails at 3)");
+        assert_eq!(v[2], V, "window [4,5]: lhs fails at 3 before every witness");
+        assert_eq!(v[3], V, "lhs fails at 3 itself");
+        assert_eq!(v[4], U);
+        assert_eq!(fx.rob(u).strong, 1.0);
+    }
+
+    #[test]
+    fn unbounded_operators() {
+        let mut fx = Fx::new(&[1.0, 1.0, -1.0]);
+        let p = fx.atom(Cmp::Gt, 0.0);
+        let n = fx.atom(Cmp::Lt, 0.0);
+        let g = fx.always(Interval::unbounded(0), p);
+        let f = fx.eventually(Interval::unbounded(0), n);
+        let f1 = fx.eventually(Interval::unbounded(1), p);
+        let not_n = fx.node(FormulaKind::Not(n));
+        let g1 = fx.always(Interval::unbounded(0), not_n);
+        let u = fx.node(FormulaKind::Until {
+            lhs: p,
+            rhs: n,
+            interval: Interval::unbounded(0),
+        });
+        assert_eq!(fx.verdicts(g), [V, V, V, U]);
+        assert_eq!(fx.verdicts(f), [S, S, S, U]);
+        assert_eq!(fx.verdicts(f1), [S, U, U, U]);
+        assert_eq!(fx.verdicts(g1), [V, V, V, U]);
+        assert_eq!(fx.verdicts(u), [S, S, S, U]);
+        let r = fx.rob(g);
+        assert_eq!((r.strong, r.weak), (f64::NEG_INFINITY, -1.0));
+    }
+
+    #[test]
+    fn ties_at_thresholds_reach_formulas() {
+        let mut fx = Fx::new(&[0.0, 0.0]);
+        let gt = fx.atom(Cmp::Gt, 0.0);
+        let ge = fx.atom(Cmp::Ge, 0.0);
+        let g_gt = fx.always(Interval::bounded(0, 1), gt);
+        let g_ge = fx.always(Interval::bounded(0, 1), ge);
+        assert_eq!(fx.verdicts(g_gt)[0], V);
+        assert_eq!(fx.verdicts(g_ge)[0], S);
+        assert_eq!(fx.rob(g_gt).weak, 0.0);
+    }
+
+    #[test]
+    fn windows_agree_between_scan_and_deque() {
+        let vals = [S, V, U, V, S, U, U, V];
+        for max in [true, false] {
+            for (lo, hi) in [
+                (0, Some(0)),
+                (0, Some(2)),
+                (1, Some(3)),
+                (2, None),
+                (9, Some(12)),
+            ] {
+                let scan = scan_window(&vals, lo, hi, max);
+                let deque = deque_window(&vals, lo, hi, max);
+                assert_eq!(scan, deque, "lo {lo} hi {hi:?} max {max}");
+            }
+        }
+    }
+
+    #[test]
+    fn service_is_an_internal_error() {
+        let mut fx = Fx::new(&[0.0]);
+        let s = fx.node(FormulaKind::Service(crate::ir::ServiceForm::Strict));
+        let err = Evaluator::new(&fx.f, &[], &fx.s).verdict(s).unwrap_err();
+        assert_eq!(err.code, crate::diag::codes::E0000_BUG);
+    }
+}

@@ -1,0 +1,321 @@
+//! Property tests of the finite-trace semantics against a naive evaluator written straight from
+//! the paper's definitions (Section II-D), and of progression and robustness.
+
+use mtlc::diag::Span;
+use mtlc::ir::{
+    AtomKind, Cmp, FormulaId, FormulaKind, Formulas, Interval, Origin, SignalId, SignalRef,
+};
+use mtlc::semantics::{Evaluator, Samples, Verdict, progress};
+use proptest::prelude::*;
+
+/// A formula tree, turned into an arena by [`build`].
+#[derive(Clone, Debug)]
+enum T {
+    Atom(usize, Cmp, i8),
+    True,
+    Not(Box<T>),
+    And(Box<T>, Box<T>),
+    Or(Box<T>, Box<T>),
+    F(u32, Option<u32>, Box<T>),
+    G(u32, Option<u32>, Box<T>),
+    U(u32, Option<u32>, Box<T>, Box<T>),
+}
+
+fn interval() -> impl Strategy<Value = (u32, Option<u32>)> {
+    (0u32..3, prop::option::weighted(0.8, 0u32..4)).prop_map(|(lo, w)| (lo, w.map(|w| lo + w)))
+}
+
+fn cmp() -> impl Strategy<Value = Cmp> {
+    prop_oneof![Just(Cmp::Lt), Just(Cmp::Le), Just(Cmp::Gt), Just(Cmp::Ge)]
+}
+
+fn tree() -> impl Strategy<Value = T> {
+    let leaf = prop_oneof![
+        8 => (0usize..2, cmp(), -1i8..=1).prop_map(|(s, c, r)| T::Atom(s, c, r)),
+        1 => Just(T::True),
+    ];
+    leaf.prop_recursive(4, 16, 2, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|a| T::Not(Box::new(a))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| T::And(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| T::Or(Box::new(a), Box::new(b))),
+            (interval(), inner.clone()).prop_map(|((l, h), a)| T::F(l, h, Box::new(a))),
+            (interval(), inner.clone()).prop_map(|((l, h), a)| T::G(l, h, Box::new(a))),
+            (interval(), inner.clone(), inner).prop_map(|((l, h), a, b)| T::U(
+                l,
+                h,
+                Box::new(a),
+                Box::new(b)
+            )),
+        ]
+    })
+}
+
+fn iv(lo: u32, hi: Option<u32>) -> Interval {
+    hi.map_or(Interval::unbounded(lo), |h| Interval::bounded(lo, h))
+}
+
+fn build(f: &mut Formulas, t: &T) -> FormulaId {
+    let sp = Span::default();
+    let kind = match t {
+        T::Atom(s, c, r) => {
+            let a = f.add_atom(
+                AtomKind::Linear {
+                    terms: vec![(SignalRef::Plain(SignalId(*s as u32)), 1.0)],
+                    cmp: *c,
+                    rhs: f64::from(*r),
+                },
+                sp,
+            );
+            FormulaKind::Atom(a)
+        }
+        T::True => FormulaKind::True,
+        T::Not(a) => FormulaKind::Not(build(f, a)),
+        T::And(a, b) => FormulaKind::And(vec![build(f, a), build(f, b)]),
+        T::Or(a, b) => FormulaKind::Or(vec![build(f, a), build(f, b)]),
+        T::F(l, h, a) => FormulaKind::Eventually {
+            interval: iv(*l, *h),
+            body: build(f, a),
+        },
+        T::G(l, h, a) => FormulaKind::Always {
+            interval: iv(*l, *h),
+            body: build(f, a),
+        },
+        T::U(l, h, a, b) => FormulaKind::Until {
+            lhs: build(f, a),
+            rhs: build(f, b),
+            interval: iv(*l, *h),
+        },
+    };
+    f.add(kind, sp, Origin::Direct)
+}
+
+fn trace() -> impl Strategy<Value = Vec<(i8, i8)>> {
+    prop::collection::vec((-1i8..=1, -1i8..=1), 0..8)
+}
+
+fn samples(tr: &[(i8, i8)]) -> Samples {
+    let mut s = Samples::new(tr.len());
+    s.insert(
+        SignalRef::Plain(SignalId(0)),
+        tr.iter().map(|p| f64::from(p.0)).collect(),
+    )
+    .expect("column of the right length");
+    s.insert(
+        SignalRef::Plain(SignalId(1)),
+        tr.iter().map(|p| f64::from(p.1)).collect(),
+    )
+    .expect("column of the right length");
+    s
+}
+
+/// The naive evaluator: Definitions 1 and 2 of the paper, by recursion on the formula. `strong`
+/// picks the view; for unbounded windows the witness index is capped a few steps past H, where
+/// every subformula has settled to its constant.
+struct Naive<'a> {
+    tr: &'a [(i8, i8)],
+}
+
+impl Naive<'_> {
+    fn atom(&self, t: &T, j: usize) -> Option<bool> {
+        let T::Atom(s, c, r) = t else { return None };
+        let (x, y) = *self.tr.get(j)?;
+        let v = if *s == 0 { x } else { y };
+        Some(match c {
+            Cmp::Lt => v < *r,
+            Cmp::Le => v <= *r,
+            Cmp::Gt => v > *r,
+            Cmp::Ge => v >= *r,
+        })
+    }
+
+    fn window(&self, j: usize, lo: u32, hi: Option<u32>) -> std::ops::RangeInclusive<usize> {
+        let a = j + lo as usize;
+        let b = hi.map_or(a.max(self.tr.len()) + 3, |h| j + h as usize);
+        a..=b
+    }
+
+    fn sat(&self, strong: bool, t: &T, j: usize) -> bool {
+        match t {
+            T::Atom(..) => self.atom(t, j).unwrap_or(!strong),
+            T::True => true,
+            T::Not(a) => !self.sat(!strong, a, j),
+            T::And(a, b) => self.sat(strong, a, j) && self.sat(strong, b, j),
+            T::Or(a, b) => !(!self.sat(strong, a, j) && !self.sat(strong, b, j)),
+            T::F(l, h, a) => self.until(strong, &T::True, a, j, *l, *h),
+            T::G(l, h, a) => {
+                let na = T::Not(a.clone());
+                !self.until(!strong, &T::True, &na, j, *l, *h)
+            }
+            T::U(l, h, a, b) => self.until(strong, a, b, j, *l, *h),
+        }
+    }
+
+    fn until(&self, strong: bool, a: &T, b: &T, j: usize, lo: u32, hi: Option<u32>) -> bool {
+        self.window(j, lo, hi)
+            .any(|k| self.sat(strong, b, k) && (j..k).all(|m| self.sat(strong, a, m)))
+    }
+
+    fn rob(&self, strong: bool, t: &T, j: usize) -> f64 {
+        let inf = if strong {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        };
+        match t {
+            T::Atom(s, c, r) => self.tr.get(j).map_or(inf, |&(x, y)| {
+                let v = f64::from(if *s == 0 { x } else { y });
+                let r = f64::from(*r);
+                match c {
+                    Cmp::Lt | Cmp::Le => r - v,
+                    Cmp::Gt | Cmp::Ge => v - r,
+                }
+            }),
+            T::True => f64::INFINITY,
+            T::Not(a) => -self.rob(!strong, a, j),
+            T::And(a, b) => self.rob(strong, a, j).min(self.rob(strong, b, j)),
+            T::Or(a, b) => self.rob(strong, a, j).max(self.rob(strong, b, j)),
+            T::F(l, h, a) => self
+                .window(j, *l, *h)
+                .map(|k| self.rob(strong, a, k))
+                .fold(f64::NEG_INFINITY, f64::max),
+            T::G(l, h, a) => self
+                .window(j, *l, *h)
+                .map(|k| self.rob(strong, a, k))
+                .fold(f64::INFINITY, f64::min),
+            T::U(l, h, a, b) => self
+                .window(j, *l, *h)
+                .map(|k| {
+                    (j..k)
+                        .map(|m| self.rob(strong, a, m))
+                        .fold(self.rob(strong, b, k), f64::min)
+                })
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// L(φ) of the paper; `None` for unbounded formulas.
+fn necessary_length(t: &T) -> Option<usize> {
+    Some(match t {
+        T::Atom(..) | T::True => 0,
+        T::Not(a) => necessary_length(a)?,
+        T::And(a, b) | T::Or(a, b) => necessary_length(a)?.max(necessary_length(b)?),
+        T::F(_, h, a) | T::G(_, h, a) => necessary_length(a)? + (*h)? as usize,
+        T::U(_, h, a, b) => necessary_length(a)?.max(necessary_length(b)?) + (*h)? as usize,
+    })
+}
+
+/// The textbook semantics over y⁰…y^H, only valid where every index read is ≤ H.
+fn textbook(tr: &[(i8, i8)], t: &T, j: usize) -> bool {
+    let n = Naive { tr };
+    match t {
+        T::Atom(..) => n.atom(t, j).expect("index within the trace"),
+        T::True => true,
+        T::Not(a) => !textbook(tr, a, j),
+        T::And(a, b) => textbook(tr, a, j) && textbook(tr, b, j),
+        T::Or(a, b) => textbook(tr, a, j) || textbook(tr, b, j),
+        T::F(l, h, a) => n.window(j, *l, *h).any(|k| textbook(tr, a, k)),
+        T::G(l, h, a) => n.window(j, *l, *h).all(|k| textbook(tr, a, k)),
+        T::U(l, h, a, b) => n
+            .window(j, *l, *h)
+            .any(|k| textbook(tr, b, k) && (j..k).all(|m| textbook(tr, a, m))),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1024))]
+
+    #[test]
+    fn fast_equals_naive_and_views_are_consistent(t in tree(), tr in trace()) {
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let neg = f.add(FormulaKind::Not(root), Span::default(), Origin::Direct);
+        let s = samples(&tr);
+        let ev = Evaluator::new(&f, &[], &s);
+        let sig = ev.verdicts(root).unwrap();
+        let nsig = ev.verdicts(neg).unwrap();
+        let naive = Naive { tr: &tr };
+        for j in 0..=tr.len() + 1 {
+            let v = sig.at(j);
+            prop_assert_eq!(v.strong(), naive.sat(true, &t, j), "strong at {}", j);
+            prop_assert_eq!(v.weak(), naive.sat(false, &t, j), "weak at {}", j);
+            prop_assert!(!v.strong() || v.weak());
+            prop_assert_eq!(nsig.at(j).strong(), !v.weak());
+            prop_assert_eq!(nsig.at(j).weak(), !v.strong());
+        }
+    }
+
+    #[test]
+    fn determined_within_the_necessary_length(t in tree(), tr in trace()) {
+        let Some(l) = necessary_length(&t) else { return Ok(()) };
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let s = samples(&tr);
+        let sig = Evaluator::new(&f, &[], &s).verdicts(root).unwrap();
+        for j in 0..tr.len() {
+            if j + l < tr.len() {
+                let truth = textbook(&tr, &t, j);
+                prop_assert_eq!(sig.at(j).strong(), truth);
+                prop_assert_eq!(sig.at(j).weak(), truth);
+            }
+        }
+    }
+
+    #[test]
+    fn robustness_matches_naive_and_verdict(t in tree(), tr in trace()) {
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let s = samples(&tr);
+        let ev = Evaluator::new(&f, &[], &s);
+        let sig = ev.verdicts(root).unwrap();
+        let rob = ev.robustness_signal(root).unwrap();
+        let naive = Naive { tr: &tr };
+        for j in 0..=tr.len() {
+            let (a, b) = (rob.at(j).strong, rob.at(j).weak);
+            prop_assert_eq!(a, naive.rob(true, &t, j), "strong robustness at {}", j);
+            prop_assert_eq!(b, naive.rob(false, &t, j), "weak robustness at {}", j);
+            prop_assert!(a <= b);
+            let v = sig.at(j);
+            if a > 0.0 { prop_assert!(v.strong()); }
+            if a < 0.0 { prop_assert!(!v.strong()); }
+            if b > 0.0 { prop_assert!(v.weak()); }
+            if b < 0.0 { prop_assert_eq!(v, Verdict::Violated); }
+        }
+    }
+
+    #[test]
+    fn progression_then_residual_equals_whole_trace(t in tree(), tr in trace(), cut in 0usize..9) {
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let s = samples(&tr);
+        let whole = Evaluator::new(&f, &[], &s).verdict(root).unwrap();
+        let l = cut.min(tr.len());
+        let history = s.prefix(l);
+        let residual = progress(&f, &[], &history, root).unwrap();
+        prop_assert_eq!(residual.verdict(&f, &[], &s).unwrap(), whole);
+        for (_, at) in residual.literals() {
+            prop_assert!(at >= l);
+        }
+        for (_, at) in residual.future_nodes() {
+            prop_assert!(at >= l);
+        }
+        let on_history = Evaluator::new(&f, &[], &history).verdict(root).unwrap();
+        prop_assert_eq!(residual.verdict(&f, &[], &history).unwrap(), on_history);
+    }
+}
+
+#[test]
+fn progression_of_a_bounded_window_lists_future_literals() {
+    let mut f = Formulas::new();
+    let root = build(&mut f, &T::G(0, Some(4), Box::new(T::Atom(0, Cmp::Gt, 0))));
+    let s = samples(&[(1, 0), (1, 0)]);
+    let r = progress(&f, &[], &s, root).unwrap();
+    let at: Vec<usize> = r.literals().into_iter().map(|(_, j)| j).collect();
+    assert_eq!(at, [2, 3, 4]);
+    let s = samples(&[(1, 0), (0, 0)]);
+    assert_eq!(
+        progress(&f, &[], &s, root).unwrap(),
+        mtlc::semantics::Residual::False
+    );
+}
