@@ -305,6 +305,24 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn fixed_index_is_the_shortest_deciding_prefix(t in tree(), tr in trace()) {
+        let mut m = mtlc::ir::Mission::default();
+        let root = build(&mut m.formulas, &t);
+        let s = samples(&tr);
+        let last = Evaluator::new(&m.formulas, &[], &s).verdict(root).unwrap();
+        let fixed = mtlc::semantics::check::fixed_index(&m, &s, root, last).unwrap();
+        let brute = (0..tr.len()).find(|k| {
+            let p = s.prefix(k + 1);
+            Evaluator::new(&m.formulas, &[], &p).verdict(root).unwrap() == last
+        });
+        prop_assert_eq!(fixed, brute);
+    }
+}
+
 #[test]
 fn progression_of_a_bounded_window_lists_future_literals() {
     let mut f = Formulas::new();

@@ -285,3 +285,110 @@ impl TraceReport {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::Span;
+    use crate::ir::{AtomKind, Cmp, Interval, Origin, Signal, SignalId, SignalRef, Spanned};
+
+    fn mission() -> Mission {
+        let mut m = Mission::default();
+        for name in ["x", "y"] {
+            m.signals.push(Signal {
+                name: Spanned::new(name.to_string(), Span::default()),
+            });
+        }
+        let f = &mut m.formulas;
+        let sp = Span::default();
+        let atom = |f: &mut crate::ir::Formulas, s: u32, cmp, rhs| {
+            let a = f.add_atom(
+                AtomKind::Linear {
+                    terms: vec![(SignalRef::Plain(SignalId(s)), 1.0)],
+                    cmp,
+                    rhs,
+                },
+                sp,
+            );
+            f.add(FormulaKind::Atom(a), sp, Origin::Direct)
+        };
+        let x_pos = atom(f, 0, Cmp::Gt, 0.0);
+        let y_big = atom(f, 1, Cmp::Ge, 1.0);
+        let g = f.add(
+            FormulaKind::Always {
+                interval: Interval::unbounded(0),
+                body: x_pos,
+            },
+            sp,
+            Origin::Direct,
+        );
+        let ev = f.add(
+            FormulaKind::Eventually {
+                interval: Interval::bounded(0, 2),
+                body: y_big,
+            },
+            sp,
+            Origin::Direct,
+        );
+        let both = f.add(FormulaKind::And(vec![ev, g]), sp, Origin::Direct);
+        for (name, root) in [("reach", ev), ("safe", both)] {
+            m.specs.push(Spec {
+                name: Spanned::new(name.to_string(), sp),
+                root,
+                span: sp,
+            });
+        }
+        m
+    }
+
+    const CSV: &str = "time,x,y,extra\n0,1,0,a\n0.5,1,1,b\n1,2,0,c\n1.5,-1,0,d\n2,3,0,e\n";
+
+    #[test]
+    fn reports_verdicts_fixed_indices_and_witnesses() {
+        let m = mission();
+        let t = Trace::parse(CSV).unwrap();
+        let r = check_trace(&m, &t, None).unwrap();
+        assert_eq!(r.samples, 5);
+        let reach = &r.specs[0];
+        assert_eq!(reach.verdict, Verdict::Satisfied);
+        assert_eq!(reach.fixed_at, Some(1), "y >= 1 first at index 1");
+        assert_eq!(reach.fixed_time, Some(0.5));
+        assert_eq!(reach.robustness.strong, 0.0, "a tie at y = 1");
+        let safe = &r.specs[1];
+        assert_eq!(safe.verdict, Verdict::Violated);
+        assert_eq!(safe.fixed_at, Some(3));
+        let w = safe.witness.as_ref().unwrap();
+        assert_eq!((w.conjunct, w.index, w.time), (Some(1), 3, Some(1.5)));
+        assert_eq!(w.formula, "G[0,inf) (x > 0)");
+        let text = r.render_text();
+        assert!(text.contains("spec `safe`: strongly violated"), "{text}");
+        assert!(text.contains("witness: conjunct 2 `G[0,inf) (x > 0)` fails at index 3"));
+        let json = serde_json::to_string(&r).unwrap();
+        assert!(json.contains("\"verdict\":\"violated\""), "{json}");
+        assert!(json.contains("\"strong\":\"-inf\""), "{json}");
+    }
+
+    #[test]
+    fn undetermined_is_fixed_at_zero_and_unknown_specs_are_errors() {
+        let m = mission();
+        let t = Trace::parse("time,x,y\n0,1,0\n1,1,0\n").unwrap();
+        let r = check_trace(&m, &t, Some("reach")).unwrap();
+        assert_eq!(r.specs.len(), 1);
+        assert_eq!(r.specs[0].verdict, Verdict::Undetermined);
+        assert_eq!(r.specs[0].fixed_at, Some(0));
+        let err = check_trace(&m, &t, Some("nope")).unwrap_err();
+        let d = err.iter().next().unwrap();
+        assert_eq!(d.code, codes::E0508_UNKNOWN_SPEC);
+        assert!(d.help.as_deref().unwrap().contains("`reach`, `safe`"));
+    }
+
+    #[test]
+    fn missing_columns_are_all_reported() {
+        let m = mission();
+        let t = Trace::parse("time,z\n0,1\n").unwrap();
+        let err = check_trace(&m, &t, None).unwrap_err();
+        let codes: Vec<_> = err.iter().map(|d| d.code).collect();
+        assert_eq!(codes, [codes::E0502_MISSING_COLUMN; 2]);
+        assert!(err.iter().any(|d| d.message.contains("`y`")));
+    }
+}

@@ -695,7 +695,12 @@ pub fn formula_text(m: &Mission, f: &Formulas, id: FormulaId) -> String {
         let t = formula_text(m, f, c);
         if matches!(
             f.nodes().get(c.index()).map(|n| &n.kind),
-            Some(FormulaKind::And(_) | FormulaKind::Or(_) | FormulaKind::Until { .. })
+            Some(
+                FormulaKind::And(_)
+                    | FormulaKind::Or(_)
+                    | FormulaKind::Until { .. }
+                    | FormulaKind::Atom(_)
+            )
         ) {
             format!("({t})")
         } else {
@@ -705,7 +710,7 @@ pub fn formula_text(m: &Mission, f: &Formulas, id: FormulaId) -> String {
     match &node.kind {
         FormulaKind::True => "true".to_string(),
         FormulaKind::False => "false".to_string(),
-        FormulaKind::Atom(a) => format!("({})", atom_text(m, *a)),
+        FormulaKind::Atom(a) => atom_text(m, *a),
         FormulaKind::Not(c) => format!("!{}", sub(*c)),
         FormulaKind::And(cs) | FormulaKind::Or(cs) => {
             let op = if matches!(node.kind, FormulaKind::And(_)) {
@@ -725,5 +730,113 @@ pub fn formula_text(m: &Mission, f: &Formulas, id: FormulaId) -> String {
             format!("G{} {}", interval_text(*interval), sub(*body))
         }
         FormulaKind::Service(form) => format!("service({form:?})"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::Span;
+    use crate::ir::{Origin, Signal, SignalId, Spanned};
+
+    fn setup() -> (Mission, FormulaId, FormulaId, FormulaId) {
+        let mut m = Mission::default();
+        m.signals.push(Signal {
+            name: Spanned::new("x".to_string(), Span::default()),
+        });
+        let sp = Span::default();
+        let f = &mut m.formulas;
+        let a = f.add_atom(
+            AtomKind::Linear {
+                terms: vec![(SignalRef::Plain(SignalId(0)), 2.0)],
+                cmp: Cmp::Gt,
+                rhs: 0.0,
+            },
+            sp,
+        );
+        let p = f.add(FormulaKind::Atom(a), sp, Origin::Direct);
+        let f2 = f.add(
+            FormulaKind::Eventually {
+                interval: Interval::bounded(0, 2),
+                body: p,
+            },
+            sp,
+            Origin::Direct,
+        );
+        let g = f.add(
+            FormulaKind::Always {
+                interval: Interval::unbounded(0),
+                body: f2,
+            },
+            sp,
+            Origin::Direct,
+        );
+        let u = f.add(
+            FormulaKind::Until {
+                lhs: p,
+                rhs: f2,
+                interval: Interval::unbounded(1),
+            },
+            sp,
+            Origin::Direct,
+        );
+        (m, p, g, u)
+    }
+
+    fn history(xs: &[f64]) -> Samples {
+        let mut s = Samples::new(xs.len());
+        s.insert(SignalRef::Plain(SignalId(0)), xs.to_vec())
+            .unwrap();
+        s
+    }
+
+    #[test]
+    fn unbounded_always_keeps_an_anchored_residual() {
+        let (m, _, g, _) = setup();
+        let r = progress(&m.formulas, &[], &history(&[-1.0, 1.0, -1.0]), g).unwrap();
+        assert_eq!(
+            r.to_text(&m),
+            "({2*x > 0}@3 | {2*x > 0}@4) & G@3 {F[0,2] (2*x > 0)}"
+        );
+        assert_eq!(r.literals().len(), 2);
+        assert_eq!(r.unbounded().len(), 1);
+        let r = progress(&m.formulas, &[], &history(&[-1.0, -1.0, -1.0]), g).unwrap();
+        assert_eq!(r, Residual::False);
+    }
+
+    #[test]
+    fn unbounded_until_and_empty_history() {
+        let (m, p, _, u) = setup();
+        let r = progress(&m.formulas, &[], &history(&[]), u).unwrap();
+        assert_eq!(r, Residual::Node { formula: u, at: 0 });
+        let r = progress(&m.formulas, &[], &history(&[1.0]), u).unwrap();
+        assert_eq!(r.to_text(&m), "{2*x > 0} U@1 {F[0,2] (2*x > 0)}");
+        assert_eq!(r.unbounded().len(), 1);
+        let r = progress(&m.formulas, &[], &history(&[1.0, -1.0]), u).unwrap();
+        assert_eq!(r.to_text(&m), "{2*x > 0}@2 | {2*x > 0}@3");
+        let r = progress(&m.formulas, &[], &history(&[1.0, 1.0]), u).unwrap();
+        assert_eq!(r, Residual::True, "F[0,2] holds at 1 with lhs at 0");
+        let r = progress(&m.formulas, &[], &history(&[-1.0]), p).unwrap();
+        assert_eq!(r, Residual::False);
+    }
+
+    #[test]
+    fn simplification_folds_and_dedups() {
+        let a = Residual::Atom {
+            atom: AtomId(0),
+            at: 3,
+        };
+        let and = Residual::and(vec![
+            Residual::True,
+            a.clone(),
+            Residual::and(vec![a.clone(), !!a.clone()]),
+        ]);
+        assert_eq!(and, a);
+        assert_eq!(
+            Residual::or(vec![a.clone(), Residual::True]),
+            Residual::True
+        );
+        assert_eq!(Residual::and(vec![]), Residual::True);
+        assert_eq!(Residual::or(vec![]), Residual::False);
     }
 }
