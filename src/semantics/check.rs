@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 
 use super::atoms::Samples;
 use super::eval::{Evaluator, Robustness, Verdict, ser_f64};
-use super::progress::formula_text;
+use super::progress::{formula_text, progress};
 use super::trace::Trace;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{Bound, FormulaId, FormulaKind, Mission, Spec};
@@ -79,6 +79,31 @@ pub fn check_trace(
     let specs = select(mission, spec)?;
     let samples = trace.samples(mission)?;
     check_samples(mission, &samples, Some(trace.time()), &specs).map_err(Diagnostics::from)
+}
+
+/// The text of `mtlc debug progress --trace t.csv --at ℓ`: for each selected spec, [φ]^ℓ_0 from
+/// the first ℓ + 1 samples (all of them when the trace is shorter), one line per spec.
+pub fn debug_progress(
+    mission: &Mission,
+    trace: &Trace,
+    spec: Option<&str>,
+    at: usize,
+) -> Result<String, Diagnostics> {
+    let specs = select(mission, spec)?;
+    let samples = trace.samples(mission)?;
+    let history = samples.prefix(at.saturating_add(1));
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "history: {} of {} samples",
+        history.len(),
+        samples.len()
+    );
+    for s in specs {
+        let r = progress(&mission.formulas, &mission.regions, &history, s.root)?;
+        let _ = writeln!(out, "spec `{}`: {}", s.name.value, r.to_text(mission));
+    }
+    Ok(out)
 }
 
 /// The specs to check: the one called `name`, or all.
@@ -380,6 +405,19 @@ mod tests {
         let d = err.iter().next().unwrap();
         assert_eq!(d.code, codes::E0508_UNKNOWN_SPEC);
         assert!(d.help.as_deref().unwrap().contains("`reach`, `safe`"));
+    }
+
+    #[test]
+    fn debug_progress_prints_residuals() {
+        let m = mission();
+        let t = Trace::parse(CSV).unwrap();
+        let text = debug_progress(&m, &t, Some("safe"), 0).unwrap();
+        assert_eq!(
+            text,
+            "history: 1 of 5 samples\nspec `safe`: ({y >= 1}@1 | {y >= 1}@2) & G@1 {x > 0}\n"
+        );
+        let text = debug_progress(&m, &t, None, 99).unwrap();
+        assert!(text.contains("spec `safe`: false"), "{text}");
     }
 
     #[test]

@@ -16,7 +16,7 @@ pub mod progress;
 pub mod trace;
 
 pub use atoms::Samples;
-pub use check::{SpecReport, TraceReport, check_trace};
+pub use check::{SpecReport, TraceReport, check_trace, debug_progress};
 pub use eval::{Evaluator, Robustness, Signal, Verdict};
 pub use progress::{Residual, progress};
 pub use trace::Trace;
