@@ -6,6 +6,8 @@
 //! windows only) is enforced directly — its rows carry no big-M and no variable stands for it —
 //! and folds to `Const(true)`.
 
+use std::collections::BTreeSet;
+
 use super::bigm::{self, linear_range};
 use super::nnf::{NKind, Nnf};
 use super::predicate::{self, Half, Pred};
@@ -30,8 +32,12 @@ pub(crate) struct Enc<'a> {
     pub(crate) u: Vec<Vec<VarId>>,
     pub(crate) x: Vec<Vec<VarId>>,
     pub(crate) y: Vec<Vec<VarId>>,
-    /// Output boxes of the indices ℓ+1..=ℓ+N (entry q−1).
+    /// Output boxes of the indices ℓ+1..=ℓ+N (entry q−1), reachability only.
+    reach: Vec<Vec<Range>>,
+    /// The same intersected with the required regions.
     boxes: Vec<Vec<Range>>,
+    /// Atoms whose regions tightened `boxes`: their own rows are decided on `reach`.
+    tight_atoms: BTreeSet<usize>,
     memo: Memo,
     stats: EncodeStats,
     /// The robustness variable, its big-M rows and cones to widen, and its upper bound.
@@ -78,7 +84,9 @@ impl<'a> Enc<'a> {
             u: Vec::new(),
             x: Vec::new(),
             y: Vec::new(),
+            reach: boxes.clone(),
             boxes,
+            tight_atoms: BTreeSet::new(),
             memo: Memo::default(),
             stats: EncodeStats::default(),
             rob: None,
@@ -190,6 +198,7 @@ impl<'a> Enc<'a> {
             else {
                 continue;
             };
+            self.tight_atoms.insert(atom.index());
             for q in 1..=self.setup.n {
                 let j = ell + q;
                 if !in_window(iv, 0, j) {
@@ -504,8 +513,15 @@ impl<'a> Enc<'a> {
         Ok(l)
     }
 
-    fn boxy(&self, j: usize) -> Result<&[Range], Diagnostic> {
-        self.boxes
+    /// The output box at j valid for the atom's rows: the tightened one, except for the atoms
+    /// that tightened it (their rows are what makes the tightening valid).
+    fn boxy(&self, atom: AtomId, j: usize) -> Result<&[Range], Diagnostic> {
+        let boxes = if self.tight_atoms.contains(&atom.index()) {
+            &self.reach
+        } else {
+            &self.boxes
+        };
+        boxes
             .get(j - self.setup.ell - 1)
             .map(Vec::as_slice)
             .ok_or_else(|| bug(format!("no output box at {j}")))
@@ -553,7 +569,7 @@ impl<'a> Enc<'a> {
         o: RowOrigin,
         req: bool,
     ) -> Result<Lit, Diagnostic> {
-        let boxy = self.boxy(j)?;
+        let boxy = self.boxy(atom, j)?;
         let mut live = Vec::new();
         for (f, h) in halves.iter().enumerate() {
             let r = linear_range(&h.terms, boxy);
@@ -616,7 +632,7 @@ impl<'a> Enc<'a> {
         o: RowOrigin,
         req: bool,
     ) -> Result<Lit, Diagnostic> {
-        let d = bigm::distance_range(center, self.boxy(j)?);
+        let d = bigm::distance_range(center, self.boxy(atom, j)?);
         if d.lo > radius {
             self.stats.const_literals += 1;
             return Ok(Lit::Const(false));
