@@ -146,9 +146,6 @@ fn feasible_with(model: &Model, fixed: &[(usize, f64)]) -> bool {
         for _ in 0..200 {
             let mut changed = false;
             for r in &model.rows {
-                if r.sense != Sense::Le {
-                    continue;
-                }
                 let viol = r.expr.eval(&x) - r.rhs;
                 if viol <= TOL {
                     continue;
@@ -168,6 +165,18 @@ fn feasible_with(model: &Model, fixed: &[(usize, f64)]) -> bool {
             }
             if !changed {
                 break;
+            }
+        }
+        // compact selections `z − Σλ = 0` (or `−Σλ = −1`): the fixpoint made Σλ ≥ z where
+        // possible; lowering the λ only relaxes their other rows
+        for r in model.rows.iter().filter(|r| r.sense == Sense::Eq) {
+            let mut surplus = r.rhs - r.expr.eval(&x);
+            for (v, c) in r.expr.terms() {
+                if *c < 0.0 && !known.contains(&v.index()) && surplus > 0.0 {
+                    let cut = surplus.min(x[v.index()]);
+                    x[v.index()] -= cut;
+                    surplus -= cut;
+                }
             }
         }
         if check_point(model, &x, TOL).is_empty() {
@@ -249,12 +258,13 @@ fn all_inputs(n: usize) -> Vec<Vec<f64>> {
 
 /// For every input sequence of the horizon: the rows with the inputs fixed are feasible for some
 /// binary assignment iff the trajectory weakly satisfies the spec.
-fn check_iff(case: &Case, pre: &[f64], n: u32) -> (usize, usize) {
+fn check_iff(case: &Case, pre: &[f64], n: u32, encoding: Encoding) -> (usize, usize) {
     let enc = case.encode(
         pre,
         n,
         &EncodeOptions {
             objective: ObjectiveKind::Feasibility,
+            encoding,
             ..EncodeOptions::default()
         },
     );
@@ -347,10 +357,19 @@ fn spec_cases() -> Vec<Case> {
 
 #[test]
 fn feasible_iff_weakly_satisfied() {
+    iff_for(Encoding::Standard);
+}
+
+#[test]
+fn compact_feasible_iff_weakly_satisfied() {
+    iff_for(Encoding::Compact);
+}
+
+fn iff_for(encoding: Encoding) {
     let (mut yes, mut no) = (0, 0);
     for (i, case) in spec_cases().iter().enumerate() {
         for pre in [vec![], vec![1.0, 0.0], vec![-1.0]] {
-            let (y, n) = check_iff(case, &pre, 4);
+            let (y, n) = check_iff(case, &pre, 4, encoding);
             assert!(y + n == 0 || y + n == 81, "case {i}");
             yes += y;
             no += n;

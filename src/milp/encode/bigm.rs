@@ -90,3 +90,52 @@ pub(crate) fn distance_range(center: &[(usize, f64)], boxy: &[Range]) -> Range {
         hi: hi.sqrt(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn di() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        (
+            DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]),
+            DMatrix::from_row_slice(2, 1, &[0.5, 1.0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        )
+    }
+
+    #[test]
+    fn double_integrator_reach_is_q_squared_over_two() {
+        let (a, b, c) = di();
+        let x0 = DVector::zeros(2);
+        let u = [Range { lo: -1.0, hi: 1.0 }];
+        let boxes = reach(&a, &b, &c, &x0, &u, &[Range::FREE; 2], 5);
+        for (i, bx) in boxes.iter().enumerate() {
+            let q = (i + 1) as f64;
+            assert!((bx[0].hi - q * q / 2.0).abs() < 1e-12, "{q}: {:?}", bx[0]);
+            assert!((bx[0].lo + q * q / 2.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn state_bounds_cut_and_free_inputs_give_infinite_boxes() {
+        let (a, b, c) = di();
+        let x0 = DVector::zeros(2);
+        let u = [Range { lo: -1.0, hi: 1.0 }];
+        let v = [Range::FREE, Range { lo: -0.5, hi: 0.5 }];
+        let boxes = reach(&a, &b, &c, &x0, &u, &v, 4);
+        // p₁ ∈ ±0.5 and each later step adds at most 0.5 (velocity) + 0.5 (input)
+        assert!((boxes[3][0].hi - 3.5).abs() < 1e-12, "{:?}", boxes[3][0]);
+        let free = reach(&a, &b, &c, &x0, &[Range::FREE], &[Range::FREE; 2], 2);
+        assert!(free[1][0].hi.is_infinite() && free[1][0].lo.is_infinite());
+    }
+
+    #[test]
+    fn ranges_over_a_box() {
+        let bx = [Range { lo: -1.0, hi: 2.0 }, Range { lo: 0.0, hi: 1.0 }];
+        let r = linear_range(&[(0, 2.0), (1, -1.0)], &bx);
+        assert_eq!((r.lo, r.hi), (-3.0, 4.0));
+        let d = distance_range(&[(0, 3.0), (1, 0.5)], &bx);
+        assert!((d.lo - 1.0).abs() < 1e-12);
+        assert!((d.hi - (16.0_f64 + 0.25).sqrt()).abs() < 1e-12);
+    }
+}
