@@ -29,6 +29,12 @@ fn image(m: &DMatrix<f64>, x: &[Range]) -> Vec<Range> {
         .collect()
 }
 
+/// Component k of a box; a component the relay does not have is unbounded (lowering rejects such
+/// atoms, and an unbounded component ends in E0404 rather than a panic).
+fn component(boxy: &[Range], k: usize) -> Range {
+    boxy.get(k).copied().unwrap_or(Range::FREE)
+}
+
 /// The output boxes Y_1..Y_N (entry q−1).
 pub(crate) fn reach(
     a: &DMatrix<f64>,
@@ -62,7 +68,7 @@ pub(crate) fn reach(
 pub(crate) fn linear_range(terms: &[(usize, f64)], boxy: &[Range]) -> Range {
     let idx: Vec<usize> = terms.iter().map(|(k, _)| *k).collect();
     let coeffs = DMatrix::from_row_iterator(1, terms.len(), terms.iter().map(|(_, a)| *a));
-    let sub: Vec<Range> = idx.iter().map(|k| boxy[*k]).collect();
+    let sub: Vec<Range> = idx.iter().map(|k| component(boxy, *k)).collect();
     image(&coeffs, &sub)
         .first()
         .copied()
@@ -73,7 +79,7 @@ pub(crate) fn linear_range(terms: &[(usize, f64)], boxy: &[Range]) -> Range {
 pub(crate) fn distance_range(center: &[(usize, f64)], boxy: &[Range]) -> Range {
     let (mut lo, mut hi) = (0.0_f64, 0.0_f64);
     for (k, c) in center {
-        let r = boxy[*k];
+        let r = component(boxy, *k);
         let near = if *c < r.lo {
             r.lo - c
         } else if *c > r.hi {

@@ -166,9 +166,9 @@ pub(crate) fn classify(
 
 fn in_region(kind: &RegionKind, p: &DVector<f64>) -> bool {
     match kind {
-        RegionKind::Box { lo, hi } => (0..lo.len()).all(|k| {
+        RegionKind::Box { lo, hi } => lo.iter().zip(hi.iter()).enumerate().all(|(k, (l, h))| {
             let v = p.get(k).copied().unwrap_or(0.0);
-            lo[k] <= v && v <= hi[k]
+            *l <= v && v <= *h
         }),
         RegionKind::Ball { center, radius } => {
             let d: f64 = (0..center.len())
@@ -176,11 +176,11 @@ fn in_region(kind: &RegionKind, p: &DVector<f64>) -> bool {
                 .sum();
             d.sqrt() <= *radius
         }
-        RegionKind::Polytope { h, rhs } => (0..h.nrows()).all(|i| {
+        RegionKind::Polytope { h, rhs } => rhs.iter().enumerate().take(h.nrows()).all(|(i, b)| {
             let v: f64 = (0..h.ncols())
                 .map(|k| h[(i, k)] * p.get(k).copied().unwrap_or(0.0))
                 .sum();
-            v <= rhs[i]
+            v <= *b
         }),
     }
 }
@@ -189,30 +189,33 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
     match kind {
         RegionKind::Box { lo, hi } => {
             let mut halves = Vec::new();
-            for k in 0..lo.len() {
-                if lo[k].is_finite() {
+            for (k, (l, h)) in lo.iter().zip(hi.iter()).enumerate() {
+                if l.is_finite() {
                     halves.push(Half {
                         terms: vec![(k, -1.0)],
-                        rhs: -lo[k],
+                        rhs: -l,
                     });
                 }
-                if hi[k].is_finite() {
+                if h.is_finite() {
                     halves.push(Half {
                         terms: vec![(k, 1.0)],
-                        rhs: hi[k],
+                        rhs: *h,
                     });
                 }
             }
             halves_pred(halves, neg)
         }
         RegionKind::Polytope { h, rhs } => {
-            let halves = (0..h.nrows())
-                .map(|i| Half {
+            let halves = rhs
+                .iter()
+                .enumerate()
+                .take(h.nrows())
+                .map(|(i, b)| Half {
                     terms: (0..h.ncols())
                         .map(|k| (k, h[(i, k)]))
                         .filter(|(_, a)| *a != 0.0)
                         .collect(),
-                    rhs: rhs[i],
+                    rhs: *b,
                 })
                 .collect();
             halves_pred(halves, neg)
