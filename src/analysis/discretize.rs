@@ -49,7 +49,7 @@ impl DiscretizationTable {
     }
 }
 
-/// (Ā, B̄) of ẋ = Ax + Bu held constant over `ts`, or `None` for non-finite or mis-shaped input.
+/// (Ā, B̄) of ẋ = Ax + Bu held constant over `Ts`, or `None` for non-finite or mis-shaped input.
 pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let n = a.nrows();
     let m = b.ncols();
@@ -79,7 +79,7 @@ pub fn discretize(
 ) -> Result<DiscretizationTable, Diagnostics> {
     let ts = params::positive(
         mission.params.ts.as_ref(),
-        "ts",
+        "Ts",
         "the discretisation",
         false,
     )

@@ -84,8 +84,8 @@ pub fn samples_within(tau: f64, ts: f64) -> u32 {
 pub fn dwell(mission: &ir::Mission) -> Result<DwellTable, Diagnostics> {
     let needed = "the dwell-time bound";
     let mut errors = Diagnostics::new();
-    let ts = params::positive(mission.params.ts.as_ref(), "ts", needed, false);
-    let v_t = params::positive(mission.params.v_t.as_ref(), "v_t", needed, false);
+    let ts = params::positive(mission.params.ts.as_ref(), "Ts", needed, false);
+    let v_t = params::positive(mission.params.v_t.as_ref(), "VT", needed, false);
     let goal = match &mission.goal {
         Some(g) if g.value.iter().all(|v| v.is_finite()) => Some(g.value.norm()),
         Some(g) => {
@@ -172,8 +172,8 @@ pub fn dwell(mission: &ir::Mission) -> Result<DwellTable, Diagnostics> {
                 )
                 .with_label(e.dbar.span, format!("κ = S_max(A)·‖x_g‖ + dbar = {}", linalg::fmt_num(kappa)))
                 .with_help(format!(
-                    "no sampled schedule meets τ = {} s with ts = {ts}: decrease `ts` below τ, \
-                     increase `v_t`, or lower the disturbance bound of `{name}`",
+                    "no sampled schedule meets τ = {} s with Ts = {ts}: decrease `Ts` below τ, \
+                     increase `VT`, or lower the disturbance bound of `{name}`",
                     linalg::fmt_num(tau)
                 )),
             );
@@ -240,7 +240,7 @@ mod tests {
         let d = err.iter().next().unwrap();
         assert_eq!(d.code, codes::E0305_DWELL_TOO_SHORT);
         assert!(d.message.contains("`e1`"));
-        assert!(d.help.as_deref().unwrap_or("").contains("decrease `ts`"));
+        assert!(d.help.as_deref().unwrap_or("").contains("decrease `Ts`"));
     }
 
     #[test]
@@ -250,7 +250,7 @@ mod tests {
         let err = dwell(&m).unwrap_err();
         assert!(
             err.iter()
-                .any(|d| d.code == codes::E0304_BAD_PARAM && d.message.contains("`v_t`"))
+                .any(|d| d.code == codes::E0304_BAD_PARAM && d.message.contains("`VT`"))
         );
     }
 }

@@ -154,7 +154,7 @@ pub fn analyse(mut mission: ir::Mission) -> Result<Analysed, Diagnostics> {
     }
     if mission.relay.is_some() || !mission.models.is_empty() {
         if p.ts.is_none() {
-            report.notes.push(skipped("discretisation", &["ts"]));
+            report.notes.push(skipped("discretisation", &["Ts"]));
         } else {
             let ric = report.riccati.as_ref();
             report.discretization = keep(discretize::discretize(&mission, ric), &mut errors);
@@ -163,8 +163,8 @@ pub fn analyse(mut mission: ir::Mission) -> Result<Analysed, Diagnostics> {
     let mut dwell_failed = false;
     if has_explorers {
         let missing = absent(&[
-            ("ts", p.ts.is_some()),
-            ("v_t", p.v_t.is_some()),
+            ("Ts", p.ts.is_some()),
+            ("VT", p.v_t.is_some()),
             ("goal", mission.goal.is_some()),
         ]);
         if missing.is_empty() || uses_service {
@@ -177,10 +177,10 @@ pub fn analyse(mut mission: ir::Mission) -> Result<Analysed, Diagnostics> {
         match &report.riccati {
             Some(ric) => {
                 let missing = absent(&[
-                    ("comm_radius", p.comm_radius.is_some()),
+                    ("R", p.comm_radius.is_some()),
                     ("eta", p.eta.is_some()),
-                    ("v_t", p.v_t.is_some()),
-                    ("goal_radius", p.goal_radius.is_some()),
+                    ("VT", p.v_t.is_some()),
+                    ("Rf", p.goal_radius.is_some()),
                     ("goal", mission.goal.is_some()),
                 ]);
                 if missing.is_empty() {
@@ -421,7 +421,7 @@ mod tests {
             a.report.notes,
             vec![
                 "riccati skipped: parameter `k` not set".to_string(),
-                "dwell time skipped: parameter `v_t` not set".to_string(),
+                "dwell time skipped: parameter `VT` not set".to_string(),
                 "theorem 4 skipped: it needs the Riccati solution".to_string(),
             ]
         );
@@ -437,7 +437,7 @@ mod tests {
         let err = analyse(m).unwrap_err();
         assert!(
             err.iter()
-                .any(|d| d.code == codes::E0304_BAD_PARAM && d.message.contains("`v_t`"))
+                .any(|d| d.code == codes::E0304_BAD_PARAM && d.message.contains("`VT`"))
         );
     }
 

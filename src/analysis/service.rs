@@ -134,7 +134,7 @@ pub fn expand_service(
                     codes::E0304_BAD_PARAM,
                     "`service` needs the dwell-time bounds, which are not available",
                 )
-                .with_help("set `ts`, `v_t`, the goal and every explorer's disturbance bound"),
+                .with_help("set `Ts`, `VT`, the goal and every explorer's disturbance bound"),
             ));
         }
         if !missing.is_empty() {
@@ -190,7 +190,7 @@ pub fn check_requirements(mission: &ir::Mission) -> Diagnostics {
                 codes::E0307_SERVICE_NO_ETA,
                 "`service` is used but the service distance `eta` is not set",
             )
-            .with_help("set the mission parameter `eta` (0 <= eta < comm_radius)"),
+            .with_help("set the mission parameter `eta` (0 <= eta < R)"),
         ));
     }
     if mission.relay.is_none() {

@@ -106,10 +106,10 @@ pub fn theorem4(
     let needed = "theorem 4";
     let p = &mission.params;
     let results = [
-        params::positive(p.comm_radius.as_ref(), "comm_radius", needed, false),
+        params::positive(p.comm_radius.as_ref(), "R", needed, false),
         params::finite(p.eta.as_ref(), "eta", needed),
-        params::finite(p.v_t.as_ref(), "v_t", needed),
-        params::positive(p.goal_radius.as_ref(), "goal_radius", needed, false),
+        params::finite(p.v_t.as_ref(), "VT", needed),
+        params::positive(p.goal_radius.as_ref(), "Rf", needed, false),
     ];
     let mut errors = Diagnostics::new();
     let mut values = Vec::new();
@@ -271,11 +271,11 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
         let (code, message, span, help): (_, String, Option<Span>, String) = match c.kind {
             ConditionKind::VtRange => (
                 codes::W0310_VT_RANGE,
-                "theorem 4 does not apply: `v_t` is not in (0, (R - eta)/S_max(C)]".into(),
+                "theorem 4 does not apply: `VT` is not in (0, (R - eta)/S_max(C)]".into(),
                 span_of(p.v_t.as_ref()),
                 format!(
                     "{}; with a larger V_T an explorer may be outside the communication radius \
-                     when the relay reaches its estimate: lower `v_t` or `eta`, or raise `comm_radius`",
+                     when the relay reaches its estimate: lower `VT` or `eta`, or raise `comm_radius`",
                     c.statement
                 ),
             ),
@@ -296,7 +296,7 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
                     e.map(|e| e.span),
                     format!(
                         "{} does not hold; the ultimate bound of the tracking error does not fit \
-                         in the goal region: raise `goal_radius` or `k`, or lower `v_t` or the \
+                         in the goal region: raise `goal_radius` or `k`, or lower `VT` or the \
                          disturbance bound",
                         c.statement
                     ),
