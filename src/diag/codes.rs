@@ -73,9 +73,28 @@ pub const TRACE: &[Code] = &[];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----
 
-/// The codes of this section.
-pub const SOLVE: &[Code] = &[];
+/// The interior-point solver rejected the assembled relaxation (bad dimensions or settings).
+pub const E0601_SOLVER_SETUP: Code = Code::new("E0601", "the solver rejected the relaxation");
+/// The model handed to the solver is malformed (non-finite data, empty bounds, bad indices).
+pub const E0602_INVALID_MODEL: Code = Code::new("E0602", "the model is malformed");
+/// The mission has no plan over the horizon: the model is infeasible.
+pub const E0603_INFEASIBLE: Code = Code::new("E0603", "the model is infeasible");
+/// The relaxation is unbounded below: some variable lacks a bound.
+pub const E0604_UNBOUNDED: Code = Code::new("E0604", "the model is unbounded");
+/// The interior-point solver failed numerically and nothing could be proven.
+pub const E0605_NUMERICAL: Code = Code::new("E0605", "numerical trouble in the solver");
+/// A node or time limit was reached before any feasible plan was found.
+pub const E0606_LIMIT: Code = Code::new("E0606", "limit reached without a feasible plan");
 
+/// The codes of this section (E0601–E0629 solving; later numbers are left to `sim`).
+pub const SOLVE: &[Code] = &[
+    E0601_SOLVER_SETUP,
+    E0602_INVALID_MODEL,
+    E0603_INFEASIBLE,
+    E0604_UNBOUNDED,
+    E0605_NUMERICAL,
+    E0606_LIMIT,
+];
 
 /// Every declared code, section by section.
 pub fn all() -> Vec<Code> {

@@ -1,1 +1,336 @@
 //! Branch-and-bound over Clarabel relaxations.
+//!
+//! Consumes: a [`Model`] (linear rows, second-order cones, convex objective, binaries),
+//! [`Settings`] and optionally a start point (e.g. the shifted previous plan of the closed
+//! loop). Produces: an [`Outcome`] — status, point, objective, bound, gap, node count and
+//! timings. Failing statuses become E06xx diagnostics through [`Outcome::diagnostic`].
+//!
+//! Stages: validation → [`presolve`] (propagation, fixing and substitution of binaries,
+//! redundant rows, big-M tightening) → [`clarabel::ClarabelRelaxation`] built once → start
+//! check and polish ([`heuristics`]) → [`bnb::search`] → a final polish solve at tight
+//! tolerance with the incumbent's binaries fixed.
+
+pub mod bnb;
+pub mod clarabel;
+pub mod fixtures;
+pub mod heuristics;
+pub mod presolve;
+pub mod relaxation;
+pub mod settings;
+pub mod status;
+
+use std::fmt;
+use std::time::{Duration, Instant};
+
+pub use settings::{Branching, NodeSelection, Settings};
+pub use status::Status;
+
+use crate::diag::{Diagnostic, codes};
+use crate::milp::{LinExpr, Model, VarKind};
+use heuristics::{Incumbent, is_feasible, objective_value, polish};
+use presolve::{PresolveStats, Presolved, Propagator};
+use relaxation::{RelaxStatus, Relaxation};
+
+/// Feasibility tolerance used to accept a caller-supplied start as it is.
+const START_TOL: f64 = 1e-6;
+
+/// The result of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Why the search stopped.
+    pub status: Status,
+    /// The best point found (indexed like the model's variables).
+    pub x: Option<Vec<f64>>,
+    /// Objective at `x` (+∞ without a point).
+    pub objective: f64,
+    /// Proven lower bound on the optimum.
+    pub bound: f64,
+    /// Relative gap (objective − bound) / max(|objective|, 1e-9); +∞ without a point.
+    pub gap: f64,
+    /// Relaxations solved in the tree.
+    pub nodes: u64,
+    /// Relaxations solved by heuristics and polishing.
+    pub heuristic_solves: u64,
+    /// Wall-clock time of the whole solve.
+    pub time: Duration,
+    /// Time until the first feasible point was known.
+    pub time_to_first_incumbent: Option<Duration>,
+    /// What presolve did.
+    pub presolve: PresolveStats,
+    /// Relaxations solved only to reduced accuracy.
+    pub inaccurate_solves: u64,
+    /// Relaxations the interior-point solver gave up on.
+    pub failed_solves: u64,
+}
+
+impl Outcome {
+    fn without_point(status: Status, started: Instant) -> Self {
+        Self {
+            status,
+            x: None,
+            objective: f64::INFINITY,
+            bound: f64::NEG_INFINITY,
+            gap: f64::INFINITY,
+            nodes: 0,
+            heuristic_solves: 0,
+            time: started.elapsed(),
+            time_to_first_incumbent: None,
+            presolve: PresolveStats::default(),
+            inaccurate_solves: 0,
+            failed_solves: 0,
+        }
+    }
+
+    /// The diagnostic to show the user when the solve failed to produce a plan.
+    pub fn diagnostic(&self) -> Option<Diagnostic> {
+        let d = match &self.status {
+            Status::Optimal
+            | Status::FeasibleWithGap
+            | Status::NodeLimit { incumbent: true }
+            | Status::TimeLimit { incumbent: true } => return None,
+            Status::Infeasible => Diagnostic::error(
+                codes::E0603_INFEASIBLE,
+                "no plan satisfies the specification over the horizon",
+            )
+            .with_help("lengthen the horizon, widen the time windows or relax the input bounds"),
+            Status::Unbounded => {
+                Diagnostic::error(codes::E0604_UNBOUNDED, "the objective is unbounded below")
+                    .with_help("bound every state and input the objective depends on")
+            }
+            Status::NumericalTrouble { what } => Diagnostic::error(
+                codes::E0605_NUMERICAL,
+                format!("the interior-point solver failed: {what}"),
+            )
+            .with_help(
+                "rescale the regions and bounds to similar magnitudes or reduce big-M values",
+            ),
+            Status::Invalid { what } => {
+                Diagnostic::error(codes::E0602_INVALID_MODEL, format!("invalid model: {what}"))
+                    .with_help("this is a bug in mtlc if the model came from `mtlc synth`")
+            }
+            Status::NodeLimit { incumbent: false } | Status::TimeLimit { incumbent: false } => {
+                Diagnostic::error(
+                    codes::E0606_LIMIT,
+                    format!("the solver stopped ({}) before finding a plan", self.status),
+                )
+                .with_help("raise the node or time limit, or shorten the horizon")
+            }
+        };
+        Some(d)
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "status: {}", self.status)?;
+        if self.x.is_some() {
+            writeln!(f, "objective: {:.6}", self.objective)?;
+            writeln!(f, "bound: {:.6}", self.bound)?;
+            writeln!(f, "gap: {:.4}%", 100.0 * self.gap)?;
+        }
+        writeln!(f, "nodes: {}", self.nodes)?;
+        write!(f, "time: {:.3} s", self.time.as_secs_f64())
+    }
+}
+
+fn check_expr(model: &Model, e: &LinExpr, what: &str) -> Result<(), String> {
+    let n = model.vars.len();
+    for (v, c) in e.terms() {
+        if v.index() >= n {
+            return Err(format!("{what} refers to variable {} of {n}", v.index()));
+        }
+        if !c.is_finite() {
+            return Err(format!("{what} has a non-finite coefficient"));
+        }
+    }
+    if e.constant_part().is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{what} has a non-finite constant"))
+    }
+}
+
+/// Checks indices, finiteness and bounds; the message names the first defect.
+fn validate(model: &Model) -> Result<(), String> {
+    for var in &model.vars {
+        if var.lo.is_nan() || var.hi.is_nan() || var.lo > var.hi {
+            return Err(format!(
+                "variable `{}` has empty or undefined bounds",
+                var.name
+            ));
+        }
+        if var.lo == f64::INFINITY || var.hi == f64::NEG_INFINITY {
+            return Err(format!(
+                "variable `{}` has an infinite bound on the wrong side",
+                var.name
+            ));
+        }
+        if var.kind == VarKind::Binary && (var.hi < 0.0 || var.lo > 1.0) {
+            return Err(format!("binary `{}` has bounds outside [0, 1]", var.name));
+        }
+    }
+    for row in &model.rows {
+        check_expr(model, &row.expr, &format!("row `{}`", row.name))?;
+        if !row.rhs.is_finite() {
+            return Err(format!(
+                "row `{}` has a non-finite right-hand side",
+                row.name
+            ));
+        }
+    }
+    for cone in &model.cones {
+        let what = format!("cone `{}`", cone.name);
+        check_expr(model, &cone.t, &what)?;
+        for x in &cone.xs {
+            check_expr(model, x, &what)?;
+        }
+    }
+    check_expr(model, &model.objective.linear, "the objective")?;
+    for (a, b, q) in &model.objective.quadratic {
+        if a.index() >= model.vars.len() || b.index() >= model.vars.len() || !q.is_finite() {
+            return Err("a quadratic objective term is out of range or non-finite".into());
+        }
+    }
+    Ok(())
+}
+
+/// Solves `model` (minimisation) by branch-and-bound; `start`, if given, is a point indexed
+/// like the model's variables whose binaries seed the first incumbent. Never panics: a
+/// malformed model gives [`Status::Invalid`], solver failures [`Status::NumericalTrouble`].
+pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outcome {
+    let started = Instant::now();
+    if let Err(what) = validate(model) {
+        return Outcome::without_point(Status::Invalid { what }, started);
+    }
+    let pre = match presolve::presolve(model, settings.presolve) {
+        Ok(p) => p,
+        Err(_) => return Outcome::without_point(Status::Infeasible, started),
+    };
+    if pre.model.vars.is_empty() {
+        let x = pre.expand(&[]);
+        let objective = objective_value(model, &x);
+        return Outcome {
+            x: Some(x),
+            objective,
+            bound: objective,
+            gap: 0.0,
+            time_to_first_incumbent: Some(started.elapsed()),
+            presolve: pre.stats,
+            ..Outcome::without_point(Status::Optimal, started)
+        };
+    }
+    let mut relax = match clarabel::ClarabelRelaxation::new(
+        &pre.model,
+        settings.tree_tol,
+        settings.max_ipm_iterations,
+    ) {
+        Ok(r) => r,
+        Err(d) => {
+            let what = d.message;
+            return Outcome::without_point(Status::NumericalTrouble { what }, started);
+        }
+    };
+    let propagator = Propagator::new(&pre.model);
+    let problem = bnb::Problem {
+        lo: pre.model.vars.iter().map(|v| v.lo).collect(),
+        hi: pre.model.vars.iter().map(|v| v.hi).collect(),
+        binaries: (0..pre.model.vars.len())
+            .filter(|&j| pre.model.vars[j].kind == VarKind::Binary)
+            .collect(),
+        propagator: settings.presolve.then_some(&propagator),
+    };
+
+    let mut heuristic_solves = 0;
+    let first = start.and_then(|x| {
+        let checked = is_feasible(model, x, START_TOL).then(|| Incumbent {
+            x: pre.restrict(x),
+            objective: objective_value(model, x),
+        });
+        heuristic_solves += 1;
+        let polished = polish(
+            &mut relax,
+            &problem.lo,
+            &problem.hi,
+            &problem.binaries,
+            &pre.restrict(x),
+            problem.propagator,
+        );
+        match (checked, polished) {
+            (Some(a), Some(b)) => Some(if b.objective < a.objective { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    });
+
+    let out = bnb::search(&mut relax, &problem, settings, first, started);
+    let incumbent = out
+        .incumbent
+        .map(|inc| final_polish(&pre, &problem, settings, inc, &mut heuristic_solves));
+    let x = incumbent.map(|inc| pre.expand(&inc.x));
+    let objective = x
+        .as_ref()
+        .map_or(f64::INFINITY, |x| objective_value(model, x));
+    let bound = out.bound.min(objective);
+    let gap = if x.is_some() {
+        (objective - bound).max(0.0) / objective.abs().max(1e-9)
+    } else {
+        f64::INFINITY
+    };
+    Outcome {
+        status: out.status,
+        x,
+        objective,
+        bound,
+        gap,
+        nodes: out.nodes,
+        heuristic_solves: heuristic_solves + out.heuristic_solves,
+        time: started.elapsed(),
+        time_to_first_incumbent: out.time_to_first_incumbent,
+        presolve: pre.stats,
+        inaccurate_solves: out.inaccurate_solves,
+        failed_solves: out.failed_solves,
+    }
+}
+
+/// Re-solves the continuous part at `settings.final_tol` with the incumbent's binaries fixed;
+/// keeps the incumbent when that fails or is worse.
+fn final_polish(
+    pre: &Presolved,
+    problem: &bnb::Problem<'_>,
+    settings: &Settings,
+    inc: Incumbent,
+    solves: &mut u64,
+) -> Incumbent {
+    let Ok(mut tight) = clarabel::ClarabelRelaxation::new(
+        &pre.model,
+        settings.final_tol,
+        settings.max_ipm_iterations,
+    ) else {
+        return inc;
+    };
+    *solves += 1;
+    let mut lo = problem.lo.clone();
+    let mut hi = problem.hi.clone();
+    for &j in &problem.binaries {
+        lo[j] = inc.x[j];
+        hi[j] = inc.x[j];
+    }
+    let out = tight.solve(&lo, &hi);
+    let slack = gap_slack(settings, inc.objective);
+    if out.status == RelaxStatus::Optimal && out.objective <= inc.objective + slack {
+        let mut x = out.x;
+        for &j in &problem.binaries {
+            x[j] = inc.x[j];
+        }
+        Incumbent {
+            x,
+            objective: out.objective,
+        }
+    } else {
+        inc
+    }
+}
+
+/// How much worse than the tree's incumbent the tight polish may come out (tree tolerance).
+fn gap_slack(settings: &Settings, objective: f64) -> f64 {
+    10.0 * settings.tree_tol * (1.0 + objective.abs())
+}

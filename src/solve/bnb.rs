@@ -1,0 +1,454 @@
+//! The branch-and-bound search over binaries.
+//!
+//! Consumes: a [`Relaxation`], the root bounds, the binary variables, an optional first
+//! incumbent and the [`Settings`]. Produces: a [`SearchOutcome`] (status, incumbent, bound,
+//! node count). Nodes are chosen best-bound first with optional depth-first dives; the branching
+//! binary is the most fractional one or the one with the best pseudo-cost product. Every
+//! decision depends only on the input (ties go to the lower index, then the older node), so the
+//! same input gives the same tree; only the time limit reads the clock.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::time::{Duration, Instant};
+
+use crate::solve::heuristics::{Incumbent, polish};
+use crate::solve::presolve::Propagator;
+use crate::solve::relaxation::{RelaxStatus, Relaxation};
+use crate::solve::settings::{Branching, NodeSelection, Settings};
+use crate::solve::status::Status;
+
+/// What the search works on besides the relaxation.
+#[derive(Clone, Debug)]
+pub struct Problem<'a> {
+    /// Lower bounds at the root.
+    pub lo: Vec<f64>,
+    /// Upper bounds at the root.
+    pub hi: Vec<f64>,
+    /// Indices of the binary variables.
+    pub binaries: Vec<usize>,
+    /// Bound propagation applied at every node, if any.
+    pub propagator: Option<&'a Propagator>,
+}
+
+/// Result of [`search`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SearchOutcome {
+    /// Why the search stopped.
+    pub status: Status,
+    /// The best point found.
+    pub incumbent: Option<Incumbent>,
+    /// Proven lower bound on the optimum.
+    pub bound: f64,
+    /// Relaxations solved in the tree.
+    pub nodes: u64,
+    /// Relaxations solved by heuristics.
+    pub heuristic_solves: u64,
+    /// Time from `started` to the first incumbent.
+    pub time_to_first_incumbent: Option<Duration>,
+    /// Relaxations solved only to reduced accuracy.
+    pub inaccurate_solves: u64,
+    /// Relaxations the solver gave up on.
+    pub failed_solves: u64,
+}
+
+/// An open node: the branching decisions from the root and the parent's bound.
+#[derive(Clone, Debug)]
+struct Node {
+    bound: f64,
+    id: u64,
+    fixings: Vec<(usize, bool)>,
+    branched: Option<Branched>,
+}
+
+/// How a node was created, for pseudo-cost updates.
+#[derive(Clone, Copy, Debug)]
+struct Branched {
+    /// Position in `Problem::binaries`.
+    pos: usize,
+    up: bool,
+    /// Distance the branching moved the binary (f for down, 1 − f for up).
+    distance: f64,
+    parent_objective: f64,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Node {
+    /// Reversed so that the max-heap pops the lowest bound, then the oldest node.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .bound
+            .total_cmp(&self.bound)
+            .then_with(|| other.id.cmp(&self.id))
+    }
+}
+
+/// Per-binary pseudo-costs: mean objective gain per unit of change, down and up.
+#[derive(Clone, Debug)]
+struct PseudoCosts {
+    sum: Vec<[f64; 2]>,
+    count: Vec<[u32; 2]>,
+}
+
+impl PseudoCosts {
+    fn new(n: usize) -> Self {
+        Self {
+            sum: vec![[0.0; 2]; n],
+            count: vec![[0; 2]; n],
+        }
+    }
+
+    fn record(&mut self, b: Branched, objective: f64) {
+        if b.distance <= 0.0 || !objective.is_finite() || !b.parent_objective.is_finite() {
+            return;
+        }
+        let side = usize::from(b.up);
+        self.sum[b.pos][side] += (objective - b.parent_objective).max(0.0) / b.distance;
+        self.count[b.pos][side] += 1;
+    }
+
+    /// Mean over the initialised entries of one side (1 when none is).
+    fn average(&self, side: usize) -> f64 {
+        let (s, c) = self
+            .sum
+            .iter()
+            .zip(&self.count)
+            .filter(|(_, c)| c[side] > 0)
+            .fold((0.0, 0u32), |(s, n), (sum, c)| {
+                (s + sum[side] / f64::from(c[side]), n + 1)
+            });
+        if c == 0 { 1.0 } else { s / f64::from(c) }
+    }
+
+    fn estimate(&self, pos: usize, side: usize, average: f64) -> f64 {
+        match self.count[pos][side] {
+            0 => average,
+            c => self.sum[pos][side] / f64::from(c),
+        }
+    }
+}
+
+/// Allowed slack below the incumbent objective before a node is pruned.
+fn gap_tolerance(settings: &Settings, incumbent: f64) -> f64 {
+    settings
+        .abs_gap
+        .max(settings.rel_gap * incumbent.abs().max(1e-9))
+}
+
+/// Chooses the binary to branch on among the fractional positions `(pos, value)`.
+fn choose(
+    settings: &Settings,
+    fractional: &[(usize, f64)],
+    costs: &PseudoCosts,
+) -> Option<(usize, f64)> {
+    let averages = [costs.average(0), costs.average(1)];
+    let mut best: Option<(usize, f64, f64)> = None;
+    for &(pos, v) in fractional {
+        let f = v - v.floor();
+        let score = match settings.branching {
+            Branching::MostFractional => f.min(1.0 - f),
+            Branching::PseudoCost => {
+                let down = f * costs.estimate(pos, 0, averages[0]);
+                let up = (1.0 - f) * costs.estimate(pos, 1, averages[1]);
+                down.max(1e-6) * up.max(1e-6)
+            }
+        };
+        if best.is_none_or(|(_, _, s)| score > s) {
+            best = Some((pos, v, score));
+        }
+    }
+    best.map(|(pos, v, _)| (pos, v))
+}
+
+/// Mutable state of one search.
+struct Search<'s> {
+    settings: &'s Settings,
+    started: Instant,
+    incumbent: Option<Incumbent>,
+    time_to_first_incumbent: Option<Duration>,
+    next_id: u64,
+}
+
+impl Search<'_> {
+    fn offer(&mut self, candidate: Incumbent) {
+        if self
+            .incumbent
+            .as_ref()
+            .is_none_or(|inc| candidate.objective < inc.objective)
+        {
+            if self.settings.verbosity >= 2 {
+                eprintln!(
+                    "bnb: incumbent {:.6} at {:.3} s",
+                    candidate.objective,
+                    self.started.elapsed().as_secs_f64()
+                );
+            }
+            if self.time_to_first_incumbent.is_none() {
+                self.time_to_first_incumbent = Some(self.started.elapsed());
+            }
+            self.incumbent = Some(candidate);
+        }
+    }
+
+    fn cutoff(&self) -> f64 {
+        self.incumbent.as_ref().map_or(f64::INFINITY, |inc| {
+            inc.objective - gap_tolerance(self.settings, inc.objective)
+        })
+    }
+
+    fn child(
+        &mut self,
+        parent: &Node,
+        fix: (usize, bool),
+        branched: Option<Branched>,
+        bound: f64,
+    ) -> Node {
+        let mut fixings = parent.fixings.clone();
+        fixings.push(fix);
+        self.next_id += 1;
+        Node {
+            bound,
+            id: self.next_id,
+            fixings,
+            branched,
+        }
+    }
+}
+
+/// Runs branch-and-bound on `relax` from the root bounds of `problem`; `start` is a first
+/// incumbent (already checked feasible) and `started` the instant the time limit counts from.
+pub fn search<R: Relaxation>(
+    relax: &mut R,
+    problem: &Problem<'_>,
+    settings: &Settings,
+    start: Option<Incumbent>,
+    started: Instant,
+) -> SearchOutcome {
+    let mut s = Search {
+        settings,
+        started,
+        incumbent: None,
+        time_to_first_incumbent: None,
+        next_id: 0,
+    };
+    if let Some(inc) = start {
+        s.offer(inc);
+    }
+    let nb = problem.binaries.len();
+    let mut costs = PseudoCosts::new(nb);
+    let mut open: BinaryHeap<Node> = BinaryHeap::new();
+    let mut dive: Option<Node> = Some(Node {
+        bound: f64::NEG_INFINITY,
+        id: 0,
+        fixings: Vec::new(),
+        branched: None,
+    });
+    let mut lost_bound = f64::INFINITY;
+    let mut nodes = 0u64;
+    let mut heuristic_solves = 0u64;
+    let mut inaccurate = 0u64;
+    let mut failed = 0u64;
+    let mut root_done = false;
+    let mut limit: Option<Status> = None;
+
+    while let Some(node) = dive.take().or_else(|| open.pop()) {
+        if node.bound >= s.cutoff() {
+            continue;
+        }
+        let global = open
+            .peek()
+            .map_or(node.bound, |n| n.bound.min(node.bound))
+            .min(lost_bound);
+        if let Some(inc) = &s.incumbent {
+            if inc.objective - global <= gap_tolerance(settings, inc.objective) {
+                open.push(node);
+                break;
+            }
+        }
+        let has_inc = s.incumbent.is_some();
+        if nodes >= settings.node_limit {
+            limit = Some(Status::NodeLimit { incumbent: has_inc });
+        } else if settings.time_limit.is_some_and(|t| started.elapsed() >= t) {
+            limit = Some(Status::TimeLimit { incumbent: has_inc });
+        }
+        if limit.is_some() {
+            open.push(node);
+            break;
+        }
+
+        let mut lo = problem.lo.clone();
+        let mut hi = problem.hi.clone();
+        for &(pos, up) in &node.fixings {
+            let j = problem.binaries[pos];
+            let v = if up { 1.0 } else { 0.0 };
+            lo[j] = v;
+            hi[j] = v;
+        }
+        if let Some(p) = problem.propagator.filter(|_| settings.node_propagation) {
+            let (mut plo, mut phi) = (lo.clone(), hi.clone());
+            if !p.propagate(&mut plo, &mut phi, 5) {
+                continue;
+            }
+            for &j in &problem.binaries {
+                lo[j] = plo[j];
+                hi[j] = phi[j];
+            }
+        }
+
+        let out = relax.solve(&lo, &hi);
+        nodes += 1;
+        inaccurate += u64::from(out.inaccurate);
+        let is_root = !root_done;
+        root_done = true;
+        match out.status {
+            RelaxStatus::Infeasible => continue,
+            RelaxStatus::Unbounded => {
+                return SearchOutcome {
+                    status: Status::Unbounded,
+                    incumbent: None,
+                    bound: f64::NEG_INFINITY,
+                    nodes,
+                    heuristic_solves,
+                    time_to_first_incumbent: None,
+                    inaccurate_solves: inaccurate,
+                    failed_solves: failed,
+                };
+            }
+            RelaxStatus::Failed(what) => {
+                failed += 1;
+                let free = problem.binaries.iter().position(|&j| lo[j] < hi[j]);
+                match free {
+                    Some(pos) => {
+                        let bound = node.bound;
+                        let down = s.child(&node, (pos, false), None, bound);
+                        let up = s.child(&node, (pos, true), None, bound);
+                        open.push(down);
+                        open.push(up);
+                    }
+                    None if is_root && s.incumbent.is_none() => {
+                        return SearchOutcome {
+                            status: Status::NumericalTrouble { what },
+                            incumbent: None,
+                            bound: f64::NEG_INFINITY,
+                            nodes,
+                            heuristic_solves,
+                            time_to_first_incumbent: None,
+                            inaccurate_solves: inaccurate,
+                            failed_solves: failed,
+                        };
+                    }
+                    None => lost_bound = lost_bound.min(node.bound),
+                }
+                continue;
+            }
+            RelaxStatus::Optimal => {}
+        }
+        let objective = out.objective.max(node.bound);
+        if let Some(b) = node.branched {
+            costs.record(b, out.objective);
+        }
+        if settings.verbosity >= 3 {
+            eprintln!(
+                "bnb: node {nodes} depth {} objective {objective:.6} open {}",
+                node.fixings.len(),
+                open.len()
+            );
+        }
+        if objective >= s.cutoff() {
+            continue;
+        }
+        let tol = settings.integrality_tol;
+        let fractional: Vec<(usize, f64)> = problem
+            .binaries
+            .iter()
+            .enumerate()
+            .filter(|&(_, &j)| lo[j] < hi[j])
+            .map(|(pos, &j)| (pos, out.x[j]))
+            .filter(|(_, v)| (v - v.round()).abs() > tol)
+            .collect();
+        let Some((pos, v)) = choose(settings, &fractional, &costs) else {
+            let mut x = out.x;
+            for &j in &problem.binaries {
+                x[j] = x[j].round().clamp(lo[j], hi[j]);
+            }
+            s.offer(Incumbent {
+                x,
+                objective: out.objective,
+            });
+            continue;
+        };
+        if is_root {
+            heuristic_solves += 1;
+            if let Some(inc) = polish(
+                relax,
+                &lo,
+                &hi,
+                &problem.binaries,
+                &out.x,
+                problem.propagator,
+            ) {
+                s.offer(inc);
+            }
+        }
+        let f = v - v.floor();
+        let down = Branched {
+            pos,
+            up: false,
+            distance: f,
+            parent_objective: out.objective,
+        };
+        let up = Branched {
+            up: true,
+            distance: 1.0 - f,
+            ..down
+        };
+        let down = s.child(&node, (pos, false), Some(down), objective);
+        let up = s.child(&node, (pos, true), Some(up), objective);
+        let (first, second) = if f >= 0.5 { (up, down) } else { (down, up) };
+        match settings.node_selection {
+            NodeSelection::BestBoundWithDives => dive = Some(first),
+            NodeSelection::BestBound => open.push(first),
+        }
+        open.push(second);
+    }
+
+    let open_bound = open.peek().map_or(f64::INFINITY, |n| n.bound);
+    let incumbent = s.incumbent;
+    let inc_obj = incumbent.as_ref().map_or(f64::INFINITY, |i| i.objective);
+    let bound = open_bound.min(lost_bound).min(inc_obj);
+    let status = match limit {
+        Some(l) => l,
+        None => match &incumbent {
+            Some(inc) if inc.objective - bound <= gap_tolerance(settings, inc.objective) => {
+                Status::Optimal
+            }
+            Some(_) => Status::FeasibleWithGap,
+            None if lost_bound < f64::INFINITY => Status::NumericalTrouble {
+                what: "relaxations failed in the tree; infeasibility is not proven".into(),
+            },
+            None => Status::Infeasible,
+        },
+    };
+    if settings.verbosity >= 1 {
+        eprintln!("bnb: {status} after {nodes} nodes, bound {bound:.6}");
+    }
+    SearchOutcome {
+        status,
+        incumbent,
+        bound,
+        nodes,
+        heuristic_solves,
+        time_to_first_incumbent: s.time_to_first_incumbent,
+        inaccurate_solves: inaccurate,
+        failed_solves: failed,
+    }
+}

@@ -1,0 +1,82 @@
+//! Settings of the branch-and-bound search.
+//!
+//! Consumes: nothing. Produces: [`Settings`], a plain struct whose [`Default`] is the setting
+//! used by the CLI; every field's doc states its default.
+
+use std::time::Duration;
+
+/// How the search picks the binary to branch on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branching {
+    /// The binary whose relaxed value is closest to ½ (ties: lowest index, i.e. earliest time).
+    MostFractional,
+    /// The binary with the largest product of estimated down and up objective gains, learnt
+    /// from earlier branchings (most-fractional until a binary has been branched on; ties:
+    /// lowest index).
+    PseudoCost,
+}
+
+/// How the search picks the next open node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeSelection {
+    /// Always the open node with the lowest bound (ties: the older node).
+    BestBound,
+    /// Best bound, but after branching continue with the child on the side the relaxation
+    /// leans to until the dive is pruned, infeasible or integral.
+    BestBoundWithDives,
+}
+
+/// Settings of [`crate::solve::solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Stop when incumbent − bound ≤ `abs_gap`. Default `1e-6`.
+    pub abs_gap: f64,
+    /// Stop when (incumbent − bound) / max(|incumbent|, 1e-9) ≤ `rel_gap`. Default `1e-4`.
+    pub rel_gap: f64,
+    /// Maximum number of nodes (relaxations solved in the tree). Default `100_000`.
+    pub node_limit: u64,
+    /// Wall-clock limit of the whole solve. Default `None` (no limit).
+    pub time_limit: Option<Duration>,
+    /// Branching rule. Default [`Branching::PseudoCost`].
+    pub branching: Branching,
+    /// Node selection rule. Default [`NodeSelection::BestBoundWithDives`].
+    pub node_selection: NodeSelection,
+    /// A binary counts as integral within this distance of 0 or 1. Default `1e-5`.
+    pub integrality_tol: f64,
+    /// Feasibility and gap tolerance of the interior-point solves inside the tree. Default
+    /// `1e-7`.
+    pub tree_tol: f64,
+    /// Feasibility and gap tolerance of the final polish solve (incumbent binaries fixed).
+    /// Default `1e-9`.
+    pub final_tol: f64,
+    /// Iteration limit of each interior-point solve. Default `100`.
+    pub max_ipm_iterations: u32,
+    /// Bound propagation and big-M coefficient tightening before the search. Default `true`.
+    pub presolve: bool,
+    /// Bound propagation on the binaries at every node (fixes binaries the branching
+    /// decisions imply). Default `true`.
+    pub node_propagation: bool,
+    /// Progress lines on stderr: 0 silent, 1 a summary, 2 one line per improved incumbent,
+    /// 3 one line per node. Default `0`.
+    pub verbosity: u8,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            abs_gap: 1e-6,
+            rel_gap: 1e-4,
+            node_limit: 100_000,
+            time_limit: None,
+            branching: Branching::PseudoCost,
+            node_selection: NodeSelection::BestBoundWithDives,
+            integrality_tol: 1e-5,
+            tree_tol: 1e-7,
+            final_tol: 1e-9,
+            max_ipm_iterations: 100,
+            presolve: true,
+            node_propagation: true,
+            verbosity: 0,
+        }
+    }
+}
