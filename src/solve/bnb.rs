@@ -452,3 +452,135 @@ pub fn search<R: Relaxation>(
         failed_solves: failed,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::relaxation::RelaxOutcome;
+
+    /// Exact LP relaxation of a 0-1 knapsack `max Σ vᵢxᵢ s.t. Σ wᵢxᵢ ≤ cap` (as a minimisation
+    /// of −Σ vᵢxᵢ): fill by value density, the last item fractionally.
+    struct Knapsack {
+        values: Vec<f64>,
+        weights: Vec<f64>,
+        cap: f64,
+    }
+
+    impl Relaxation for Knapsack {
+        fn n_vars(&self) -> usize {
+            self.values.len()
+        }
+
+        fn solve(&mut self, lo: &[f64], hi: &[f64]) -> RelaxOutcome {
+            let n = self.values.len();
+            let mut x = lo.to_vec();
+            let mut room = self.cap - (0..n).map(|i| self.weights[i] * lo[i]).sum::<f64>();
+            if room < -1e-12 {
+                return RelaxOutcome::without_point(RelaxStatus::Infeasible, n);
+            }
+            let mut order: Vec<usize> = (0..n).filter(|&i| lo[i] < hi[i]).collect();
+            order.sort_by(|&a, &b| {
+                (self.values[b] / self.weights[b]).total_cmp(&(self.values[a] / self.weights[a]))
+            });
+            for i in order {
+                let take = (room / self.weights[i]).clamp(0.0, hi[i] - lo[i]);
+                x[i] += take;
+                room -= take * self.weights[i];
+            }
+            let objective = -(0..n).map(|i| self.values[i] * x[i]).sum::<f64>();
+            RelaxOutcome {
+                status: RelaxStatus::Optimal,
+                x,
+                objective,
+                inaccurate: false,
+            }
+        }
+    }
+
+    fn brute(k: &Knapsack) -> f64 {
+        let n = k.values.len();
+        (0..1u32 << n)
+            .filter(|bits| {
+                (0..n)
+                    .map(|i| k.weights[i] * f64::from(bits >> i & 1))
+                    .sum::<f64>()
+                    <= k.cap
+            })
+            .map(|bits| {
+                -(0..n)
+                    .map(|i| k.values[i] * f64::from(bits >> i & 1))
+                    .sum::<f64>()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn knapsacks_match_enumeration_with_both_rules() {
+        let mut seed = 12345u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            f64::from(u32::try_from(seed >> 40).unwrap_or(0) % 97 + 1)
+        };
+        for n in 1..=10 {
+            let values: Vec<f64> = (0..n).map(|_| next()).collect();
+            let weights: Vec<f64> = (0..n).map(|_| next()).collect();
+            let cap = weights.iter().sum::<f64>() / 2.0;
+            let mut k = Knapsack {
+                values,
+                weights,
+                cap,
+            };
+            let best = brute(&k);
+            for branching in [Branching::MostFractional, Branching::PseudoCost] {
+                let settings = Settings {
+                    branching,
+                    abs_gap: 1e-9,
+                    rel_gap: 0.0,
+                    ..Settings::default()
+                };
+                let problem = Problem {
+                    lo: vec![0.0; n],
+                    hi: vec![1.0; n],
+                    binaries: (0..n).collect(),
+                    propagator: None,
+                };
+                let out = search(&mut k, &problem, &settings, None, Instant::now());
+                assert_eq!(out.status, Status::Optimal);
+                let inc = out
+                    .incumbent
+                    .expect("a knapsack always has the empty solution");
+                assert!(
+                    (inc.objective - best).abs() < 1e-9,
+                    "n={n}: {} vs {best}",
+                    inc.objective
+                );
+                assert!(out.bound <= inc.objective);
+            }
+        }
+    }
+
+    #[test]
+    fn node_limit_keeps_the_open_bound() {
+        let mut k = Knapsack {
+            values: vec![10.0, 13.0, 7.0, 8.0, 9.0],
+            weights: vec![5.0, 7.0, 4.0, 5.0, 6.0],
+            cap: 13.0,
+        };
+        let settings = Settings {
+            node_limit: 2,
+            ..Settings::default()
+        };
+        let problem = Problem {
+            lo: vec![0.0; 5],
+            hi: vec![1.0; 5],
+            binaries: (0..5).collect(),
+            propagator: None,
+        };
+        let out = search(&mut k, &problem, &settings, None, Instant::now());
+        assert!(matches!(out.status, Status::NodeLimit { .. }));
+        assert_eq!(out.nodes, 2);
+        assert!(out.bound <= brute(&k) + 1e-9);
+    }
+}
