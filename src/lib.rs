@@ -9,11 +9,13 @@
 //!      ─semantics (strong/weak, robustness, progression)   ─milp::encode→ milp::Model
 //!      ─solve (branch-and-bound on Clarabel)               ─sim (closed loop, Algorithm 1)
 //! ```
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod analysis;
 pub mod diag;
+#[cfg(feature = "highs")]
+pub mod highs;
 pub mod ir;
 pub mod lower;
 pub mod milp;

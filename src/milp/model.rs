@@ -2,8 +2,14 @@
 //! `‖(e₁,…,eₖ)‖₂ ≤ t` over affine expressions, and an objective to minimise.
 //!
 //! Expressions keep their terms sorted by [`VarId`] with duplicates merged and zero coefficients
-//! dropped, so every writer's output is deterministic.
+//! dropped, so every writer's output is deterministic. [`Model::validate`] checks what the writers
+//! and solvers rely on (names, bounds, finite data, variable ids); [`Model::summary`] gives the
+//! sizes for a one-line report.
 
+use std::collections::BTreeSet;
+use std::fmt;
+
+use crate::diag::{Diagnostic, codes};
 use crate::ir::FormulaId;
 
 /// A variable of a [`Model`], handed out in creation order.
@@ -30,7 +36,7 @@ pub enum VarKind {
 /// A variable definition.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Var {
-    /// Unique name, e.g. `x0_3[2]` or `b_G1_4`.
+    /// Unique name, e.g. `x0_3(2)` or `b_G1_4` (see [`is_valid_name`] for the characters allowed).
     pub name: String,
     /// Continuous or binary.
     pub kind: VarKind,
@@ -296,11 +302,297 @@ impl Model {
 
     /// Number of non-zero coefficients in rows and cones.
     pub fn n_nonzeros(&self) -> usize {
-        self.rows.iter().map(|r| r.expr.terms().len()).sum::<usize>()
+        self.rows
+            .iter()
+            .map(|r| r.expr.terms().len())
+            .sum::<usize>()
             + self
                 .cones
                 .iter()
                 .map(|c| c.t.terms().len() + c.xs.iter().map(|x| x.terms().len()).sum::<usize>())
                 .sum::<usize>()
     }
+}
+
+/// Sizes of a [`Model`], as printed on stderr by `Display`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Summary {
+    /// Number of variables.
+    pub variables: usize,
+    /// Number of binary variables among them.
+    pub binaries: usize,
+    /// Number of linear rows.
+    pub rows: usize,
+    /// Number of second-order cones.
+    pub cones: usize,
+    /// Non-zero coefficients in rows and cones.
+    pub nonzeros: usize,
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} variables ({} binary), {} rows, {} {}, {} non-zeros",
+            self.variables,
+            self.binaries,
+            self.rows,
+            self.cones,
+            if self.cones == 1 { "cone" } else { "cones" },
+            self.nonzeros
+        )
+    }
+}
+
+/// Words that the CPLEX LP format reads as section keywords or bounds (compared ignoring case).
+const LP_KEYWORDS: &[&str] = &[
+    "bin",
+    "binaries",
+    "binary",
+    "bound",
+    "bounds",
+    "end",
+    "free",
+    "gen",
+    "general",
+    "generals",
+    "inf",
+    "infinity",
+    "integer",
+    "integers",
+    "max",
+    "maximise",
+    "maximize",
+    "maximum",
+    "min",
+    "minimise",
+    "minimize",
+    "minimum",
+    "s.t.",
+    "semi",
+    "semi-continuous",
+    "semis",
+    "sos",
+    "st",
+    "subject",
+    "such",
+];
+
+/// Longest name accepted (the CPLEX LP limit).
+const MAX_NAME_LEN: usize = 255;
+
+/// Whether `name` can be written unchanged in CPLEX LP and free MPS files: 1 to 255 ASCII
+/// letters, digits and `_ . ( ) { } # @ ! $ % & ? | ~`, not starting with a digit or `.`, and
+/// not an LP keyword such as `free`, `inf` or `end`.
+pub fn is_valid_name(name: &str) -> bool {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || "_.(){}#@!$%&?|~".contains(c);
+    let starts_ok = name
+        .chars()
+        .next()
+        .is_some_and(|c| !c.is_ascii_digit() && c != '.');
+    starts_ok
+        && name.len() <= MAX_NAME_LEN
+        && name.chars().all(allowed)
+        && !LP_KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(name))
+}
+
+/// Formats a bound or number for a diagnostic message.
+fn show(x: f64) -> String {
+    if x == f64::INFINITY {
+        "+inf".to_owned()
+    } else if x == f64::NEG_INFINITY {
+        "-inf".to_owned()
+    } else {
+        format!("{x}")
+    }
+}
+
+impl Model {
+    /// Sizes of the model.
+    pub fn summary(&self) -> Summary {
+        Summary {
+            variables: self.vars.len(),
+            binaries: self.n_binaries(),
+            rows: self.rows.len(),
+            cones: self.cones.len(),
+            nonzeros: self.n_nonzeros(),
+        }
+    }
+
+    /// Whether the model has neither cones nor quadratic objective terms (a MILP).
+    pub fn is_linear(&self) -> bool {
+        self.cones.is_empty() && self.objective.quadratic.is_empty()
+    }
+
+    /// Checks what writers and solvers rely on, reporting the first problem found: every name
+    /// valid ([`is_valid_name`]) and unique (variables among themselves, rows and cones together),
+    /// bounds not NaN with `lo ≤ hi`, `lo < +∞` and `hi > −∞`, binary bounds 0 or 1, every
+    /// coefficient, constant and right-hand side finite, every variable id in range, and the
+    /// quadratic terms sorted pairs `(i, j)` with `i ≤ j`, each at most once.
+    pub fn validate(&self) -> Result<(), Diagnostic> {
+        self.validate_vars()?;
+        self.validate_constraint_names()?;
+        for row in &self.rows {
+            self.validate_expr(&row.expr, "row", &row.name)?;
+            if !row.rhs.is_finite() {
+                return Err(non_finite("row", &row.name, row.rhs));
+            }
+        }
+        for cone in &self.cones {
+            self.validate_expr(&cone.t, "cone", &cone.name)?;
+            for x in &cone.xs {
+                self.validate_expr(x, "cone", &cone.name)?;
+            }
+        }
+        self.validate_expr(&self.objective.linear, "objective", "objective")?;
+        self.validate_quadratic()
+    }
+
+    fn validate_vars(&self) -> Result<(), Diagnostic> {
+        let mut seen = BTreeSet::new();
+        for var in &self.vars {
+            check_name("variable", &var.name)?;
+            if !seen.insert(var.name.as_str()) {
+                return Err(duplicate("variable", &var.name));
+            }
+            let bounds = format!("[{}, {}]", show(var.lo), show(var.hi));
+            if var.lo.is_nan()
+                || var.hi.is_nan()
+                || var.lo > var.hi
+                || var.lo == f64::INFINITY
+                || var.hi == f64::NEG_INFINITY
+            {
+                return Err(Diagnostic::error(
+                    codes::E0452_INVALID_BOUNDS,
+                    format!("variable `{}` has invalid bounds {bounds}", var.name),
+                )
+                .with_help("bounds must satisfy lo <= hi with lo < +inf and hi > -inf"));
+            }
+            let zero_or_one = |x: f64| x == 0.0 || x == 1.0;
+            if var.kind == VarKind::Binary && !(zero_or_one(var.lo) && zero_or_one(var.hi)) {
+                return Err(Diagnostic::error(
+                    codes::E0453_BINARY_BOUNDS,
+                    format!("binary variable `{}` has bounds {bounds}", var.name),
+                )
+                .with_help(
+                    "a binary variable's bounds are [0, 1], or [0, 0] or [1, 1] to fix it",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_constraint_names(&self) -> Result<(), Diagnostic> {
+        let mut seen = BTreeSet::new();
+        let names = self
+            .rows
+            .iter()
+            .map(|r| ("row", &r.name))
+            .chain(self.cones.iter().map(|c| ("cone", &c.name)));
+        for (what, name) in names {
+            check_name(what, name)?;
+            if !seen.insert(name.as_str()) {
+                return Err(duplicate(what, name));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_expr(&self, e: &LinExpr, what: &str, name: &str) -> Result<(), Diagnostic> {
+        for &(v, c) in e.terms() {
+            self.check_var(v, what, name)?;
+            if !c.is_finite() {
+                return Err(non_finite(what, name, c));
+            }
+        }
+        if !e.constant_part().is_finite() {
+            return Err(non_finite(what, name, e.constant_part()));
+        }
+        Ok(())
+    }
+
+    fn check_var(&self, v: VarId, what: &str, name: &str) -> Result<(), Diagnostic> {
+        if v.index() < self.vars.len() {
+            return Ok(());
+        }
+        let place = if what == "objective" {
+            "the objective".to_owned()
+        } else {
+            format!("{what} `{name}`")
+        };
+        Err(Diagnostic::error(
+            codes::E0455_UNKNOWN_VAR,
+            format!(
+                "{place} refers to variable #{} but the model has {} variables",
+                v.0,
+                self.vars.len()
+            ),
+        )
+        .with_help("this is a bug in mtlc: please report it with the mission that produced it"))
+    }
+
+    fn validate_quadratic(&self) -> Result<(), Diagnostic> {
+        let mut previous: Option<(VarId, VarId)> = None;
+        for &(i, j, q) in &self.objective.quadratic {
+            self.check_var(i, "objective", "objective")?;
+            self.check_var(j, "objective", "objective")?;
+            if !q.is_finite() {
+                return Err(non_finite("objective", "objective", q));
+            }
+            let ordered = i <= j && previous.is_none_or(|p| p < (i, j));
+            if !ordered {
+                return Err(Diagnostic::error(
+                    codes::E0456_BAD_QUADRATIC,
+                    format!(
+                        "quadratic objective term (`{}`, `{}`) is out of order or repeated",
+                        self.var(i).name,
+                        self.var(j).name
+                    ),
+                )
+                .with_help("list each pair (i, j) once, with i <= j, sorted by (i, j)"));
+            }
+            previous = Some((i, j));
+        }
+        Ok(())
+    }
+}
+
+fn check_name(what: &str, name: &str) -> Result<(), Diagnostic> {
+    if is_valid_name(name) {
+        return Ok(());
+    }
+    Err(Diagnostic::error(
+        codes::E0450_INVALID_NAME,
+        format!("{what} name `{name}` cannot be written in LP or MPS files"),
+    )
+    .with_help(
+        "use 1 to 255 letters, digits and `_ . ( ) { } # @ ! $ % & ? | ~`, not starting with a \
+         digit or `.`, and no LP keyword such as `free`, `inf` or `end`",
+    ))
+}
+
+fn duplicate(what: &str, name: &str) -> Diagnostic {
+    let scope = if what == "variable" {
+        "variables"
+    } else {
+        "rows and cones"
+    };
+    Diagnostic::error(
+        codes::E0451_DUPLICATE_NAME,
+        format!("{what} name `{name}` is used twice"),
+    )
+    .with_help(format!("names must be unique among the {scope} of a model"))
+}
+
+fn non_finite(what: &str, name: &str, value: f64) -> Diagnostic {
+    let place = if what == "objective" {
+        "the objective".to_owned()
+    } else {
+        format!("{what} `{name}`")
+    };
+    Diagnostic::error(
+        codes::E0454_NON_FINITE,
+        format!("{place} has the non-finite coefficient {}", show(value)),
+    )
+    .with_help("coefficients, constants and right-hand sides must be finite numbers")
 }
