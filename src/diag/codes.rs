@@ -63,6 +63,9 @@ pub const E0106_KEYWORD_AS_NAME: Code = Code::new("E0106", "keyword used as a na
 /// A character that no token contains.
 pub const E0107_INVALID_CHAR: Code = Code::new("E0107", "invalid character");
 
+/// Brackets nested, or operators chained, beyond the parser's limits.
+pub const E0108_TOO_DEEP: Code = Code::new("E0108", "nesting too deep");
+
 /// The codes of this section.
 pub const SYNTAX: &[Code] = &[
     E0101_UNEXPECTED,
@@ -72,6 +75,7 @@ pub const SYNTAX: &[Code] = &[
     E0105_BAD_NUMBER,
     E0106_KEYWORD_AS_NAME,
     E0107_INVALID_CHAR,
+    E0108_TOO_DEEP,
 ];
 
 // ---- E02xx: names, types and dimensions (owned by `lower`) ----

@@ -279,3 +279,81 @@ fn closer(open: char) -> char {
         _ => '}',
     }
 }
+
+/// Deepest bracket nesting accepted.
+pub const MAX_DEPTH: usize = 32;
+/// Most formula operators (`->`, `U`, `!`, `F`, `G`) in one declaration, and most arithmetic
+/// operators in one comma-separated expression. Chains of these nest in the syntax tree, so the
+/// limits bound the recursion depth of every later stage.
+pub const MAX_CHAIN: usize = 100;
+
+/// Rejects inputs whose nesting would exhaust the stack of the recursive stages.
+pub fn nesting(src: &str) -> Option<Diagnostic> {
+    let too_deep = |at: usize, len: usize, what: String| {
+        Diagnostic::error(codes::E0108_TOO_DEEP, what)
+            .with_label(Span::new(at, at + len), "limit reached here")
+            .with_help("split the formula into `let` declarations or simplify the expression")
+    };
+    let (mut depth, mut formula_ops, mut arith_ops) = (0usize, 0usize, 0usize);
+    let b = src.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        let rest = &b[i..];
+        if rest.starts_with(b"//") {
+            i += rest.iter().position(|&c| c == b'\n').unwrap_or(rest.len());
+            continue;
+        }
+        if rest.starts_with(b"/*") {
+            i += src[i + 2..].find("*/").map_or(rest.len(), |n| n + 4);
+            continue;
+        }
+        let c = b[i];
+        let word_start = i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
+        let word_end = |n: usize| {
+            b.get(i + n)
+                .is_none_or(|c| !(c.is_ascii_alphanumeric() || *c == b'_'))
+        };
+        match c {
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(too_deep(
+                        i,
+                        1,
+                        format!("brackets nested deeper than {MAX_DEPTH} levels"),
+                    ));
+                }
+            }
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            b';' => {
+                formula_ops = 0;
+                arith_ops = 0;
+            }
+            b',' => arith_ops = 0,
+            b'-' if b.get(i + 1) == Some(&b'>') => {
+                formula_ops += 1;
+                i += 1;
+            }
+            b'!' => formula_ops += 1,
+            b'F' | b'G' | b'U' if word_start && word_end(1) => formula_ops += 1,
+            b'+' | b'-' | b'*' | b'/' => arith_ops += 1,
+            _ => {}
+        }
+        if formula_ops > MAX_CHAIN {
+            return Some(too_deep(
+                i,
+                1,
+                format!("more than {MAX_CHAIN} formula operators in one declaration"),
+            ));
+        }
+        if arith_ops > MAX_CHAIN {
+            return Some(too_deep(
+                i,
+                1,
+                format!("more than {MAX_CHAIN} arithmetic operators in one expression"),
+            ));
+        }
+        i += 1;
+    }
+    None
+}

@@ -8,5 +8,5 @@ pub mod ast;
 mod errors;
 mod parser;
 
-pub use errors::KEYWORDS;
+pub use errors::{KEYWORDS, MAX_CHAIN, MAX_DEPTH};
 pub use parser::parse;

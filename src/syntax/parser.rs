@@ -16,7 +16,31 @@ pub struct MissionParser;
 type Res<T> = Result<T, Diagnostic>;
 
 /// Parses a whole mission file.
+///
+/// The generated parser recurses once per nesting level with large frames (in debug builds
+/// about 100 KiB per bracket level), so it runs on a scoped thread with [`PARSER_STACK`] bytes
+/// of stack; [`errors::nesting`] bounds the depth first, so that stack always suffices and the
+/// smaller recursion of the later stages fits on any thread.
 pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
+    if let Some(d) = errors::nesting(src) {
+        return Err(d.into());
+    }
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("mtlc-parse".into())
+            .stack_size(PARSER_STACK)
+            .spawn_scoped(scope, || parse_unbounded(src));
+        match worker.map(|w| w.join()) {
+            Ok(Ok(result)) => result,
+            _ => Err(bug(Span::default(), "parser thread").into()),
+        }
+    })
+}
+
+/// Stack of the parser thread, in bytes.
+pub const PARSER_STACK: usize = 64 << 20;
+
+fn parse_unbounded(src: &str) -> Result<Mission, Diagnostics> {
     let mut pairs = match MissionParser::parse(Rule::file, src) {
         Ok(p) => p,
         Err(e) => return Err(errors::from_pest(src, &e).into()),

@@ -151,7 +151,10 @@ fn syntax_errors_have_specific_codes() {
     expect_err("signal G;", "E0106", "G");
     expect_err("param Ts 0.5;", "E0101", "0");
     let d = diagnose("param Ts 0.5;");
-    assert_eq!(d.iter().next().unwrap().help.as_deref(), Some("expected `=`"));
+    assert_eq!(
+        d.iter().next().unwrap().help.as_deref(),
+        Some("expected `=`")
+    );
     expect_err("signal x;\nspec s = F[0, 3 (x > 0);", "E0104", "[");
     expect_err("signal x;\nspec s = G (x > 0));", "E0104", ")");
 }

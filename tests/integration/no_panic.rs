@@ -72,3 +72,42 @@ proptest! {
         front(&apply(SPECS[which].as_bytes(), &muts));
     }
 }
+
+/// Inputs at the nesting limits still parse and lower on a test thread's small stack; one more
+/// level is E0108.
+#[test]
+fn nesting_limits() {
+    let depth = mtlc::syntax::MAX_DEPTH;
+    let chain = mtlc::syntax::MAX_CHAIN;
+    let worst = format!(
+        "signal x;\nspec s = {}{}{} x > {} {};",
+        "G (".repeat(depth / 2),
+        "!".repeat(chain - depth / 2 - 50),
+        " x > 0 -> ".repeat(50),
+        vec!["1"; chain].join(" + "),
+        ")".repeat(depth / 2)
+    );
+    let lowered = mtlc::cli::front(&worst);
+    assert!(lowered.is_ok(), "{:?}", lowered.err());
+    let parens = format!(
+        "signal x;\nspec s = {}x > 0{};",
+        "(".repeat(depth),
+        ")".repeat(depth)
+    );
+    assert!(mtlc::cli::front(&parens).is_ok());
+    for bad in [
+        format!(
+            "signal x;\nspec s = {}x > 0{};",
+            "(".repeat(depth + 1),
+            ")".repeat(depth + 1)
+        ),
+        format!("signal x;\nspec s = {}(x > 0);", "!".repeat(chain + 1)),
+        format!(
+            "signal x;\nspec s = x > {};",
+            vec!["1"; chain + 2].join("-")
+        ),
+    ] {
+        let d = mtlc::cli::front(&bad).unwrap_err();
+        assert_eq!(d.iter().next().unwrap().code.as_str(), "E0108");
+    }
+}
