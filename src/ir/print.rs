@@ -320,3 +320,23 @@ fn tree(out: &mut String, m: &Mission, id: FormulaId, depth: usize) {
         tree(out, m, c, depth + 1);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_have_fixed_precision_and_no_negative_zero() {
+        assert_eq!(num(-0.0), "0.0000");
+        assert_eq!(num(-0.00001), "0.0000");
+        assert_eq!(num(9.81), "9.8100");
+        assert_eq!(num(-2.5), "-2.5000");
+        assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn intervals_print_in_steps() {
+        assert_eq!(interval(&Interval::bounded(0, 6)), "[0, 6]");
+        assert_eq!(interval(&Interval::unbounded(2)), "[2, inf)");
+    }
+}

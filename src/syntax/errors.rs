@@ -162,7 +162,8 @@ fn describe(r: Rule) -> &'static str {
         | Rule::tt
         | Rule::ff
         | Rule::service
-        | Rule::service_paper => "a formula",
+        | Rule::service_paper
+        | Rule::paren => "a formula",
         Rule::implies => "`->`",
         Rule::until_op | Rule::u_kw => "`U`",
         Rule::cmp => "a comparison (`<`, `<=`, `>`, `>=`)",

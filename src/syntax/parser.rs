@@ -503,8 +503,8 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
         Rule::ff => FormulaKind::False,
         Rule::service => FormulaKind::Service,
         Rule::service_paper => FormulaKind::ServicePaper,
-        Rule::formula => {
-            let mut f = formula(p)?;
+        Rule::paren => {
+            let mut f = formula(next(&mut inner(p), sp, "parenthesised formula")?)?;
             f.span = sp;
             return Ok(f);
         }
@@ -548,4 +548,70 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
         _ => return Err(bug(sp, "atom")),
     };
     Ok(Formula { kind, span: sp })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(src: &str) -> Formula {
+        let m = parse(src).unwrap();
+        match m.decls.into_iter().last() {
+            Some(Decl::Spec { formula, .. }) => formula,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn prefix_binds_tighter_than_until_and_until_tighter_than_and() {
+        let f = spec("spec s = !a U b & c;");
+        let FormulaKind::And(parts) = f.kind else {
+            panic!("{f:?}")
+        };
+        let FormulaKind::Until { lhs, .. } = &parts[0].kind else {
+            panic!("{parts:?}")
+        };
+        assert!(matches!(lhs.kind, FormulaKind::Not(_)));
+    }
+
+    #[test]
+    fn implication_is_right_associative_and_loosest() {
+        let f = spec("spec s = a | b -> c -> d;");
+        let FormulaKind::Implies(l, r) = f.kind else {
+            panic!("{f:?}")
+        };
+        assert!(matches!(l.kind, FormulaKind::Or(_)));
+        assert!(matches!(r.kind, FormulaKind::Implies(_, _)));
+    }
+
+    #[test]
+    fn spans_cover_the_written_text() {
+        let src = "spec s = F[0, 2s] (relay.z >= 4);";
+        let f = spec(src);
+        assert_eq!(&src[f.span.start..f.span.end], "F[0, 2s] (relay.z >= 4)");
+        let FormulaKind::Eventually { interval, body } = f.kind else {
+            panic!()
+        };
+        let i = interval.unwrap();
+        assert!(!i.lo.seconds && i.hi.seconds);
+        assert_eq!(&src[body.span.start..body.span.end], "(relay.z >= 4)");
+    }
+
+    #[test]
+    fn arithmetic_is_left_associative_with_usual_precedence() {
+        let m = parse("const a = 1 - 2 - 3 * -4;").unwrap();
+        let Some(Decl::Const { value, .. }) = m.decls.first() else {
+            panic!()
+        };
+        let ExprKind::Binary {
+            op: BinOp::Sub,
+            lhs,
+            rhs,
+        } = &value.kind
+        else {
+            panic!("{value:?}")
+        };
+        assert!(matches!(lhs.kind, ExprKind::Binary { op: BinOp::Sub, .. }));
+        assert!(matches!(rhs.kind, ExprKind::Binary { op: BinOp::Mul, .. }));
+    }
 }
