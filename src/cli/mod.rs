@@ -68,7 +68,13 @@ pub enum Color {
 
 /// Compiler and checker for MTL relay–explorer missions.
 #[derive(Debug, Parser)]
-#[command(name = "mtlc", version, about)]
+#[command(
+    name = "mtlc",
+    version,
+    about,
+    after_help = "Exit codes: 0 valid, 1 invalid input, 2 usage error, 3 internal error \
+                  (4 infeasible and 5 solver failure are reserved)."
+)]
 pub struct Cli {
     /// How diagnostics are rendered.
     #[arg(

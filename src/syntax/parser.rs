@@ -18,8 +18,8 @@ type Res<T> = Result<T, Diagnostic>;
 /// Parses a whole mission file.
 ///
 /// The generated parser recurses once per nesting level with large frames (in debug builds
-/// about 100 KiB per bracket level), so it runs on a scoped thread with [`PARSER_STACK`] bytes
-/// of stack; [`errors::nesting`] bounds the depth first, so that stack always suffices and the
+/// about 100 KiB per bracket level), so it runs on a scoped thread with a `PARSER_STACK`-byte
+/// stack; a pre-scan (E0108) bounds the depth first, so that stack always suffices and the
 /// smaller recursion of the later stages fits on any thread.
 pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
     if let Some(d) = errors::nesting(src) {
@@ -38,7 +38,7 @@ pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
 }
 
 /// Stack of the parser thread, in bytes.
-pub const PARSER_STACK: usize = 64 << 20;
+const PARSER_STACK: usize = 64 << 20;
 
 fn parse_unbounded(src: &str) -> Result<Mission, Diagnostics> {
     let mut pairs = match MissionParser::parse(Rule::file, src) {
