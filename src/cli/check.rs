@@ -36,8 +36,9 @@ pub(super) fn run(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> io::Result<Exit> {
-    let Some(src) = Source::read(&a.file, err)? else {
-        return Ok(Exit::Usage);
+    let src = match Source::read(&a.file, r, err)? {
+        Ok(s) => s,
+        Err(exit) => return Ok(exit),
     };
     let lowered = match front(&src.text) {
         Ok(l) => l,

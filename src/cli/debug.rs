@@ -31,8 +31,9 @@ pub(super) fn run(
     err: &mut dyn Write,
 ) -> io::Result<Exit> {
     let (DebugCommand::Parse { file } | DebugCommand::Ir { file }) = d;
-    let Some(src) = Source::read(file, err)? else {
-        return Ok(Exit::Usage);
+    let src = match Source::read(file, r, err)? {
+        Ok(s) => s,
+        Err(exit) => return Ok(exit),
     };
     let result = match d {
         DebugCommand::Parse { .. } => {

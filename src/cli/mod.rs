@@ -139,16 +139,37 @@ pub struct Source {
 }
 
 impl Source {
-    /// Reads `path`; on failure writes a message to `err`.
-    fn read(path: &Path, err: &mut dyn Write) -> std::io::Result<Option<Source>> {
-        match std::fs::read_to_string(path) {
-            Ok(text) => Ok(Some(Source {
-                name: path.display().to_string(),
-                text,
-            })),
+    /// Reads `path`; on failure writes a message to `err` and returns the exit status
+    /// (usage error if the file cannot be read, invalid input if it is not UTF-8 text).
+    fn read(
+        path: &Path,
+        r: &Renderer,
+        err: &mut dyn Write,
+    ) -> std::io::Result<Result<Source, Exit>> {
+        let name = path.display().to_string();
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
             Err(e) => {
-                writeln!(err, "error: cannot read `{}`: {e}", path.display())?;
-                Ok(None)
+                writeln!(err, "error: cannot read `{name}`: {e}")?;
+                return Ok(Err(Exit::Usage));
+            }
+        };
+        match String::from_utf8(bytes) {
+            Ok(text) => Ok(Ok(Source { name, text })),
+            Err(e) => {
+                let at = e.utf8_error().valid_up_to();
+                let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+                let d = crate::diag::Diagnostic::error(
+                    codes::E0109_NOT_UTF8,
+                    format!("`{name}` is not UTF-8 text"),
+                )
+                .with_label(
+                    crate::diag::Span::new(at, at + char::REPLACEMENT_CHARACTER.len_utf8()),
+                    "invalid byte",
+                )
+                .with_help("save the mission file as UTF-8");
+                err.write_all(r.render(&d.into(), &name, &text).as_bytes())?;
+                Ok(Err(Exit::Invalid))
             }
         }
     }

@@ -66,6 +66,9 @@ pub const E0107_INVALID_CHAR: Code = Code::new("E0107", "invalid character");
 /// Brackets nested, or operators chained, beyond the parser's limits.
 pub const E0108_TOO_DEEP: Code = Code::new("E0108", "nesting too deep");
 
+/// A mission file that is not UTF-8 text.
+pub const E0109_NOT_UTF8: Code = Code::new("E0109", "not UTF-8");
+
 /// The codes of this section.
 pub const SYNTAX: &[Code] = &[
     E0101_UNEXPECTED,
@@ -76,6 +79,7 @@ pub const SYNTAX: &[Code] = &[
     E0106_KEYWORD_AS_NAME,
     E0107_INVALID_CHAR,
     E0108_TOO_DEEP,
+    E0109_NOT_UTF8,
 ];
 
 // ---- E02xx: names, types and dimensions (owned by `lower`) ----

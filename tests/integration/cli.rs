@@ -102,3 +102,30 @@ fn debug_parse_prints_the_tree() {
 fn check_renders_warnings() {
     insta::assert_snapshot!(mtlc(&["check", "tests/fixtures/ok/inexact_seconds.mtl"]));
 }
+
+#[test]
+fn check_not_utf8() {
+    let dir = std::env::temp_dir().join(format!("mtlc-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("latin1.mtl");
+    std::fs::write(&file, b"signal x;\nspec caf\xe9 = G (x > 0);\n").unwrap();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = run(
+        [
+            "mtlc",
+            "--color",
+            "never",
+            "--error-format",
+            "json",
+            "check",
+            file.to_str().unwrap(),
+        ],
+        &mut out,
+        &mut err,
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(code, Exit::Invalid);
+    let err = String::from_utf8(err).unwrap();
+    assert!(err.contains("mtlc::E0109"), "{err}");
+    assert!(err.contains("\"offset\": 18"), "{err}");
+}
