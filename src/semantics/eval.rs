@@ -329,16 +329,14 @@ impl<'a> Evaluator<'a> {
     pub fn verdicts(&self, root: FormulaId) -> Result<Signal<Verdict>, Diagnostic> {
         self.run(root, &|kind: &crate::ir::AtomKind| {
             let t = atoms::truth(kind, self.regions, self.samples)?;
-            let mut ext: Vec<Verdict> = t
-                .into_iter()
-                .map(|b| {
-                    if b {
-                        Verdict::Satisfied
-                    } else {
-                        Verdict::Violated
-                    }
-                })
-                .collect();
+            let mut ext = Vec::with_capacity(t.len() + 1);
+            ext.extend(t.into_iter().map(|b| {
+                if b {
+                    Verdict::Satisfied
+                } else {
+                    Verdict::Violated
+                }
+            }));
             ext.push(Verdict::Undetermined);
             Ok(ext)
         })
@@ -353,10 +351,8 @@ impl<'a> Evaluator<'a> {
     pub fn robustness_signal(&self, root: FormulaId) -> Result<Signal<Robustness>, Diagnostic> {
         self.run(root, &|kind: &crate::ir::AtomKind| {
             let rho = atoms::robustness(kind, self.regions, self.samples)?;
-            let mut ext: Vec<Robustness> = rho
-                .into_iter()
-                .map(|r| Robustness { strong: r, weak: r })
-                .collect();
+            let mut ext = Vec::with_capacity(rho.len() + 1);
+            ext.extend(rho.into_iter().map(|r| Robustness { strong: r, weak: r }));
             ext.push(Robustness {
                 strong: f64::NEG_INFINITY,
                 weak: f64::INFINITY,
