@@ -66,16 +66,32 @@ impl B {
     }
 }
 
-fn median_ms(mut run: impl FnMut()) -> f64 {
-    let mut times: Vec<f64> = (0..RUNS)
-        .map(|_| {
-            let t = Instant::now();
-            run();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[RUNS / 2]
+/// On-CPU time of this thread in nanoseconds (Linux `schedstat`), so the numbers do not count
+/// the time the thread waited for a core on a shared machine; wall time where unavailable.
+fn cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Median over `RUNS` runs of (on-CPU ms, wall ms).
+fn median_ms(mut run: impl FnMut()) -> (f64, f64) {
+    let mut cpu = Vec::with_capacity(RUNS);
+    let mut wall = Vec::with_capacity(RUNS);
+    for _ in 0..RUNS {
+        let c0 = cpu_ns();
+        let t = Instant::now();
+        run();
+        let w = t.elapsed().as_secs_f64() * 1e3;
+        let c = match (c0, cpu_ns()) {
+            (Some(a), Some(b)) => (b - a) as f64 / 1e6,
+            _ => w,
+        };
+        cpu.push(c);
+        wall.push(w);
+    }
+    cpu.sort_by(f64::total_cmp);
+    wall.sort_by(f64::total_cmp);
+    (cpu[RUNS / 2], wall[RUNS / 2])
 }
 
 fn main() {
@@ -113,22 +129,24 @@ fn main() {
     cases.push(("F[0,1000](x>0)", f1000));
 
     let ev = Evaluator::new(&b.f, &[], &s);
-    println!("trace: {N} samples, median of {RUNS} runs, one core");
+    println!(
+        "trace: {N} samples, median of {RUNS} runs, one thread; ms = on-CPU time (wall in parentheses)"
+    );
     println!();
     println!(
         "| formula | Boolean ms | Boolean Msamples/s | robustness pair ms | robustness Msamples/s |"
     );
     println!("|---|---:|---:|---:|---:|");
     for (name, id) in cases {
-        let tb = median_ms(|| {
+        let (tb, wb) = median_ms(|| {
             black_box(ev.verdicts(id).map(|s| s.at(0)).ok());
         });
-        let tr = median_ms(|| {
+        let (tr, wr) = median_ms(|| {
             black_box(ev.robustness(id).ok());
         });
         let rate = |ms: f64| N as f64 / (ms * 1e3);
         println!(
-            "| `{name}` | {tb:.1} | {:.0} | {tr:.1} | {:.0} |",
+            "| `{name}` | {tb:.1} ({wb:.1}) | {:.0} | {tr:.1} ({wr:.1}) | {:.0} |",
             rate(tb),
             rate(tr)
         );

@@ -12,14 +12,14 @@
 //! the ends. Robustness is the pair (ρ_S, ρ_W): atoms beyond H at (−∞, +∞), ¬ maps (ρ_S, ρ_W) to
 //! (−ρ_W, −ρ_S), ∧/∨/F/G/U act componentwise.
 //!
-//! Cost: one pass per node; bounded `F`/`G` use a sliding-window extremum (a next-occurrence scan
-//! for verdicts, a monotone deque for robustness), so time is O(H) whatever the interval width.
+//! Cost: one pass per node; `F`/`G` use a van Herk/Gil-Werman sliding-window extremum (block
+//! prefix/suffix extrema, branch-free), so time is O(H) whatever the interval width.
 //! Bounded until uses the identity φ₁ U_[a,b] φ₂ = (min over [j, j+a) of φ₁) ∧ (F_[0,b−a] φ₂ ∧
 //! φ₁ U φ₂)(j + a), exact in both the Boolean and the robustness semantics, with the unbounded
 //! until computed by the backward recursion U(j) = φ₂(j) ∨ (φ₁(j) ∧ U(j+1)). A child's signal
 //! is freed as soon as its last parent has been computed.
 
-use std::collections::VecDeque;
+use std::cell::RefCell;
 
 use super::atoms::{self, Samples, bug};
 use crate::diag::Diagnostic;
@@ -136,10 +136,8 @@ trait Value: Copy {
     fn join(self, o: Self) -> Self;
     const TOP: Self;
     const BOT: Self;
-
-    /// For every `j` in `0..sig.len()`, the extremum (max if `max`) of `sig` over
-    /// `[j+lo, j+hi]` clamped onto the last index.
-    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self>;
+    /// The evaluator's buffer pool for this value type.
+    fn pool<'e>(ev: &'e Evaluator<'_>) -> &'e RefCell<Pool<Self>>;
 }
 
 impl Value for Verdict {
@@ -154,9 +152,8 @@ impl Value for Verdict {
     }
     const TOP: Self = Verdict::Satisfied;
     const BOT: Self = Verdict::Violated;
-
-    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self> {
-        scan_window(sig, lo, hi, max)
+    fn pool<'e>(ev: &'e Evaluator<'_>) -> &'e RefCell<Pool<Self>> {
+        &ev.verdict_pool
     }
 }
 
@@ -188,97 +185,101 @@ impl Value for Robustness {
         strong: f64::NEG_INFINITY,
         weak: f64::NEG_INFINITY,
     };
-
-    fn window(sig: &[Self], lo: usize, hi: Option<usize>, max: bool) -> Vec<Self> {
-        let strong: Vec<f64> = sig.iter().map(|r| r.strong).collect();
-        let s = deque_window(&strong, lo, hi, max);
-        let weak: Vec<f64> = sig.iter().map(|r| r.weak).collect();
-        let w = deque_window(&weak, lo, hi, max);
-        s.into_iter()
-            .zip(w)
-            .map(|(strong, weak)| Robustness { strong, weak })
-            .collect()
+    fn pool<'e>(ev: &'e Evaluator<'_>) -> &'e RefCell<Pool<Self>> {
+        &ev.robustness_pool
     }
 }
 
-fn window_bounds(j: usize, last: usize, lo: usize, hi: Option<usize>) -> (usize, usize) {
-    let l = j.saturating_add(lo).min(last);
-    let r = hi.map_or(last, |h| j.saturating_add(h).min(last));
-    (l, r)
+/// Reusable signal buffers of one evaluation: large allocations are the dominant cost (fresh
+/// pages), so freed child signals are recycled for temporaries and outputs.
+#[derive(Debug)]
+struct Pool<T> {
+    free: Vec<Vec<T>>,
 }
 
-/// Sliding-window extremum with a monotone deque (both window ends are non-decreasing in `j`).
-fn deque_window<T: Copy + PartialOrd>(
+impl<T> Default for Pool<T> {
+    fn default() -> Self {
+        Self { free: Vec::new() }
+    }
+}
+
+impl<T: Copy> Pool<T> {
+    const KEEP: usize = 4;
+
+    fn copy_of(&mut self, src: &[T]) -> Vec<T> {
+        let mut v = self.free.pop().unwrap_or_default();
+        v.clear();
+        v.extend_from_slice(src);
+        v
+    }
+
+    fn give(&mut self, v: Vec<T>) {
+        if self.free.len() < Self::KEEP {
+            self.free.push(v);
+        }
+    }
+}
+
+/// For every `j` in `0..sig.len()`, the extremum (max if `max`) of `sig` over `[j+lo, j+hi]`
+/// clamped onto the last index (the trailing constant), in O(n) whatever the width: the van
+/// Herk/Gil-Werman scheme, with blocks of the window's length, a prefix extremum `g` and a
+/// suffix extremum `h` inside each block, so a full window [l, r] is `h[l] ⊕ g[r]`; windows
+/// cut by the end of the signal use a suffix extremum of the tail.
+fn window<T: Value>(
     sig: &[T],
     lo: usize,
     hi: Option<usize>,
     max: bool,
+    pool: &mut Pool<T>,
 ) -> Vec<T> {
+    let op = |a: T, b: T| if max { a.join(b) } else { a.meet(b) };
     let n = sig.len();
     let last = n - 1;
-    let better = |a: T, b: T| if max { a >= b } else { a <= b };
-    let mut out = Vec::with_capacity(n);
-    let mut dq: VecDeque<usize> = VecDeque::new();
-    let mut next = 0usize;
-    for j in 0..n {
-        let (l, r) = window_bounds(j, last, lo, hi);
-        while next <= r {
-            while dq.back().is_some_and(|&b| better(sig[next], sig[b])) {
-                dq.pop_back();
-            }
-            dq.push_back(next);
-            next += 1;
+    let clamp = |j: usize, d: usize| j.saturating_add(d).min(last);
+    let Some(hi) = hi else {
+        let mut out = pool.copy_of(sig);
+        for i in (0..last).rev() {
+            out[i] = op(out[i], out[i + 1]);
         }
-        while dq.front().is_some_and(|&f| f < l) {
-            dq.pop_front();
+        for j in 0..n {
+            out[j] = out[clamp(j, lo)];
         }
-        out.push(dq.front().map_or(sig[l], |&f| sig[f]));
-    }
-    out
-}
-
-/// Sliding-window extremum of a three-valued signal: a backward scan keeping, for the window's
-/// left end, the next index holding each value.
-fn scan_window(sig: &[Verdict], lo: usize, hi: Option<usize>, max: bool) -> Vec<Verdict> {
-    let n = sig.len();
-    let last = n - 1;
-    let (best, mid) = if max {
-        (Verdict::Satisfied, Verdict::Undetermined)
-    } else {
-        (Verdict::Violated, Verdict::Undetermined)
+        return out;
     };
-    let worst = !best;
-    let mut out = vec![worst; n];
-    let mut next_best = usize::MAX;
-    let mut next_mid = usize::MAX;
-    let mut scanned = n;
-    for j in (0..n).rev() {
-        let (l, r) = window_bounds(j, last, lo, hi);
-        while scanned > l {
-            scanned -= 1;
-            let v = sig[scanned];
-            if v == best {
-                next_best = scanned;
-                next_mid = scanned;
-            } else if v == mid {
-                next_mid = scanned;
-            }
+    let w = hi.saturating_sub(lo).saturating_add(1).min(n);
+    let p0 = clamp(last.saturating_sub(hi), lo);
+    let mut tail = sig[p0..].to_vec();
+    for i in (0..tail.len().saturating_sub(1)).rev() {
+        tail[i] = op(tail[i], tail[i + 1]);
+    }
+    let mut g = pool.copy_of(sig);
+    for block in g.chunks_mut(w) {
+        for i in 1..block.len() {
+            block[i] = op(block[i - 1], block[i]);
         }
-        out[j] = if next_best <= r {
-            best
-        } else if next_mid <= r {
-            mid
+    }
+    let mut h = pool.copy_of(sig);
+    for block in h.chunks_mut(w) {
+        for i in (0..block.len().saturating_sub(1)).rev() {
+            block[i] = op(block[i], block[i + 1]);
+        }
+    }
+    for j in 0..n {
+        let r = j.saturating_add(hi);
+        g[j] = if r >= last {
+            tail[clamp(j, lo) - p0]
         } else {
-            worst
+            op(h[j + lo], g[r])
         };
     }
-    out
+    pool.give(h);
+    g
 }
 
-fn until<T: Value>(s1: &[T], s2: &[T], iv: Interval) -> Vec<T> {
+fn until<T: Value>(s1: &[T], s2: &[T], iv: Interval, pool: &mut Pool<T>) -> Vec<T> {
     let n = s1.len();
     let last = n - 1;
-    let mut unb = vec![s2[last]; n];
+    let mut unb = pool.copy_of(s2);
     for j in (0..last).rev() {
         unb[j] = s2[j].join(s1[j].meet(unb[j + 1]));
     }
@@ -286,33 +287,42 @@ fn until<T: Value>(s1: &[T], s2: &[T], iv: Interval) -> Vec<T> {
     let inner = match iv.hi {
         Bound::Unbounded => unb,
         Bound::Finite(hi) => {
-            let f = T::window(s2, 0, Some((hi as usize).saturating_sub(lo)), true);
-            f.into_iter().zip(unb).map(|(a, b)| a.meet(b)).collect()
+            let mut f = window(s2, 0, Some((hi as usize).saturating_sub(lo)), true, pool);
+            for (a, b) in f.iter_mut().zip(&unb) {
+                *a = a.meet(*b);
+            }
+            pool.give(unb);
+            f
         }
     };
     if lo == 0 {
         return inner;
     }
-    let prefix = T::window(s1, 0, Some(lo - 1), false);
-    (0..n)
-        .map(|j| prefix[j].meet(inner[j.saturating_add(lo).min(last)]))
-        .collect()
+    let mut prefix = window(s1, 0, Some(lo - 1), false, pool);
+    for (j, p) in prefix.iter_mut().enumerate() {
+        *p = p.meet(inner[j.saturating_add(lo).min(last)]);
+    }
+    pool.give(inner);
+    prefix
 }
 
-fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool) -> Vec<T> {
+fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool, pool: &mut Pool<T>) -> Vec<T> {
     let hi = match iv.hi {
         Bound::Finite(h) => Some(h as usize),
         Bound::Unbounded => None,
     };
-    T::window(sig, iv.lo as usize, hi, max)
+    window(sig, iv.lo as usize, hi, max, pool)
 }
 
-/// Evaluates formulas of one arena over one trace.
-#[derive(Clone, Copy, Debug)]
+/// Evaluates formulas of one arena over one trace. It keeps a few freed signal buffers between
+/// calls (memory O(H)), so repeated evaluations do not pay for fresh pages again.
+#[derive(Debug)]
 pub struct Evaluator<'a> {
     formulas: &'a Formulas,
     regions: &'a [Region],
     samples: &'a Samples,
+    verdict_pool: RefCell<Pool<Verdict>>,
+    robustness_pool: RefCell<Pool<Robustness>>,
 }
 
 impl<'a> Evaluator<'a> {
@@ -322,6 +332,8 @@ impl<'a> Evaluator<'a> {
             formulas,
             regions,
             samples,
+            verdict_pool: RefCell::default(),
+            robustness_pool: RefCell::default(),
         }
     }
 
@@ -381,6 +393,10 @@ impl<'a> Evaluator<'a> {
             }
         }
         let mut sigs: Vec<Option<Vec<T>>> = vec![None; count];
+        let mut pool = T::pool(self)
+            .try_borrow_mut()
+            .map(|mut p| std::mem::take(&mut *p))
+            .unwrap_or_default();
         for id in order {
             let kind = self.formulas.kind(id);
             let children = self.formulas.children(id);
@@ -395,8 +411,11 @@ impl<'a> Evaluator<'a> {
                 }
                 FormulaKind::And(cs) | FormulaKind::Or(cs) => {
                     let and = matches!(kind, FormulaKind::And(_));
-                    let mut acc = vec![if and { T::TOP } else { T::BOT }; n];
-                    for c in cs {
+                    let mut acc = match cs.first() {
+                        Some(c) => pool.copy_of(borrow(&sigs, *c)?),
+                        None => vec![if and { T::TOP } else { T::BOT }; n],
+                    };
+                    for c in cs.iter().skip(1) {
                         let v = borrow(&sigs, *c)?;
                         for (a, b) in acc.iter_mut().zip(v) {
                             *a = if and { a.meet(*b) } else { a.join(*b) };
@@ -405,28 +424,33 @@ impl<'a> Evaluator<'a> {
                     acc
                 }
                 FormulaKind::Eventually { interval, body } => {
-                    window_of(borrow(&sigs, *body)?, *interval, true)
+                    window_of(borrow(&sigs, *body)?, *interval, true, &mut pool)
                 }
                 FormulaKind::Always { interval, body } => {
-                    window_of(borrow(&sigs, *body)?, *interval, false)
+                    window_of(borrow(&sigs, *body)?, *interval, false, &mut pool)
                 }
-                FormulaKind::Until { lhs, rhs, interval } => {
-                    until(borrow(&sigs, *lhs)?, borrow(&sigs, *rhs)?, *interval)
-                }
+                FormulaKind::Until { lhs, rhs, interval } => until(
+                    borrow(&sigs, *lhs)?,
+                    borrow(&sigs, *rhs)?,
+                    *interval,
+                    &mut pool,
+                ),
                 FormulaKind::Service(_) => {
                     return Err(bug("`service` reached the semantics unexpanded".to_string()));
                 }
             };
             if !matches!(kind, FormulaKind::Not(_)) {
                 for c in children {
-                    release(&mut sigs, &mut uses, c);
+                    release(&mut sigs, &mut uses, c, &mut pool);
                 }
             }
             sigs[id.index()] = Some(out);
         }
-        sigs[root.index()]
-            .take()
-            .map(|ext| Signal { ext })
+        let out = sigs[root.index()].take();
+        if let Ok(mut p) = T::pool(self).try_borrow_mut() {
+            *p = pool;
+        }
+        out.map(|ext| Signal { ext })
             .ok_or_else(|| bug("root not evaluated".to_string()))
     }
 
@@ -485,10 +509,17 @@ fn take<T: Clone>(
     v.ok_or_else(|| bug(format!("child {c:?} evaluated out of order")))
 }
 
-fn release<T>(sigs: &mut [Option<Vec<T>>], uses: &mut [usize], c: FormulaId) {
+fn release<T: Copy>(
+    sigs: &mut [Option<Vec<T>>],
+    uses: &mut [usize],
+    c: FormulaId,
+    pool: &mut Pool<T>,
+) {
     uses[c.index()] = uses[c.index()].saturating_sub(1);
     if uses[c.index()] == 0 {
-        sigs[c.index()] = None;
+        if let Some(v) = sigs[c.index()].take() {
+            pool.give(v);
+        }
     }
 }
 
@@ -663,19 +694,30 @@ mod tests {
     }
 
     #[test]
-    fn windows_agree_between_scan_and_deque() {
-        let vals = [S, V, U, V, S, U, U, V];
+    fn windows_agree_with_brute_force() {
+        let vals = [S, V, U, V, S, U, U, V, S, S, V];
+        let cases = [
+            (0, Some(0)),
+            (0, Some(2)),
+            (1, Some(3)),
+            (2, None),
+            (9, Some(12)),
+            (0, Some(40)),
+            (3, Some(4)),
+        ];
         for max in [true, false] {
-            for (lo, hi) in [
-                (0, Some(0)),
-                (0, Some(2)),
-                (1, Some(3)),
-                (2, None),
-                (9, Some(12)),
-            ] {
-                let scan = scan_window(&vals, lo, hi, max);
-                let deque = deque_window(&vals, lo, hi, max);
-                assert_eq!(scan, deque, "lo {lo} hi {hi:?} max {max}");
+            for (lo, hi) in cases {
+                let fast = window(&vals, lo, hi, max, &mut Pool::default());
+                let last = vals.len() - 1;
+                let brute: Vec<Verdict> = (0..vals.len())
+                    .map(|j| {
+                        let l = (j + lo).min(last);
+                        let r = hi.map_or(last, |h| (j + h).min(last));
+                        let w = vals[l..=r].iter().copied();
+                        if max { w.max() } else { w.min() }.unwrap()
+                    })
+                    .collect();
+                assert_eq!(fast, brute, "lo {lo} hi {hi:?} max {max}");
             }
         }
     }
