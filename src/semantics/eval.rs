@@ -314,6 +314,9 @@ fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool, pool: &mut Pool<T>) -
     window(sig, iv.lo as usize, hi, max, pool)
 }
 
+/// Fills a (pooled, empty) buffer with an atom's signal over `0..=H` and its value beyond H.
+type Leaf<'f, T> = dyn Fn(&crate::ir::AtomKind, Vec<T>) -> Result<Vec<T>, Diagnostic> + 'f;
+
 /// Evaluates formulas of one arena over one trace. It keeps a few freed signal buffers between
 /// calls (memory O(H)), so repeated evaluations do not pay for fresh pages again.
 #[derive(Debug)]
@@ -339,9 +342,9 @@ impl<'a> Evaluator<'a> {
 
     /// The verdict of `root` at every index.
     pub fn verdicts(&self, root: FormulaId) -> Result<Signal<Verdict>, Diagnostic> {
-        self.run(root, &|kind: &crate::ir::AtomKind| {
+        self.run(root, &|kind: &crate::ir::AtomKind,
+                         mut ext: Vec<Verdict>| {
             let t = atoms::truth(kind, self.regions, self.samples)?;
-            let mut ext = Vec::with_capacity(t.len() + 1);
             ext.extend(t.into_iter().map(|b| {
                 if b {
                     Verdict::Satisfied
@@ -361,9 +364,9 @@ impl<'a> Evaluator<'a> {
 
     /// The robustness pair of `root` at every index.
     pub fn robustness_signal(&self, root: FormulaId) -> Result<Signal<Robustness>, Diagnostic> {
-        self.run(root, &|kind: &crate::ir::AtomKind| {
+        self.run(root, &|kind: &crate::ir::AtomKind,
+                         mut ext: Vec<Robustness>| {
             let rho = atoms::robustness(kind, self.regions, self.samples)?;
-            let mut ext = Vec::with_capacity(rho.len() + 1);
             ext.extend(rho.into_iter().map(|r| Robustness { strong: r, weak: r }));
             ext.push(Robustness {
                 strong: f64::NEG_INFINITY,
@@ -378,11 +381,7 @@ impl<'a> Evaluator<'a> {
         Ok(self.robustness_signal(root)?.at(0))
     }
 
-    fn run<T: Value>(
-        &self,
-        root: FormulaId,
-        leaf: &dyn Fn(&crate::ir::AtomKind) -> Result<Vec<T>, Diagnostic>,
-    ) -> Result<Signal<T>, Diagnostic> {
+    fn run<T: Value>(&self, root: FormulaId, leaf: &Leaf<'_, T>) -> Result<Signal<T>, Diagnostic> {
         let order = self.post_order(root)?;
         let n = self.samples.len() + 1;
         let count = self.formulas.nodes().len();
@@ -403,7 +402,7 @@ impl<'a> Evaluator<'a> {
             let out: Vec<T> = match kind {
                 FormulaKind::True => vec![T::TOP; n],
                 FormulaKind::False => vec![T::BOT; n],
-                FormulaKind::Atom(a) => leaf(&self.formulas.atom(*a).kind)?,
+                FormulaKind::Atom(a) => leaf(&self.formulas.atom(*a).kind, pool.copy_of(&[]))?,
                 FormulaKind::Not(c) => {
                     let mut v = take(&mut sigs, &mut uses, *c)?;
                     v.iter_mut().for_each(|x| *x = x.neg());
