@@ -4,11 +4,13 @@
 //! [`Residual`]: atoms at indices ≤ ℓ replaced by ⊤/⊥, simplified (constant folding, flattening
 //! of ∧/∨, duplicate removal, double negation), over time-stamped future literals π_j (j > ℓ).
 //!
-//! Windows that reach past ℓ are expanded over the future indices as in the paper; a subformula
-//! whose evaluation index is beyond ℓ is kept whole as `φ@j` (its expansion mentions no known
-//! index, so nothing folds), and the part of an unbounded `F`/`G`/`U` window after ℓ stays a
-//! temporal node anchored at an absolute index (`F@m φ` means ∃ j' ≥ m. φ at j'). Until windows
-//! are expanded in the linear nested form V(k) = [φ₂]_k ∨ ([φ₁]_k ∧ V(k+1)).
+//! `F`/`G` windows that reach past ℓ are expanded over the future indices as in the paper; a
+//! subformula whose evaluation index is beyond ℓ is kept whole as `φ@j` (its expansion mentions
+//! no known index, so nothing folds), and the part of an unbounded `F`/`G`/`U` window after ℓ
+//! stays a temporal node anchored at an absolute index (`F@m φ` means ∃ j' ≥ m. φ at j').
+//! Until windows are expanded over their known indices in the linear nested form
+//! V(k) = [φ₂]_k ∨ ([φ₁]_k ∧ V(k+1)); their part after ℓ is the anchored node `φ₁ U@m..b φ₂`
+//! (∃ j' ∈ [m, b]), which keeps the residual's depth independent of the window width.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -62,7 +64,7 @@ pub enum Residual {
         /// First absolute index of the window (> ℓ).
         from: usize,
     },
-    /// ∃ j' ≥ `from`: `rhs` at j' and `lhs` on `[from, j')`.
+    /// ∃ j' ∈ [`from`, `to`] (`to = None`: j' ≥ `from`): `rhs` at j' and `lhs` on `[from, j')`.
     Until {
         /// Left operand.
         lhs: FormulaId,
@@ -70,6 +72,8 @@ pub enum Residual {
         rhs: FormulaId,
         /// First absolute index of the window (> ℓ).
         from: usize,
+        /// Last absolute index of the window (> `from`), or unbounded.
+        to: Option<usize>,
     },
 }
 
@@ -150,8 +154,9 @@ impl Residual {
         out
     }
 
-    /// The anchored unbounded temporal nodes left in the residual, in order of appearance.
-    pub fn unbounded(&self) -> Vec<&Residual> {
+    /// The anchored temporal nodes left in the residual (unbounded `F`/`G`/`U` and the future
+    /// part of bounded `U`), in order of appearance.
+    pub fn anchored(&self) -> Vec<&Residual> {
         let mut out = Vec::new();
         self.walk_ref(&mut |r| {
             if matches!(
@@ -241,15 +246,16 @@ impl Residual {
                     .unwrap_or(s.beyond())
                     .min(s.beyond())
             }
-            Residual::Until { lhs, rhs, from } => {
+            Residual::Until { lhs, rhs, from, to } => {
                 c.node(*lhs)?;
                 c.node(*rhs)?;
                 let (Some(s1), Some(s2)) = (c.nodes.get(lhs), c.nodes.get(rhs)) else {
                     return Err(bug("until operands not cached".to_string()));
                 };
-                let mut u = s2.beyond();
-                let start = (*from).min(s1.values().len());
-                for k in (start..s1.values().len()).rev() {
+                let end = s1.values().len();
+                let top = to.map_or(end, |t| t.min(end));
+                let mut u = s2.at(top);
+                for k in (*from..top).rev() {
                     u = s2.at(k).max(s1.at(k).min(u));
                 }
                 u
@@ -298,10 +304,11 @@ impl Residual {
             Residual::Always { body, from } => {
                 let _ = write!(out, "G@{from} {{{}}}", formula_text(m, f, *body));
             }
-            Residual::Until { lhs, rhs, from } => {
+            Residual::Until { lhs, rhs, from, to } => {
+                let to = to.map_or_else(String::new, |t| format!("..{t}"));
                 let _ = write!(
                     out,
-                    "{{{}}} U@{from} {{{}}}",
+                    "{{{}}} U@{from}{to} {{{}}}",
                     formula_text(m, f, *lhs),
                     formula_text(m, f, *rhs)
                 );
@@ -515,15 +522,34 @@ impl Progressor<'_> {
     ) -> Result<Residual, Diagnostic> {
         let lo = j.saturating_add(iv.lo as usize);
         let future = self.history.len();
+        let m = lo.max(future);
         let (mut v, start) = match iv.hi {
             Bound::Finite(h) => {
                 let hi = j.saturating_add(h as usize);
-                (self.at(rhs, hi)?, hi)
+                if hi < future || hi == m {
+                    (self.at(rhs, hi)?, hi)
+                } else {
+                    let to = Some(hi);
+                    (
+                        Residual::Until {
+                            lhs,
+                            rhs,
+                            from: m,
+                            to,
+                        },
+                        m,
+                    )
+                }
             }
-            Bound::Unbounded => {
-                let m = lo.max(future);
-                (Residual::Until { lhs, rhs, from: m }, m)
-            }
+            Bound::Unbounded => (
+                Residual::Until {
+                    lhs,
+                    rhs,
+                    from: m,
+                    to: None,
+                },
+                m,
+            ),
         };
         for k in (lo..start).rev() {
             let r2 = self.at(rhs, k)?;
@@ -799,7 +825,7 @@ mod tests {
             "({2*x > 0}@3 | {2*x > 0}@4) & G@3 {F[0,2] (2*x > 0)}"
         );
         assert_eq!(r.literals().len(), 2);
-        assert_eq!(r.unbounded().len(), 1);
+        assert_eq!(r.anchored().len(), 1);
         let r = progress(&m.formulas, &[], &history(&[-1.0, -1.0, -1.0]), g).unwrap();
         assert_eq!(r, Residual::False);
     }
@@ -811,13 +837,62 @@ mod tests {
         assert_eq!(r, Residual::Node { formula: u, at: 0 });
         let r = progress(&m.formulas, &[], &history(&[1.0]), u).unwrap();
         assert_eq!(r.to_text(&m), "{2*x > 0} U@1 {F[0,2] (2*x > 0)}");
-        assert_eq!(r.unbounded().len(), 1);
+        assert_eq!(r.anchored().len(), 1);
         let r = progress(&m.formulas, &[], &history(&[1.0, -1.0]), u).unwrap();
         assert_eq!(r.to_text(&m), "{2*x > 0}@2 | {2*x > 0}@3");
         let r = progress(&m.formulas, &[], &history(&[1.0, 1.0]), u).unwrap();
         assert_eq!(r, Residual::True, "F[0,2] holds at 1 with lhs at 0");
         let r = progress(&m.formulas, &[], &history(&[-1.0]), p).unwrap();
         assert_eq!(r, Residual::False);
+    }
+
+    #[test]
+    fn bounded_until_keeps_its_future_part_anchored() {
+        let mut m = Mission::default();
+        let sp = Span::default();
+        let f = &mut m.formulas;
+        let a = f.add_atom(
+            AtomKind::Linear {
+                terms: vec![(SignalRef::Plain(SignalId(0)), 1.0)],
+                cmp: Cmp::Ge,
+                rhs: 0.0,
+            },
+            sp,
+        );
+        let p = f.add(FormulaKind::Atom(a), sp, Origin::Direct);
+        let q = f.add(FormulaKind::Not(p), sp, Origin::Direct);
+        let u = f.add(
+            FormulaKind::Until {
+                lhs: p,
+                rhs: q,
+                interval: Interval::bounded(0, 100_000),
+            },
+            sp,
+            Origin::Direct,
+        );
+        let r = progress(&m.formulas, &[], &history(&[1.0, 2.0]), u).unwrap();
+        assert_eq!(
+            r,
+            Residual::Until {
+                lhs: p,
+                rhs: q,
+                from: 2,
+                to: Some(100_000)
+            }
+        );
+        assert_eq!(r.anchored().len(), 1);
+        let mut xs = vec![1.0; 50];
+        xs.push(-1.0);
+        let whole = history(&xs);
+        assert_eq!(
+            r.verdict(&m.formulas, &[], &whole).unwrap(),
+            Verdict::Satisfied
+        );
+        let short = history(&xs[..10]);
+        assert_eq!(
+            r.verdict(&m.formulas, &[], &short).unwrap(),
+            Verdict::Undetermined
+        );
     }
 
     #[test]
