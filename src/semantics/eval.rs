@@ -157,6 +157,17 @@ impl Value for Verdict {
     }
 }
 
+/// Minimum by a plain comparison (a single `minsd`): robustness values are never NaN (trace
+/// cells are finite and every atom measure is a difference, a norm or ±∞ by construction).
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// Maximum by a plain comparison; see [`fmin`].
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// ¬ maps (ρ_S, ρ_W) to (−ρ_W, −ρ_S); ∧/∨ act componentwise.
 impl Value for Robustness {
     fn neg(self) -> Self {
@@ -167,14 +178,14 @@ impl Value for Robustness {
     }
     fn meet(self, o: Self) -> Self {
         Robustness {
-            strong: self.strong.min(o.strong),
-            weak: self.weak.min(o.weak),
+            strong: fmin(self.strong, o.strong),
+            weak: fmin(self.weak, o.weak),
         }
     }
     fn join(self, o: Self) -> Self {
         Robustness {
-            strong: self.strong.max(o.strong),
-            weak: self.weak.max(o.weak),
+            strong: fmax(self.strong, o.strong),
+            weak: fmax(self.weak, o.weak),
         }
     }
     const TOP: Self = Robustness {
