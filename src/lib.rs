@@ -24,3 +24,4 @@ pub mod semantics;
 pub mod sim;
 pub mod solve;
 pub mod syntax;
+pub mod synth;

@@ -6,7 +6,9 @@
 
 mod check;
 mod debug;
+mod emit;
 pub mod render;
+mod synth;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -30,16 +32,22 @@ pub enum Exit {
     Usage,
     /// 3: an internal error (a bug in mtlc).
     Internal,
+    /// 4: no plan satisfies the spec (the model is infeasible).
+    Infeasible,
+    /// 5: the solver stopped without a plan (limits, numerical trouble).
+    SolverFailure,
 }
 
 impl Exit {
-    /// The numeric exit code (4 and 5 are reserved for "infeasible" and "solver failure").
+    /// The numeric exit code.
     pub fn code(self) -> u8 {
         match self {
             Exit::Valid => 0,
             Exit::Invalid => 1,
             Exit::Usage => 2,
             Exit::Internal => 3,
+            Exit::Infeasible => 4,
+            Exit::SolverFailure => 5,
         }
     }
 }
@@ -72,8 +80,8 @@ pub enum Color {
     name = "mtlc",
     version,
     about,
-    after_help = "Exit codes: 0 valid, 1 invalid input, 2 usage error, 3 internal error \
-                  (4 infeasible and 5 solver failure are reserved)."
+    after_help = "Exit codes: 0 valid, 1 invalid input, 2 usage error, 3 internal error, \
+                  4 infeasible (no plan), 5 solver failure."
 )]
 pub struct Cli {
     /// How diagnostics are rendered.
@@ -101,6 +109,10 @@ pub enum Command {
     /// Print intermediate representations (unstable: the output may change at any time).
     #[command(subcommand)]
     Debug(debug::DebugCommand),
+    /// Write the mixed-integer model of a spec (text, LP, MPS or JSON).
+    Emit(emit::EmitArgs),
+    /// Plan the relay open loop, or run the closed loop with `--simulate`.
+    Synth(synth::SynthArgs),
 }
 
 /// Runs `mtlc` with `args` (including the program name), writing to `out` and `err`.
@@ -126,6 +138,8 @@ where
     let result = match &cli.command {
         Command::Check(a) => check::run(a, &renderer, out, err),
         Command::Debug(d) => debug::run(d, &renderer, out, err),
+        Command::Emit(a) => emit::run(a, &renderer, out, err),
+        Command::Synth(a) => synth::run(a, &renderer, out, err),
     };
     result.unwrap_or(Exit::Internal)
 }

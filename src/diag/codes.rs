@@ -368,6 +368,23 @@ pub const E0655_SIM_DIVERGED: Code = Code::new("E0655", "a simulated state becam
 pub const E0656_SIM_WRITE_FAILED: Code =
     Code::new("E0656", "writing a simulation result file failed");
 
+/// The analysis computed no discrete relay model (no relay or no sampling period).
+pub const E0670_NO_RELAY_MODEL: Code = Code::new("E0670", "no discrete relay model to plan with");
+/// The analysis computed no discrete model or Riccati solution of an explorer.
+pub const E0671_NO_EXPLORER_MODEL: Code =
+    Code::new("E0671", "no discrete explorer model to predict with");
+/// A planned or simulated trace lacks a column an atom reads.
+pub const E0672_TRACE_COLUMN: Code =
+    Code::new("E0672", "the planned or simulated trace lacks a column");
+/// The external solver stopped without a plan.
+pub const E0673_SOLVER_FAILED: Code = Code::new("E0673", "the solver stopped without a plan");
+/// `--solver highs` on a build without the `highs` feature.
+pub const E0674_NO_HIGHS: Code = Code::new("E0674", "built without the HiGHS backend");
+/// Writing a plan or result file failed.
+pub const E0675_WRITE_FAILED: Code = Code::new("E0675", "writing an output file failed");
+/// The history given to `mtlc emit --at` is too short or inconsistent.
+pub const E0676_BAD_HISTORY: Code = Code::new("E0676", "the history does not reach the step");
+
 /// The codes of this section (E0601–E0649 solving, E0650–E0669 simulation, E0670–E0689 synthesis).
 pub const SOLVE: &[Code] = &[
     E0601_SOLVER_SETUP,
@@ -383,6 +400,13 @@ pub const SOLVE: &[Code] = &[
     E0654_SIM_PLAN_MALFORMED,
     E0655_SIM_DIVERGED,
     E0656_SIM_WRITE_FAILED,
+    E0670_NO_RELAY_MODEL,
+    E0671_NO_EXPLORER_MODEL,
+    E0672_TRACE_COLUMN,
+    E0673_SOLVER_FAILED,
+    E0674_NO_HIGHS,
+    E0675_WRITE_FAILED,
+    E0676_BAD_HISTORY,
 ];
 
 /// Every declared code, section by section.

@@ -1,0 +1,289 @@
+//! `mtlc emit FILE [--spec NAME] [--at L --trace CSV] [-N STEPS] --format text|lp|mps|json`:
+//! write the encoded mixed-integer model of a spec.
+//!
+//! Consumes: a mission file, optionally a recorded trace and a step. Produces: the model on
+//! standard output and a one-line size summary on standard error. The encoder options
+//! (`--norm`, `--distance`, `--encoding`, `-N`) are shared with `mtlc synth` ([`ModelArgs`]).
+
+use std::io::{self, Write};
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use clap::{Args, ValueEnum};
+
+use super::{Exit, Renderer, Source, failure, front, select_spec};
+use crate::analysis::{self, Analysed};
+use crate::diag::Diagnostics;
+use crate::ir::SpecId;
+use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoding, Norm, ObjectiveKind};
+use crate::milp::{json, lp, mps, print};
+use crate::semantics;
+use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
+
+/// The norm of the effort objective.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NormArg {
+    /// Σ‖u‖₁ (linear).
+    #[value(name = "1")]
+    One,
+    /// Σ‖u‖₂ (second-order cones).
+    #[value(name = "2")]
+    Two,
+    /// Σ‖u‖∞ (linear).
+    #[value(name = "inf")]
+    Inf,
+}
+
+/// How distance atoms are encoded: `cone` or `polyhedral:K`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DistanceArg(pub DistanceEncoding);
+
+impl FromStr for DistanceArg {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "cone" {
+            return Ok(Self(DistanceEncoding::Cone));
+        }
+        if s == "polyhedral" {
+            return Ok(Self(DistanceEncoding::Polyhedral(DEFAULT_FACETS)));
+        }
+        let k = s
+            .strip_prefix("polyhedral:")
+            .and_then(|k| k.parse::<u32>().ok())
+            .ok_or_else(|| format!("expected `cone` or `polyhedral:K`, got `{s}`"))?;
+        Ok(Self(DistanceEncoding::Polyhedral(k)))
+    }
+}
+
+/// Which encoding of disjunctions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EncodingArg {
+    /// One binary per predicate literal.
+    Standard,
+    /// ⌈log₂ k⌉ binaries per k-way disjunction.
+    Compact,
+}
+
+/// Encoder options shared by `emit` and `synth`.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// Encode (and plan) this spec; default: the first spec of the file.
+    #[arg(long)]
+    pub spec: Option<String>,
+    /// Horizon N in steps (default: the mission's `N`).
+    #[arg(short = 'N', long = "horizon")]
+    pub horizon: Option<u32>,
+    /// Norm of the effort objective Σ‖u‖.
+    #[arg(long, value_enum, default_value = "1")]
+    pub norm: NormArg,
+    /// Distance atoms: `cone` or `polyhedral:K` (default: `polyhedral:16`, `cone` with `--norm 2`).
+    #[arg(long)]
+    pub distance: Option<DistanceArg>,
+    /// Encoding of disjunctions.
+    #[arg(long, value_enum, default_value = "standard")]
+    pub encoding: EncodingArg,
+}
+
+impl ModelArgs {
+    /// The encoder options these arguments choose.
+    pub fn encode_options(&self) -> EncodeOptions {
+        let norm = match self.norm {
+            NormArg::One => Norm::L1,
+            NormArg::Two => Norm::L2,
+            NormArg::Inf => Norm::LInf,
+        };
+        let distance = self.distance.map_or(
+            if norm == Norm::L2 {
+                DistanceEncoding::Cone
+            } else {
+                DistanceEncoding::Polyhedral(DEFAULT_FACETS)
+            },
+            |d| d.0,
+        );
+        EncodeOptions {
+            objective: ObjectiveKind::InputNorm(norm),
+            distance,
+            encoding: match self.encoding {
+                EncodingArg::Standard => Encoding::Standard,
+                EncodingArg::Compact => Encoding::Compact,
+            },
+        }
+    }
+}
+
+/// Output format of `emit`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelFormat {
+    /// Readable text with row families and origins.
+    Text,
+    /// CPLEX LP (linear models only).
+    Lp,
+    /// Free MPS (linear models only).
+    Mps,
+    /// JSON.
+    Json,
+}
+
+/// Arguments of `mtlc emit`.
+#[derive(Debug, Args)]
+pub struct EmitArgs {
+    /// The mission file.
+    pub file: PathBuf,
+    /// Encoder options.
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Encode at step L (needs `--trace` with at least L + 1 rows).
+    #[arg(long, requires = "trace")]
+    pub at: Option<usize>,
+    /// The recorded history (trace CSV) for `--at`.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: ModelFormat,
+}
+
+/// A mission read, lowered and analysed, with the chosen spec.
+pub(super) struct Loaded {
+    pub(super) src: Source,
+    pub(super) analysed: Analysed,
+    pub(super) spec: SpecId,
+}
+
+/// Reads, lowers, selects the spec (the first one when `spec` is `None`, said on `err`) and
+/// analyses; on failure the diagnostics are rendered and the exit status returned.
+pub(super) fn load(
+    file: &std::path::Path,
+    spec: Option<&str>,
+    r: &Renderer,
+    err: &mut dyn Write,
+) -> io::Result<Result<Loaded, Exit>> {
+    let src = match Source::read(file, r, err)? {
+        Ok(s) => s,
+        Err(e) => return Ok(Err(e)),
+    };
+    let lowered = match front(&src.text) {
+        Ok(l) => l,
+        Err(d) => {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(Err(failure(&d)));
+        }
+    };
+    err.write_all(r.render(&lowered.warnings, &src.name, &src.text).as_bytes())?;
+    let mut mission = lowered.mission;
+    let name = match spec {
+        Some(n) => n.to_owned(),
+        None => {
+            let Some(first) = mission.specs.first() else {
+                writeln!(err, "error: `{}` declares no spec to plan", src.name)?;
+                return Ok(Err(Exit::Invalid));
+            };
+            let first = first.name.value.clone();
+            if mission.specs.len() > 1 {
+                writeln!(
+                    err,
+                    "note: `{}` declares {} specs; using the first, `{first}` (choose with `--spec`)",
+                    src.name,
+                    mission.specs.len()
+                )?;
+            }
+            first
+        }
+    };
+    if let Err(d) = select_spec(&mut mission, &name) {
+        err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+        return Ok(Err(Exit::Usage));
+    }
+    let analysed = match analysis::analyse(mission) {
+        Ok(x) => x,
+        Err(d) => {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(Err(failure(&d)));
+        }
+    };
+    err.write_all(
+        r.render(&analysed.warnings, &src.name, &src.text)
+            .as_bytes(),
+    )?;
+    Ok(Ok(Loaded {
+        src,
+        analysed,
+        spec: SpecId::from_index(0),
+    }))
+}
+
+/// Renders `d` against the mission source and returns the failure status.
+pub(super) fn report(
+    d: &Diagnostics,
+    src: &Source,
+    r: &Renderer,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    err.write_all(r.render(d, &src.name, &src.text).as_bytes())?;
+    Ok(failure(d))
+}
+
+pub(super) fn run(
+    a: &EmitArgs,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    let loaded = match load(&a.file, a.model.spec.as_deref(), r, err)? {
+        Ok(l) => l,
+        Err(e) => return Ok(e),
+    };
+    let opts = SynthOptions {
+        encode: a.model.encode_options(),
+        horizon: a.model.horizon,
+        ..SynthOptions::default()
+    };
+    let Loaded {
+        src,
+        analysed,
+        spec,
+    } = loaded;
+    let n = match synth::horizon(&analysed.mission, &opts) {
+        Ok(n) => n,
+        Err(d) => return report(&d.into(), &src, r, err),
+    };
+    let situation = match &a.trace {
+        Some(path) => {
+            let tsrc = match Source::read(path, r, err)? {
+                Ok(s) => s,
+                Err(e) => return Ok(e),
+            };
+            let trace = match semantics::Trace::parse(&tsrc.text) {
+                Ok(t) => t,
+                Err(d) => return report(&d.into(), &tsrc, r, err),
+            };
+            match synth::situation_at(&analysed, &trace, a.at.unwrap_or(0), n) {
+                Ok(s) => s,
+                Err(d) => return report(&d, &tsrc, r, err),
+            }
+        }
+        None => match synth::initial_state(&analysed, n) {
+            Ok(s) => s,
+            Err(d) => return report(&d, &src, r, err),
+        },
+    };
+    let enc = match synth::encode_at(&analysed, spec, &situation, n, &opts.encode) {
+        Ok(e) => e,
+        Err(d) => return report(&d, &src, r, err),
+    };
+    let text = match a.format {
+        ModelFormat::Text => Ok(print::to_text(&enc.model)),
+        ModelFormat::Lp => lp::to_lp(&enc.model),
+        ModelFormat::Mps => mps::to_mps(&enc.model, "mtlc"),
+        ModelFormat::Json => json::to_json(&enc.model),
+    };
+    match text {
+        Ok(t) => {
+            out.write_all(t.as_bytes())?;
+            writeln!(err, "model: {}", synth::model_summary(&enc.model))?;
+            Ok(Exit::Valid)
+        }
+        Err(d) => report(&d.into(), &src, r, err),
+    }
+}

@@ -1,0 +1,516 @@
+//! Synthesis: the stages wired together — encode the progressed spec, solve it, extract and
+//! re-check the plan, and plan the relay inside the closed loop.
+//!
+//! Consumes: an [`Analysed`] mission (the relay's Ā₀, B̄₀ and each explorer's Φ from the
+//! analysis), one of its specs and [`SynthOptions`]. Produces: the encoded model at any step ℓ
+//! ([`encode_at`]), an open-loop [`PlanReport`] at ℓ = 0 ([`plan_once`]) whose output trajectory
+//! is re-checked by the semantics checker, a [`MissionPlanner`] implementing [`sim::Planner`],
+//! and the closed-loop verdicts ([`SimulationReport`]).
+//!
+//! Stages: [`history`] (atom truth values of the recorded trace, the plan's trace), [`solver`]
+//! (the built-in branch-and-bound or HiGHS behind one interface), [`planner`] (the receding
+//! horizon planner) and [`report`] (closed-loop verdicts).
+
+pub mod history;
+pub mod planner;
+pub mod report;
+pub mod solver;
+
+use std::time::Duration;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::analysis::Analysed;
+use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::ir::{ExplorerId, Mission, SpecId};
+use crate::milp::Model;
+use crate::milp::encode::{self, EncodeInput, EncodeOptions, EncodeStats, Encoded};
+use crate::semantics::{SpecReport, check::check_samples};
+use crate::sim;
+
+pub use history::{history_of_trace, history_truth, plan_trace, samples_of};
+pub use planner::MissionPlanner;
+pub use report::{ExplorerVerdict, SimulationReport};
+pub use solver::{Solved, SolverKind, Verdict as SolveVerdict, solve_model};
+
+/// Default relative gap of a solve.
+pub const DEFAULT_REL_GAP: f64 = 1e-2;
+/// Default wall-clock limit of one solve, in seconds.
+pub const DEFAULT_TIME_LIMIT_SECS: f64 = 20.0;
+/// Default number of facets of the polyhedral distance approximation.
+pub const DEFAULT_FACETS: u32 = 16;
+
+/// How plans are encoded and solved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthOptions {
+    /// Encoder options (objective, distance encoding, disjunctions).
+    pub encode: EncodeOptions,
+    /// Which solver.
+    pub solver: SolverKind,
+    /// Relative gap at which a solve stops.
+    pub rel_gap: f64,
+    /// Wall-clock limit of each solve.
+    pub time_limit: Option<Duration>,
+    /// Horizon N; `None` takes the mission's `N` parameter.
+    pub horizon: Option<u32>,
+}
+
+impl Default for SynthOptions {
+    /// The CLI's defaults: built-in solver, 1-norm objective, polyhedral distance with 16
+    /// facets, standard encoding, relative gap 1e-2 and 20 s per solve.
+    fn default() -> Self {
+        Self {
+            encode: EncodeOptions {
+                distance: encode::DistanceEncoding::Polyhedral(DEFAULT_FACETS),
+                ..EncodeOptions::default()
+            },
+            solver: SolverKind::Bnb,
+            rel_gap: DEFAULT_REL_GAP,
+            time_limit: Some(Duration::from_secs_f64(DEFAULT_TIME_LIMIT_SECS)),
+            horizon: None,
+        }
+    }
+}
+
+/// An open-loop plan: the relay's inputs, states and outputs over the horizon.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedTrajectory {
+    /// Inputs u^q, q = 0..N−1.
+    pub inputs: Vec<DVector<f64>>,
+    /// Outputs y^q, q = 0..=N, simulated from x₀ with the inputs through (Ā₀, B̄₀).
+    pub outputs: Vec<DVector<f64>>,
+    /// The plan as a trace (relay outputs and inputs, explorer predictions).
+    pub trace: sim::Trace,
+    /// The checker's verdict on the plan's trace (weak satisfaction is what the encoding
+    /// promises).
+    pub check: SpecReport,
+}
+
+/// The result of [`plan_once`].
+#[derive(Clone, Debug)]
+pub struct PlanReport {
+    /// The spec planned for.
+    pub spec: String,
+    /// The horizon N.
+    pub horizon: usize,
+    /// Sizes of the encoded model.
+    pub model: EncodeStats,
+    /// The solve.
+    pub solve: Solved,
+    /// The plan, when the solver found a feasible point.
+    pub plan: Option<PlannedTrajectory>,
+    /// Why there is no plan (infeasible, limits, numerical trouble), for the user.
+    pub diagnostics: Diagnostics,
+}
+
+impl PlanReport {
+    /// Human-readable summary.
+    pub fn render_text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(s, "spec `{}`, horizon {}", self.spec, self.horizon);
+        let _ = writeln!(
+            s,
+            "model: {} variables ({} binaries), {} rows, {} cones, {} non-zeros",
+            self.model.vars,
+            self.model.binaries,
+            self.model.rows,
+            self.model.cones,
+            self.model.nonzeros
+        );
+        s.push_str(&self.solve.render_text());
+        if let Some(p) = &self.plan {
+            let r = &p.check;
+            let _ = writeln!(
+                s,
+                "plan check: {} (weakly satisfied: {}), robustness [{}, {}]",
+                r.verdict.as_str(),
+                if r.verdict.weak() { "yes" } else { "no" },
+                fmt_num(r.robustness.strong),
+                fmt_num(r.robustness.weak)
+            );
+            let _ = writeln!(s, "inputs:");
+            for (q, u) in p.inputs.iter().enumerate() {
+                let cells: Vec<String> = u.iter().map(|v| format!("{v:.4}")).collect();
+                let _ = writeln!(s, "  {q:>3}: [{}]", cells.join(", "));
+            }
+        }
+        s
+    }
+
+    /// The report as a JSON document (deterministic apart from the solve time).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "spec": self.spec,
+            "horizon": self.horizon,
+            "model": self.model,
+            "solve": self.solve.to_json(),
+            "plan": self.plan.as_ref().map(|p| serde_json::json!({
+                "inputs": p.inputs.iter().map(|u| u.iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>(),
+                "outputs": p.outputs.iter().map(|y| y.iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>(),
+                "check": p.check,
+            })),
+        })
+    }
+}
+
+fn fmt_num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else if x > 0.0 {
+        "+inf".to_owned()
+    } else {
+        "-inf".to_owned()
+    }
+}
+
+/// The relay's (Ā₀, B̄₀), or E0670.
+pub fn relay_discrete(analysed: &Analysed) -> Result<(&DMatrix<f64>, &DMatrix<f64>), Diagnostic> {
+    analysed.report.relay_discrete().ok_or_else(|| {
+        Diagnostic::error(
+            codes::E0670_NO_RELAY_MODEL,
+            "the analysis computed no discrete relay model",
+        )
+        .with_help("declare the relay agent and `param Ts` so that the relay can be discretised")
+    })
+}
+
+/// The horizon N: the option, else the mission's `N`, else E0402.
+pub fn horizon(mission: &Mission, opts: &SynthOptions) -> Result<usize, Diagnostic> {
+    opts.horizon
+        .or_else(|| mission.params.horizon.as_ref().map(|h| h.value))
+        .filter(|&n| n > 0)
+        .map(|n| n as usize)
+        .ok_or_else(|| {
+            Diagnostic::error(codes::E0402_NO_HORIZON, "no planning horizon is given")
+                .with_help("set `param N = ...` with N > 0 or pass `-N`")
+        })
+}
+
+/// Predicted estimated outputs ŷᵢ^q, q = 0..=n, of every explorer from the estimates `x_hat`
+/// (one per explorer), propagated by x̂ ← x_g − Φ(x_g − x̂) (no service in between).
+pub fn predict_estimates(
+    analysed: &Analysed,
+    x_hat: &[DVector<f64>],
+    n: usize,
+) -> Result<Vec<Vec<DVector<f64>>>, Diagnostic> {
+    let m = &analysed.mission;
+    let mut out = Vec::with_capacity(m.explorers.len());
+    for (i, e) in m.explorers.iter().enumerate() {
+        let missing = || {
+            Diagnostic::error(
+                codes::E0671_NO_EXPLORER_MODEL,
+                format!(
+                    "the analysis has no discrete model of explorer `{}`",
+                    e.name.value
+                ),
+            )
+            .with_label(e.span, "explorer declared here")
+            .with_help("declare `param Ts`, the goal and an explorer model with a Riccati solution")
+        };
+        let em = analysed
+            .explorer_model(ExplorerId::from_index(i))
+            .ok_or_else(missing)?;
+        let goal = m.goal.as_ref().map(|g| &g.value).ok_or_else(missing)?;
+        let c = &m.model_of(e).c;
+        let mut xh = x_hat.get(i).cloned().ok_or_else(missing)?;
+        let mut ys = Vec::with_capacity(n + 1);
+        ys.push(c * &xh);
+        for _ in 0..n {
+            xh = em.next_estimate(goal, &xh).ok_or_else(missing)?;
+            ys.push(c * &xh);
+        }
+        out.push(ys);
+    }
+    Ok(out)
+}
+
+/// Everything needed to encode at step ℓ, owned.
+#[derive(Clone, Debug)]
+pub struct EncodeAt {
+    /// The step ℓ.
+    pub step: usize,
+    /// The relay state x₀^ℓ.
+    pub x0: DVector<f64>,
+    /// Atom truth values over rows 0..=ℓ.
+    pub history: Vec<Vec<bool>>,
+    /// Predicted estimates ŷᵢ^{ℓ+q}, q = 0..=N.
+    pub estimates: Vec<Vec<DVector<f64>>>,
+}
+
+/// The open-loop situation at ℓ = 0: the relay at x₀, the estimates at the explorers' initial
+/// states, the history of the single sample y⁰.
+pub fn initial_state(analysed: &Analysed, n: usize) -> Result<EncodeAt, Diagnostics> {
+    let m = &analysed.mission;
+    let relay = m.relay.as_ref().ok_or_else(|| {
+        Diagnostics::from(
+            Diagnostic::error(codes::E0401_NO_RELAY, "the mission declares no relay agent")
+                .with_help("declare the relay whose inputs the plan computes"),
+        )
+    })?;
+    let x_hat: Vec<DVector<f64>> = m.explorers.iter().map(|e| e.x0.clone()).collect();
+    let estimates = predict_estimates(analysed, &x_hat, n)?;
+    let y0 = &relay.model.c * &relay.x0;
+    let first: Vec<DVector<f64>> = estimates.iter().map(|e| e[0].clone()).collect();
+    let trace = plan_trace(m, 0.0, &[y0], &[], &[first])?;
+    let history = history_of_trace(m, &trace)?;
+    Ok(EncodeAt {
+        step: 0,
+        x0: relay.x0.clone(),
+        history,
+        estimates,
+    })
+}
+
+/// Encodes `spec` at the situation `at` with horizon `n`.
+pub fn encode_at(
+    analysed: &Analysed,
+    spec: SpecId,
+    at: &EncodeAt,
+    n: usize,
+    opts: &EncodeOptions,
+) -> Result<Encoded, Diagnostics> {
+    let (a_d, b_d) = relay_discrete(analysed)?;
+    let input = EncodeInput {
+        mission: &analysed.mission,
+        spec,
+        a_d,
+        b_d,
+        step: u32::try_from(at.step).unwrap_or(u32::MAX),
+        horizon: Some(u32::try_from(n).unwrap_or(u32::MAX)),
+        x0: &at.x0,
+        history: &at.history,
+        estimates: &at.estimates,
+    };
+    encode::encode(&input, opts)
+}
+
+/// The encoded model of `spec` at ℓ = 0 (what `mtlc emit` writes without `--at`).
+pub fn encode_initial(
+    analysed: &Analysed,
+    spec: SpecId,
+    opts: &SynthOptions,
+) -> Result<Encoded, Diagnostics> {
+    let n = horizon(&analysed.mission, opts)?;
+    let at = initial_state(analysed, n)?;
+    encode_at(analysed, spec, &at, n, &opts.encode)
+}
+
+/// The input values of a solution point.
+pub fn extract_inputs(enc: &Encoded, x: &[f64]) -> Vec<DVector<f64>> {
+    enc.u
+        .iter()
+        .map(|row| {
+            DVector::from_iterator(
+                row.len(),
+                row.iter().map(|v| x.get(v.index()).copied().unwrap_or(0.0)),
+            )
+        })
+        .collect()
+}
+
+/// Relay outputs y^0..y^N from x₀ under `inputs` through (Ā₀, B̄₀) and C₀.
+pub fn simulate_relay(
+    a_d: &DMatrix<f64>,
+    b_d: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    x0: &DVector<f64>,
+    inputs: &[DVector<f64>],
+) -> Vec<DVector<f64>> {
+    let mut x = x0.clone();
+    let mut ys = Vec::with_capacity(inputs.len() + 1);
+    ys.push(c * &x);
+    for u in inputs {
+        x = a_d * &x + b_d * u;
+        ys.push(c * &x);
+    }
+    ys
+}
+
+/// Plans open loop at ℓ = 0: encode, solve, extract the inputs, simulate the relay's outputs
+/// and re-check them (with the explorers' predicted estimates) against the spec.
+///
+/// An infeasible model, a spec that the bounds already falsify (E0405), limits and solver
+/// failures are not errors: the report has no plan and says why in `diagnostics`.
+pub fn plan_once(
+    analysed: &Analysed,
+    spec: SpecId,
+    opts: &SynthOptions,
+) -> Result<PlanReport, Diagnostics> {
+    let m = &analysed.mission;
+    let spec_name = m
+        .specs
+        .get(spec.index())
+        .map(|s| s.name.value.clone())
+        .ok_or_else(|| {
+            Diagnostics::from(bug(format!("spec index {} out of range", spec.index())))
+        })?;
+    let n = horizon(m, opts)?;
+    let at = initial_state(analysed, n)?;
+    let enc = match encode_at(analysed, spec, &at, n, &opts.encode) {
+        Ok(e) => e,
+        Err(d) if d.iter().all(|x| x.code == codes::E0405_VIOLATED) && !d.is_empty() => {
+            return Ok(PlanReport {
+                spec: spec_name,
+                horizon: n,
+                model: EncodeStats::default(),
+                solve: Solved::infeasible_by_encoder(),
+                plan: None,
+                diagnostics: d,
+            });
+        }
+        Err(d) => return Err(d),
+    };
+    let solved = solve_model(&enc.model, opts, None);
+    let mut diagnostics = Diagnostics::new();
+    let plan = match &solved.x {
+        Some(x) => Some(trajectory(analysed, spec, &enc, x, &at, n)?),
+        None => {
+            if let Some(d) = solved.diagnostic.clone() {
+                diagnostics.push(d);
+            }
+            None
+        }
+    };
+    Ok(PlanReport {
+        spec: spec_name,
+        horizon: n,
+        model: enc.stats.clone(),
+        solve: solved,
+        plan,
+        diagnostics,
+    })
+}
+
+fn trajectory(
+    analysed: &Analysed,
+    spec: SpecId,
+    enc: &Encoded,
+    x: &[f64],
+    at: &EncodeAt,
+    n: usize,
+) -> Result<PlannedTrajectory, Diagnostics> {
+    let m = &analysed.mission;
+    let (a_d, b_d) = relay_discrete(analysed)?;
+    let relay = m
+        .relay
+        .as_ref()
+        .ok_or_else(|| Diagnostics::from(bug("the relay vanished after encoding".into())))?;
+    let inputs = extract_inputs(enc, x);
+    let outputs = simulate_relay(a_d, b_d, &relay.model.c, &at.x0, &inputs);
+    let ts = m.params.ts.as_ref().map_or(1.0, |t| t.value);
+    let est: Vec<Vec<DVector<f64>>> = (0..=n)
+        .map(|q| {
+            at.estimates
+                .iter()
+                .map(|e| e.get(q).cloned().unwrap_or_else(|| DVector::zeros(0)))
+                .collect()
+        })
+        .collect();
+    let trace = plan_trace(m, ts, &outputs, &inputs, &est)?;
+    let samples = samples_of(m, &trace)?;
+    let times = trace.column("time").unwrap_or_default();
+    let specs: Vec<&crate::ir::Spec> = m.specs.get(spec.index()).into_iter().collect();
+    let report = check_samples(m, &samples, Some(&times), &specs)?;
+    let check = report
+        .specs
+        .into_iter()
+        .next()
+        .ok_or_else(|| Diagnostics::from(bug("the checker returned no verdict".into())))?;
+    Ok(PlannedTrajectory {
+        inputs,
+        outputs,
+        trace,
+        check,
+    })
+}
+
+/// An internal-invariant failure of the synthesis stages.
+pub(crate) fn bug(what: String) -> Diagnostic {
+    Diagnostic::error(codes::E0000_BUG, format!("synthesis: {what}"))
+        .with_help("this is a bug in mtlc; please report it with the mission")
+}
+
+/// One line of model sizes: variables, binaries, rows, cones, non-zeros.
+pub fn model_summary(model: &Model) -> String {
+    let s = model.summary();
+    format!(
+        "{} variables ({} binaries), {} rows, {} cones, {} non-zeros",
+        s.variables, s.binaries, s.rows, s.cones, s.nonzeros
+    )
+}
+
+/// The situation at step ℓ = `step` from a recorded trace (`mtlc emit --at L --trace FILE`):
+/// the history is the trace's rows 0..=ℓ; the relay state is simulated from x₀ with the
+/// trace's `relay.u.*` inputs of rows 0..ℓ−1; the explorers' estimates are dead-reckoned from
+/// their initial states (a CSV carries estimated outputs, not estimated states, so services in
+/// the history are not replayed).
+pub fn situation_at(
+    analysed: &Analysed,
+    trace: &crate::semantics::Trace,
+    step: usize,
+    n: usize,
+) -> Result<EncodeAt, Diagnostics> {
+    let m = &analysed.mission;
+    let samples = trace.samples(m)?;
+    if samples.len() <= step {
+        return Err(Diagnostic::error(
+            codes::E0676_BAD_HISTORY,
+            format!(
+                "the history has {} samples, step `{step}` needs {}",
+                samples.len(),
+                step + 1
+            ),
+        )
+        .with_help("record the trace up to the step or lower `--at`")
+        .into());
+    }
+    let history = history_truth(m, &samples.prefix(step + 1))?;
+    let relay = m.relay.as_ref().ok_or_else(|| {
+        Diagnostics::from(
+            Diagnostic::error(codes::E0401_NO_RELAY, "the mission declares no relay agent")
+                .with_help("declare the relay whose inputs the plan computes"),
+        )
+    })?;
+    let (a_d, b_d) = relay_discrete(analysed)?;
+    let mut columns = Vec::with_capacity(relay.model.n_inputs());
+    for u in &relay.model.inputs {
+        let name = format!("relay.u.{}", u.value);
+        let values = if step == 0 {
+            Vec::new()
+        } else {
+            trace.values(&name).map_err(|_| {
+                Diagnostic::error(
+                    codes::E0676_BAD_HISTORY,
+                    format!("the history has no input column `{name}`"),
+                )
+                .with_help("the relay state at the step is replayed from the recorded inputs; add the `relay.u.*` columns")
+            })?
+        };
+        columns.push(values);
+    }
+    let inputs: Vec<DVector<f64>> = (0..step)
+        .map(|j| {
+            DVector::from_iterator(
+                columns.len(),
+                columns.iter().map(|c| c.get(j).copied().unwrap_or(0.0)),
+            )
+        })
+        .collect();
+    let mut x0 = relay.x0.clone();
+    for u in &inputs {
+        x0 = a_d * &x0 + b_d * u;
+    }
+    let x_hat: Vec<DVector<f64>> = m.explorers.iter().map(|e| e.x0.clone()).collect();
+    let all = predict_estimates(analysed, &x_hat, step + n)?;
+    let estimates = all
+        .into_iter()
+        .map(|e| e.into_iter().skip(step).collect())
+        .collect();
+    Ok(EncodeAt {
+        step,
+        x0,
+        history,
+        estimates,
+    })
+}

@@ -1,0 +1,236 @@
+//! One interface over the built-in branch-and-bound and the HiGHS backend.
+//!
+//! Consumes: a [`Model`], the [`SynthOptions`] (solver, gap, time limit) and an optional start
+//! point. Produces: a [`Solved`] — a coarse [`Verdict`], the solver's status name, the point,
+//! objective, bound, gap, nodes and time — and, when there is no point, the diagnostic to show.
+
+use std::fmt::Write as _;
+
+use crate::diag::{Diagnostic, codes};
+use crate::milp::Model;
+use crate::solve::{self, Settings, Status};
+
+use super::SynthOptions;
+
+/// Which solver plans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverKind {
+    /// The built-in branch-and-bound on Clarabel relaxations (`crate::solve`).
+    Bnb,
+    /// HiGHS (linear models only; needs the `highs` feature).
+    Highs,
+}
+
+/// What a solve means for the caller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// A plan within the gap.
+    Optimal,
+    /// A feasible plan, optimality not proven (a limit was reached or nodes were lost).
+    Feasible,
+    /// No plan exists.
+    Infeasible,
+    /// The solver gave no plan for another reason (limits, numerical trouble, bad model).
+    Failed,
+}
+
+/// The result of [`solve_model`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solved {
+    /// Coarse verdict.
+    pub verdict: Verdict,
+    /// The solver's status, snake case (e.g. `optimal`, `time_limit`, `infeasible`).
+    pub status: String,
+    /// The point, indexed like the model's variables.
+    pub x: Option<Vec<f64>>,
+    /// Objective at `x`.
+    pub objective: Option<f64>,
+    /// Proven lower bound.
+    pub bound: Option<f64>,
+    /// Relative gap.
+    pub gap: Option<f64>,
+    /// Branch-and-bound nodes.
+    pub nodes: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// The diagnostic when there is no point.
+    pub diagnostic: Option<Diagnostic>,
+}
+
+impl Solved {
+    /// The encoder already proved the spec unsatisfiable (E0405): no solve was run.
+    pub fn infeasible_by_encoder() -> Self {
+        Self {
+            verdict: Verdict::Infeasible,
+            status: "infeasible".to_owned(),
+            x: None,
+            objective: None,
+            bound: None,
+            gap: None,
+            nodes: 0,
+            seconds: 0.0,
+            diagnostic: None,
+        }
+    }
+
+    /// `status`, `objective`, `gap`, `nodes` and `time` lines.
+    pub fn render_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "status: {}", self.status);
+        if let Some(o) = self.objective {
+            let _ = writeln!(s, "objective: {o:.6}");
+        }
+        if let Some(g) = self.gap.filter(|g| g.is_finite()) {
+            let _ = writeln!(s, "gap: {:.4}%", 100.0 * g);
+        }
+        let _ = writeln!(s, "nodes: {}", self.nodes);
+        let _ = writeln!(s, "time: {:.3} s", self.seconds);
+        s
+    }
+
+    /// The same fields as JSON.
+    pub fn to_json(&self) -> serde_json::Value {
+        let finite = |v: Option<f64>| v.filter(|x| x.is_finite());
+        serde_json::json!({
+            "verdict": self.verdict,
+            "status": self.status,
+            "objective": finite(self.objective),
+            "bound": finite(self.bound),
+            "gap": finite(self.gap),
+            "nodes": self.nodes,
+            "seconds": self.seconds,
+        })
+    }
+}
+
+fn status_name(s: &Status) -> &'static str {
+    match s {
+        Status::Optimal => "optimal",
+        Status::FeasibleWithGap => "feasible_with_gap",
+        Status::Infeasible => "infeasible",
+        Status::NodeLimit { .. } => "node_limit",
+        Status::TimeLimit { .. } => "time_limit",
+        Status::Unbounded => "unbounded",
+        Status::NumericalTrouble { .. } => "numerical_trouble",
+        Status::Invalid { .. } => "invalid_model",
+    }
+}
+
+/// Solves `model` with the solver of `opts`; `start` seeds the built-in solver's incumbent.
+pub fn solve_model(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solved {
+    match opts.solver {
+        SolverKind::Bnb => solve_bnb(model, opts, start),
+        SolverKind::Highs => solve_highs(model, opts),
+    }
+}
+
+fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solved {
+    let settings = Settings {
+        rel_gap: opts.rel_gap,
+        time_limit: opts.time_limit,
+        ..Settings::default()
+    };
+    let out = solve::solve(model, &settings, start);
+    let verdict = match &out.status {
+        Status::Optimal => Verdict::Optimal,
+        Status::Infeasible => Verdict::Infeasible,
+        s if s.has_incumbent() => Verdict::Feasible,
+        _ => Verdict::Failed,
+    };
+    let has_x = out.x.is_some();
+    Solved {
+        verdict,
+        status: status_name(&out.status).to_owned(),
+        diagnostic: out.diagnostic(),
+        objective: has_x.then_some(out.objective),
+        bound: Some(out.bound).filter(|b| b.is_finite()),
+        gap: has_x.then_some(out.gap),
+        nodes: out.nodes,
+        seconds: out.time.as_secs_f64(),
+        x: out.x,
+    }
+}
+
+#[cfg(feature = "highs")]
+fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
+    use crate::highs::{self, HighsOptions, HighsStatus};
+    let ho = HighsOptions {
+        time_limit: opts.time_limit.map(|d| d.as_secs_f64()),
+        mip_rel_gap: Some(opts.rel_gap),
+        ..HighsOptions::default()
+    };
+    let out = match highs::solve(model, &ho) {
+        Ok(o) => o,
+        Err(d) => return failed("highs_error", d),
+    };
+    let (verdict, status) = match out.status {
+        HighsStatus::Optimal => (Verdict::Optimal, "optimal"),
+        HighsStatus::Infeasible => (Verdict::Infeasible, "infeasible"),
+        HighsStatus::Unbounded => (Verdict::Failed, "unbounded"),
+        HighsStatus::InfeasibleOrUnbounded => (Verdict::Infeasible, "infeasible_or_unbounded"),
+        HighsStatus::TimeLimit { has_solution: true } => (Verdict::Feasible, "time_limit"),
+        HighsStatus::TimeLimit {
+            has_solution: false,
+        } => (Verdict::Failed, "time_limit"),
+        HighsStatus::Other(_) if out.x.is_some() => (Verdict::Feasible, "other"),
+        HighsStatus::Other(_) => (Verdict::Failed, "other"),
+    };
+    let diagnostic = match verdict {
+        Verdict::Optimal | Verdict::Feasible => None,
+        Verdict::Infeasible => Some(infeasible()),
+        Verdict::Failed => Some(
+            Diagnostic::error(
+                codes::E0673_SOLVER_FAILED,
+                format!("HiGHS stopped (`{status}`) without a plan"),
+            )
+            .with_help("raise `--time-limit`, shorten the horizon or try `--solver bnb`"),
+        ),
+    };
+    Solved {
+        verdict,
+        status: status.to_owned(),
+        x: out.x,
+        objective: out.objective,
+        bound: out.bound,
+        gap: out.gap,
+        nodes: 0,
+        seconds: out.time.as_secs_f64(),
+        diagnostic,
+    }
+}
+
+#[cfg(feature = "highs")]
+fn infeasible() -> Diagnostic {
+    Diagnostic::error(
+        codes::E0603_INFEASIBLE,
+        "no plan satisfies the specification over the horizon",
+    )
+    .with_help("lengthen the horizon, widen the time windows or relax the input bounds")
+}
+
+#[cfg(not(feature = "highs"))]
+fn solve_highs(_model: &Model, _opts: &SynthOptions) -> Solved {
+    failed(
+        "unavailable",
+        Diagnostic::error(
+            codes::E0674_NO_HIGHS,
+            "this `mtlc` was built without the HiGHS backend",
+        )
+        .with_help("rebuild with `cargo build --features highs` or use `--solver bnb`"),
+    )
+}
+
+fn failed(status: &str, d: Diagnostic) -> Solved {
+    Solved {
+        verdict: Verdict::Failed,
+        status: status.to_owned(),
+        x: None,
+        objective: None,
+        bound: None,
+        gap: None,
+        nodes: 0,
+        seconds: 0.0,
+        diagnostic: Some(d),
+    }
+}
