@@ -1,4 +1,5 @@
-//! `mtlc check FILE [--spec NAME] [--format text|json]`: parse, lower and analyse a mission.
+//! `mtlc check FILE [--spec NAME] [--format text|json] [--trace CSV]`: parse, lower and analyse a
+//! mission; with `--trace`, also check the recorded trace against its specs.
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -6,7 +7,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 
 use super::{Exit, Renderer, Source, failure, front, select_spec};
-use crate::analysis;
+use crate::{analysis, semantics};
 
 /// Arguments of `mtlc check`.
 #[derive(Debug, Args)]
@@ -19,6 +20,9 @@ pub struct CheckArgs {
     /// Output format of the report.
     #[arg(long, value_enum, default_value = "text")]
     pub format: ReportFormat,
+    /// Check this recorded trace (CSV, see `docs/trace-format.md`) against the specs.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
 }
 
 /// Output format of the `check` report.
@@ -67,6 +71,25 @@ pub(super) fn run(
             .as_bytes(),
     )?;
     let m = &analysed.mission;
+    let trace_report = match &a.trace {
+        None => None,
+        Some(path) => {
+            let tsrc = match Source::read(path, r, err)? {
+                Ok(s) => s,
+                Err(exit) => return Ok(exit),
+            };
+            let checked = semantics::Trace::parse(&tsrc.text)
+                .map_err(crate::diag::Diagnostics::from)
+                .and_then(|t| semantics::check_trace(m, &t, None));
+            match checked {
+                Ok(rep) => Some(rep),
+                Err(d) => {
+                    err.write_all(r.render(&d, &tsrc.name, &tsrc.text).as_bytes())?;
+                    return Ok(failure(&d));
+                }
+            }
+        }
+    };
     let specs: Vec<&str> = m.specs.iter().map(|s| s.name.value.as_str()).collect();
     match a.format {
         ReportFormat::Text => {
@@ -94,6 +117,9 @@ pub(super) fn run(
                 }
             }
             out.write_all(analysed.report.render_text().as_bytes())?;
+            if let Some(t) = &trace_report {
+                out.write_all(t.render_text().as_bytes())?;
+            }
         }
         ReportFormat::Json => {
             let doc = serde_json::json!({
@@ -101,6 +127,7 @@ pub(super) fn run(
                 "valid": true,
                 "specs": specs,
                 "report": analysed.report,
+                "trace": trace_report,
             });
             let text = serde_json::to_string_pretty(&doc).map_err(io::Error::other)?;
             writeln!(out, "{text}")?;

@@ -1,13 +1,15 @@
-//! `mtlc debug parse|ir FILE`: print an intermediate representation. Unstable: the output may
+//! `mtlc debug parse|ir FILE` and `mtlc debug progress FILE --trace CSV --at L`: print an
+//! intermediate representation or the progressed spec [φ]^ℓ₀. Unstable: the output may
 //! change at any time and is meant for developers and snapshots.
 
 use std::io::{self, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
 
 use super::{Exit, Renderer, Source, failure, front};
-use crate::{ir, syntax};
+use crate::diag::Diagnostics;
+use crate::{analysis, ir, semantics, syntax};
 
 /// The `debug` subcommands.
 #[derive(Debug, Subcommand)]
@@ -22,6 +24,20 @@ pub enum DebugCommand {
         /// The mission file.
         file: PathBuf,
     },
+    /// Print each spec progressed over the first L + 1 samples of a trace (unstable).
+    Progress {
+        /// The mission file.
+        file: PathBuf,
+        /// The recorded trace (CSV).
+        #[arg(long)]
+        trace: PathBuf,
+        /// The step ℓ.
+        #[arg(long)]
+        at: usize,
+        /// Only this spec.
+        #[arg(long)]
+        spec: Option<String>,
+    },
 }
 
 pub(super) fn run(
@@ -30,7 +46,15 @@ pub(super) fn run(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> io::Result<Exit> {
-    let (DebugCommand::Parse { file } | DebugCommand::Ir { file }) = d;
+    let file = match d {
+        DebugCommand::Parse { file } | DebugCommand::Ir { file } => file,
+        DebugCommand::Progress {
+            file,
+            trace,
+            at,
+            spec,
+        } => return progress(file, trace, *at, spec.as_deref(), r, out, err),
+    };
     let src = match Source::read(file, r, err)? {
         Ok(s) => s,
         Err(exit) => return Ok(exit),
@@ -39,7 +63,7 @@ pub(super) fn run(
         DebugCommand::Parse { .. } => {
             syntax::parse(&src.text).map(|ast| (format!("{ast:#?}\n"), String::new()))
         }
-        DebugCommand::Ir { .. } => front(&src.text).map(|l| {
+        DebugCommand::Ir { .. } | DebugCommand::Progress { .. } => front(&src.text).map(|l| {
             let warnings = r.render(&l.warnings, &src.name, &src.text);
             (ir::print::mission(&l.mission), warnings)
         }),
@@ -53,6 +77,45 @@ pub(super) fn run(
         Err(diags) => {
             err.write_all(r.render(&diags, &src.name, &src.text).as_bytes())?;
             Ok(failure(&diags))
+        }
+    }
+}
+
+fn progress(
+    file: &Path,
+    trace: &Path,
+    at: usize,
+    spec: Option<&str>,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    let src = match Source::read(file, r, err)? {
+        Ok(s) => s,
+        Err(exit) => return Ok(exit),
+    };
+    let analysed = match front(&src.text).and_then(|l| analysis::analyse(l.mission)) {
+        Ok(a) => a,
+        Err(d) => {
+            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
+            return Ok(failure(&d));
+        }
+    };
+    let tsrc = match Source::read(trace, r, err)? {
+        Ok(s) => s,
+        Err(exit) => return Ok(exit),
+    };
+    let text = semantics::Trace::parse(&tsrc.text)
+        .map_err(Diagnostics::from)
+        .and_then(|t| semantics::debug_progress(&analysed.mission, &t, spec, at));
+    match text {
+        Ok(t) => {
+            out.write_all(t.as_bytes())?;
+            Ok(Exit::Valid)
+        }
+        Err(d) => {
+            err.write_all(r.render(&d, &tsrc.name, &tsrc.text).as_bytes())?;
+            Ok(failure(&d))
         }
     }
 }

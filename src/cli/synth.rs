@@ -213,7 +213,7 @@ fn open_loop(
             Err(d) => return report(&d.into(), &l.src, r, err),
         }
     }
-    if !plan.check.verdict.weak() {
+    if !plan.satisfied {
         writeln!(
             err,
             "error: the plan does not weakly satisfy `{}` when re-checked (a bug in mtlc, please report it)",

@@ -37,6 +37,10 @@ pub use solver::{Solved, SolverKind, Verdict as SolveVerdict, solve_model};
 pub const DEFAULT_REL_GAP: f64 = 1e-2;
 /// Default wall-clock limit of one solve, in seconds.
 pub const DEFAULT_TIME_LIMIT_SECS: f64 = 20.0;
+/// Tolerance of the re-checks: a plan or run whose weak robustness is at least `−CHECK_TOL`
+/// counts as weakly satisfying the spec (solvers meet constraints only to their tolerance, so
+/// a plan on a region's boundary can miss it by 1e-12).
+pub const CHECK_TOL: f64 = 1e-6;
 /// Default number of facets of the polyhedral distance approximation.
 pub const DEFAULT_FACETS: u32 = 16;
 
@@ -84,6 +88,8 @@ pub struct PlannedTrajectory {
     /// The checker's verdict on the plan's trace (weak satisfaction is what the encoding
     /// promises).
     pub check: SpecReport,
+    /// Whether the plan weakly satisfies the spec, up to [`CHECK_TOL`] in robustness.
+    pub satisfied: bool,
 }
 
 /// The result of [`plan_once`].
@@ -123,9 +129,9 @@ impl PlanReport {
             let r = &p.check;
             let _ = writeln!(
                 s,
-                "plan check: {} (weakly satisfied: {}), robustness [{}, {}]",
+                "plan check: {} (weakly satisfied within {CHECK_TOL:e}: {}), robustness [{}, {}]",
                 r.verdict.as_str(),
-                if r.verdict.weak() { "yes" } else { "no" },
+                if p.satisfied { "yes" } else { "no" },
                 fmt_num(r.robustness.strong),
                 fmt_num(r.robustness.weak)
             );
@@ -149,6 +155,7 @@ impl PlanReport {
                 "inputs": p.inputs.iter().map(|u| u.iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>(),
                 "outputs": p.outputs.iter().map(|y| y.iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>(),
                 "check": p.check,
+                "satisfied": p.satisfied,
             })),
         })
     }
@@ -417,12 +424,19 @@ fn trajectory(
         .into_iter()
         .next()
         .ok_or_else(|| Diagnostics::from(bug("the checker returned no verdict".into())))?;
+    let satisfied = within_tol(&check);
     Ok(PlannedTrajectory {
         inputs,
         outputs,
         trace,
         check,
+        satisfied,
     })
+}
+
+/// Weak satisfaction, or weak robustness at least `−CHECK_TOL`.
+pub fn within_tol(r: &SpecReport) -> bool {
+    r.verdict.weak() || r.robustness.weak >= -CHECK_TOL
 }
 
 /// An internal-invariant failure of the synthesis stages.

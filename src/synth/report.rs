@@ -57,7 +57,7 @@ pub struct SimulationReport {
     pub samples: usize,
     /// φ on the realised trace.
     pub verdict: Verdict,
-    /// Whether φ is weakly satisfied.
+    /// Whether φ is weakly satisfied (up to [`super::CHECK_TOL`] in robustness).
     pub weakly_satisfied: bool,
     /// Whether φ is strongly satisfied.
     pub strongly_satisfied: bool,
@@ -122,7 +122,7 @@ impl SimulationReport {
             termination: result.stop.name().to_owned(),
             last_step: result.stop.step(),
             samples: result.trace.len(),
-            weakly_satisfied: sr.verdict.weak(),
+            weakly_satisfied: super::within_tol(&sr),
             strongly_satisfied: sr.verdict.strong(),
             verdict: sr.verdict,
             robustness: sr.robustness,
@@ -147,7 +147,7 @@ impl SimulationReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "spec `{}` on the realised trace ({} samples): {} (weakly satisfied: {}, strongly: {})",
+            "spec `{}` on the realised trace ({} samples): {} (weakly satisfied within 1e-6: {}, strongly: {})",
             self.spec,
             self.samples,
             self.verdict.as_str(),
