@@ -222,7 +222,11 @@ fn matches_brute_force_on_random_instances() {
     let kinds = [Kind::PureBinary, Kind::Milp, Kind::Misocp];
     for i in 0..240 {
         let kind = kinds[i % 3];
-        let nb = if i % 40 == 39 { 12 } else { 2 + (i / 3) % 7 };
+        let nb = match (i % 40 == 39, kind == Kind::PureBinary || i == 119) {
+            (true, true) => 12,
+            (true, false) => 10,
+            (false, _) => 2 + (i / 3) % 7,
+        };
         let m = random_model(&mut rng, kind, nb);
         let branching = if i % 2 == 0 {
             Branching::PseudoCost

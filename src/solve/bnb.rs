@@ -413,7 +413,7 @@ pub fn search<R: Relaxation>(
         };
         let down = s.child(&node, (pos, false), Some(down), objective);
         let up = s.child(&node, (pos, true), Some(up), objective);
-        let (first, second) = if f >= 0.5 { (up, down) } else { (down, up) };
+        let (first, second) = if f >= 0.1 { (up, down) } else { (down, up) };
         match settings.node_selection {
             NodeSelection::BestBoundWithDives => dive = Some(first),
             NodeSelection::BestBound => open.push(first),

@@ -401,3 +401,72 @@ fn tighten_big_m(
     }
     count
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::milp::{Role, RowOrigin};
+
+    fn origin() -> RowOrigin {
+        RowOrigin {
+            role: Role::Predicate,
+            node: None,
+            time: None,
+        }
+    }
+
+    /// p ∈ [0, 1] reachable; z ⇒ p ≥ 5 (big-M 10) cannot hold, so z is fixed to 0 and its row
+    /// dropped; w ⇒ p ≤ 0.5 keeps w but its big-M shrinks from 10 to 0.5.
+    #[test]
+    fn fixes_unreachable_binaries_and_tightens_big_m() {
+        let mut m = Model::new();
+        let p = m.add_var("p", VarKind::Continuous, -10.0, 10.0);
+        let u = m.add_var("u", VarKind::Continuous, 0.0, 1.0);
+        let z = m.add_var("z", VarKind::Binary, 0.0, 1.0);
+        let w = m.add_var("w", VarKind::Binary, 0.0, 1.0);
+        m.add_row(
+            "dyn",
+            origin(),
+            LinExpr::from_terms([(p, 1.0), (u, -1.0)], 0.0),
+            Sense::Eq,
+            0.0,
+        );
+        let e = LinExpr::from_terms([(p, -1.0), (z, 15.0)], 0.0);
+        m.add_row("z_in", origin(), e, Sense::Le, 10.0);
+        let e = LinExpr::from_terms([(p, 1.0), (w, 10.0)], 0.0);
+        m.add_row("w_in", origin(), e, Sense::Le, 10.5);
+        m.objective.linear = LinExpr::from_terms([(z, -1.0), (w, -1.0)], 0.0);
+        let pre = presolve(&m, true).expect("feasible");
+        assert_eq!(pre.map[z.index()], None);
+        assert_eq!(pre.fixed[z.index()], 0.0);
+        assert_eq!(pre.stats.fixed_binaries, 1);
+        assert!(pre.model.rows.iter().all(|r| r.name != "z_in"));
+        let w_in = pre
+            .model
+            .rows
+            .iter()
+            .find(|r| r.name == "w_in")
+            .expect("kept");
+        let wr = pre.map[w.index()].expect("w is free");
+        let coef = w_in
+            .expr
+            .terms()
+            .iter()
+            .find(|(v, _)| v.index() == wr)
+            .map(|t| t.1);
+        assert!(coef.is_some_and(|c| (c - 0.5).abs() < 1e-5), "{coef:?}");
+        let x = pre.expand(&pre.restrict(&[0.25, 0.25, 0.0, 1.0]));
+        assert_eq!(x, vec![0.25, 0.25, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn propagation_detects_infeasibility() {
+        let mut m = Model::new();
+        let a = m.add_var("a", VarKind::Binary, 0.0, 1.0);
+        let b = m.add_var("b", VarKind::Binary, 0.0, 1.0);
+        let e = LinExpr::from_terms([(a, -1.0), (b, -1.0)], 0.0);
+        m.add_row("both", origin(), e, Sense::Le, -2.0);
+        m.add_row("not_a", origin(), LinExpr::term(a, 1.0), Sense::Le, 0.5);
+        assert!(presolve(&m, true).is_err());
+    }
+}
