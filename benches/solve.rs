@@ -16,10 +16,10 @@ fn main() {
     let cases = [
         ("N=8, 2 regions", RelayLike::default()),
         (
-            "N=20, 3 regions",
+            "N=20, 2 regions",
             RelayLike {
                 steps: 20,
-                regions: 3,
+                regions: 2,
                 window: 8,
                 ..RelayLike::default()
             },

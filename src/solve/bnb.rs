@@ -17,6 +17,11 @@ use crate::solve::relaxation::{RelaxStatus, Relaxation};
 use crate::solve::settings::{Branching, NodeSelection, Settings};
 use crate::solve::status::Status;
 
+/// Dives continue with the up child (binary = 1) unless the relaxed value is below this: in
+/// big-M models a 1 commits a position to a region and propagation fixes its neighbours, while
+/// a string of 0s only postpones the visit until the dive is infeasible.
+const DIVE_UP_FROM: f64 = 0.1;
+
 /// What the search works on besides the relaxation.
 #[derive(Clone, Debug)]
 pub struct Problem<'a> {
@@ -413,7 +418,11 @@ pub fn search<R: Relaxation>(
         };
         let down = s.child(&node, (pos, false), Some(down), objective);
         let up = s.child(&node, (pos, true), Some(up), objective);
-        let (first, second) = if f >= 0.1 { (up, down) } else { (down, up) };
+        let (first, second) = if f >= DIVE_UP_FROM {
+            (up, down)
+        } else {
+            (down, up)
+        };
         match settings.node_selection {
             NodeSelection::BestBoundWithDives => dive = Some(first),
             NodeSelection::BestBound => open.push(first),

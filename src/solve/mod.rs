@@ -204,7 +204,12 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
     }
     let pre = match presolve::presolve(model, settings.presolve) {
         Ok(p) => p,
-        Err(_) => return Outcome::without_point(Status::Infeasible, started),
+        Err(_) => {
+            return Outcome {
+                bound: f64::INFINITY,
+                ..Outcome::without_point(Status::Infeasible, started)
+            };
+        }
     };
     if pre.model.vars.is_empty() {
         let x = pre.expand(&[]);

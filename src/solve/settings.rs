@@ -21,8 +21,8 @@ pub enum Branching {
 pub enum NodeSelection {
     /// Always the open node with the lowest bound (ties: the older node).
     BestBound,
-    /// Best bound, but after branching continue with the child on the side the relaxation
-    /// leans to until the dive is pruned, infeasible or integral.
+    /// Best bound, but after branching continue with one child (the up child unless the
+    /// relaxed value is below 0.1) until the dive is pruned, infeasible or integral.
     BestBoundWithDives,
 }
 
