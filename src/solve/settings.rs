@@ -37,7 +37,8 @@ pub struct Settings {
     pub node_limit: u64,
     /// Wall-clock limit of the whole solve. Default `None` (no limit).
     pub time_limit: Option<Duration>,
-    /// Branching rule. Default [`Branching::PseudoCost`].
+    /// Branching rule. Default [`Branching::MostFractional`] (faster on the N = 20 relay-like
+    /// benchmark, see `docs/solver.md`).
     pub branching: Branching,
     /// Node selection rule. Default [`NodeSelection::BestBoundWithDives`].
     pub node_selection: NodeSelection,
@@ -68,7 +69,7 @@ impl Default for Settings {
             rel_gap: 1e-4,
             node_limit: 100_000,
             time_limit: None,
-            branching: Branching::PseudoCost,
+            branching: Branching::MostFractional,
             node_selection: NodeSelection::BestBoundWithDives,
             integrality_tol: 1e-5,
             tree_tol: 1e-7,
