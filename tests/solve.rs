@@ -359,6 +359,18 @@ fn node_limit_with_and_without_incumbent() {
 }
 
 #[test]
+fn time_limit_without_incumbent() {
+    let s = Settings {
+        time_limit: Some(std::time::Duration::ZERO),
+        ..Settings::default()
+    };
+    let out = solve(&relay(8), &s, None);
+    assert_eq!(out.status, Status::TimeLimit { incumbent: false });
+    assert_eq!(out.nodes, 0);
+    assert!(out.x.is_none());
+}
+
+#[test]
 fn deterministic() {
     let m = relay(8);
     for branching in [Branching::MostFractional, Branching::PseudoCost] {

@@ -85,6 +85,8 @@ pub const E0604_UNBOUNDED: Code = Code::new("E0604", "the model is unbounded");
 pub const E0605_NUMERICAL: Code = Code::new("E0605", "numerical trouble in the solver");
 /// A node or time limit was reached before any feasible plan was found.
 pub const E0606_LIMIT: Code = Code::new("E0606", "limit reached without a feasible plan");
+/// Some relaxations were solved only to Clarabel's reduced accuracy (`Almost*` statuses).
+pub const W0605_INACCURATE: Code = Code::new("W0605", "the solver reached only reduced accuracy");
 
 /// The codes of this section (E0601–E0629 solving; later numbers are left to `sim`).
 pub const SOLVE: &[Code] = &[
@@ -94,6 +96,7 @@ pub const SOLVE: &[Code] = &[
     E0604_UNBOUNDED,
     E0605_NUMERICAL,
     E0606_LIMIT,
+    W0605_INACCURATE,
 ];
 
 /// Every declared code, section by section.

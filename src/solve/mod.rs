@@ -118,6 +118,23 @@ impl Outcome {
         };
         Some(d)
     }
+
+    /// A warning when some relaxations reached only reduced accuracy (the point and bound are
+    /// then less certain than the tolerances say).
+    pub fn accuracy_warning(&self) -> Option<Diagnostic> {
+        (self.inaccurate_solves > 0).then(|| {
+            Diagnostic::warning(
+                codes::W0605_INACCURATE,
+                format!(
+                    "{} relaxations were solved only to reduced accuracy",
+                    self.inaccurate_solves
+                ),
+            )
+            .with_help(
+                "rescale the regions and bounds to similar magnitudes or reduce big-M values",
+            )
+        })
+    }
 }
 
 impl fmt::Display for Outcome {
