@@ -296,10 +296,7 @@ impl Model {
 
     /// Number of non-zero coefficients in rows and cones.
     pub fn n_nonzeros(&self) -> usize {
-        self.rows
-            .iter()
-            .map(|r| r.expr.terms().len())
-            .sum::<usize>()
+        self.rows.iter().map(|r| r.expr.terms().len()).sum::<usize>()
             + self
                 .cones
                 .iter()
