@@ -342,6 +342,8 @@ pub const E0604_UNBOUNDED: Code = Code::new("E0604", "the model is unbounded");
 pub const E0605_NUMERICAL: Code = Code::new("E0605", "numerical trouble in the solver");
 /// A node or time limit was reached before any feasible plan was found.
 pub const E0606_LIMIT: Code = Code::new("E0606", "limit reached without a feasible plan");
+/// Some relaxations were solved only to Clarabel's reduced accuracy (`Almost*` statuses).
+pub const W0605_INACCURATE: Code = Code::new("W0605", "the solver reached only reduced accuracy");
 
 /// A simulation parameter is out of range (E0650–E0699 belong to `sim`).
 pub const E0650_SIM_INVALID_PARAMETER: Code =
@@ -393,6 +395,7 @@ pub const SOLVE: &[Code] = &[
     E0604_UNBOUNDED,
     E0605_NUMERICAL,
     E0606_LIMIT,
+    W0605_INACCURATE,
     E0650_SIM_INVALID_PARAMETER,
     E0651_SIM_SHAPE_MISMATCH,
     E0652_SIM_UNICYCLE_SHAPE,

@@ -118,6 +118,23 @@ impl Outcome {
         };
         Some(d)
     }
+
+    /// A warning when some relaxations reached only reduced accuracy (the point and bound are
+    /// then less certain than the tolerances say).
+    pub fn accuracy_warning(&self) -> Option<Diagnostic> {
+        (self.inaccurate_solves > 0).then(|| {
+            Diagnostic::warning(
+                codes::W0605_INACCURATE,
+                format!(
+                    "{} relaxations were solved only to reduced accuracy",
+                    self.inaccurate_solves
+                ),
+            )
+            .with_help(
+                "rescale the regions and bounds to similar magnitudes or reduce big-M values",
+            )
+        })
+    }
 }
 
 impl fmt::Display for Outcome {
@@ -204,7 +221,12 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
     }
     let pre = match presolve::presolve(model, settings.presolve) {
         Ok(p) => p,
-        Err(_) => return Outcome::without_point(Status::Infeasible, started),
+        Err(_) => {
+            return Outcome {
+                bound: f64::INFINITY,
+                ..Outcome::without_point(Status::Infeasible, started)
+            };
+        }
     };
     if pre.model.vars.is_empty() {
         let x = pre.expand(&[]);
