@@ -500,6 +500,28 @@ mod with_highs {
         }
     }
 
+    #[test]
+    fn options_are_passed_and_checked() {
+        let m = knapsack();
+        let opts = HighsOptions {
+            time_limit: Some(30.0),
+            mip_rel_gap: Some(0.0),
+            seed: 7,
+            ..HighsOptions::default()
+        };
+        let outcome = solve(&m, &opts).expect("solves");
+        let expected = brute_force(&m).expect("feasible");
+        assert!((optimal(&outcome) - expected).abs() < TOL);
+        assert!(outcome.gap.is_some_and(|g| g <= TOL), "{outcome:?}");
+        let bad = HighsOptions {
+            time_limit: Some(-1.0),
+            ..HighsOptions::default()
+        };
+        let d = solve(&m, &bad).expect_err("negative time limit");
+        assert_eq!(d.code, codes::E0461_HIGHS_FAILED);
+        assert!(d.message.contains("`time_limit`"), "{}", d.message);
+    }
+
     fn temp_dir(test: &str) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("mtlc-milp-io-{}-{test}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
