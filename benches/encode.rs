@@ -1,4 +1,4 @@
-//! Encoding time of the paper-like mission for N ∈ {20, 200} and 3 or 30 explorers.
+//! Encoding time of the paper-like mission for N ∈ {20, 200, 400} and 3 or 30 explorers.
 //!
 //! Run with `cargo bench --bench encode`; prints one table row per case: the median wall time
 //! over repetitions, the model's size, and the time and rows per N·|φ| (|φ| = formula nodes),
@@ -32,7 +32,7 @@ fn main() {
         "ns/(N|phi|)",
         "rows/(N|phi|)"
     );
-    for (n, q) in [(20, 3), (200, 3), (20, 30), (200, 30)] {
+    for (n, q) in [(20, 3), (200, 3), (400, 3), (20, 30), (200, 30), (400, 30)] {
         for (tag, opts) in [
             ("cone", EncodeOptions::default()),
             (
@@ -83,9 +83,17 @@ fn run(n: usize, q: usize, tag: &str, opts: &EncodeOptions) {
     }
     times.sort_by(f64::total_cmp);
     let med = times[times.len() / 2];
-    let Some(Ok(e)) = last else {
-        println!("{n:>4} {q:>4} {tag:>5} encoding failed");
-        return;
+    let e = match last {
+        Some(Ok(e)) => e,
+        Some(Err(d)) => {
+            let msg: Vec<String> = d
+                .iter()
+                .map(|d| format!("{}: {}", d.code, d.message))
+                .collect();
+            println!("{n:>4} {q:>4} {tag:>5} failed: {}", msg.join("; "));
+            return;
+        }
+        None => return,
     };
     let size = m.formulas.nodes().len();
     let per = (n * size) as f64;

@@ -158,7 +158,9 @@ pub fn always() -> Interval {
 pub type Estimates = Vec<Vec<DVector<f64>>>;
 
 /// The paper's mission (Section V, Scenario I) with `q` explorers: a 3-D double-integrator relay
-/// (inputs ±5), explorers with 2-D double-integrator models and 3-D outputs, and
+/// (inputs ±5), explorers with 2-D double-integrator models and 3-D outputs (explorer i starts
+/// at the paper's start of i mod 3, pulled 2% per group of three towards the goal, and its
+/// estimate drifts a quarter of the way to the goal over the horizon), and
 /// φ = ⋀ᵢ G F[0, nᵢ] ‖y₀ − ŷᵢ‖ ≤ η ∧ G F[0, c] (y₀ ∈ G₁ ∨ y₀ ∈ G₂) ∧ G (y₀ ∈ D).
 /// Returns the mission with Ā₀, B̄₀ and the estimates over `n` + 1 samples (explorers at rest).
 pub fn paper(q: usize, n: usize, c: u32) -> (Mission, DMatrix<f64>, DMatrix<f64>, Estimates) {
@@ -178,11 +180,12 @@ pub fn paper(q: usize, n: usize, c: u32) -> (Mission, DMatrix<f64>, DMatrix<f64>
     let mut est = Vec::new();
     for i in 0..q {
         let s = starts[i % 3];
-        let off = (i / 3) as f64 * 7.0;
+        let shrink = 1.0 - 0.02 * (i / 3) as f64;
+        let s = [s[0] * shrink, s[1] * shrink];
         m.explorers.push(Explorer {
             name: sp(format!("e{i}")),
             model: ModelId(0),
-            x0: DVector::from_column_slice(&[s[0] + off, s[1], 0.0, 0.0]),
+            x0: DVector::from_column_slice(&[s[0], s[1], 0.0, 0.0]),
             dbar: sp(0.04),
             plant: Plant::Linear,
             span: Span::default(),
@@ -191,7 +194,7 @@ pub fn paper(q: usize, n: usize, c: u32) -> (Mission, DMatrix<f64>, DMatrix<f64>
             (0..=n)
                 .map(|k| {
                     let f = 1.0 - k as f64 / (4.0 * n as f64);
-                    DVector::from_column_slice(&[(s[0] + off) * f, s[1] * f, 0.0])
+                    DVector::from_column_slice(&[s[0] * f, s[1] * f, 0.0])
                 })
                 .collect(),
         );
