@@ -818,3 +818,107 @@ fn robustness_margin_is_bounded_and_widens_big_m() {
     x[r.index()] = 4.2f64.min(rmax) + 1e-3;
     assert!(!check_point(&enc.model, &x, TOL).is_empty());
 }
+
+/// A 2-D relay and one explorer whose estimate rests at (1.0, 0.5); specs over their distance.
+fn dist_case(negated: bool) -> (Mission, DMatrix<f64>, DMatrix<f64>) {
+    let (model, ad, bd) = double_integrator(2, 1.0);
+    let (em, _, _) = double_integrator(2, 1.0);
+    let mut m = Mission {
+        relay: Some(relay(model, 1.0)),
+        models: vec![em],
+        ..Mission::default()
+    };
+    m.explorers.push(mtlc::ir::Explorer {
+        name: mtlc::ir::Spanned::new("e".into(), mtlc::diag::Span::default()),
+        model: mtlc::ir::ModelId(0),
+        x0: DVector::zeros(4),
+        dbar: mtlc::ir::Spanned::new(0.04, mtlc::diag::Span::default()),
+        plant: mtlc::ir::Plant::Linear,
+        span: mtlc::diag::Span::default(),
+    });
+    let mut b = Build { m: &mut m };
+    let d = b.dist(0, 0.6, vec![0, 1]);
+    let root = if negated {
+        let nd = b.not(d);
+        b.al(Interval::bounded(1, 3), nd)
+    } else {
+        b.ev(Interval::bounded(1, 3), d)
+    };
+    b.spec("s", root);
+    (m, ad, bd)
+}
+
+/// Every input sequence of 3 steps in {−1, 0, 1}²: exact for the cone, sound (feasible ⇒
+/// satisfied) for the polyhedral inner ball and the bounding-box complement.
+#[test]
+fn distance_atoms_against_reference() {
+    let c = [1.0, 0.5];
+    for (negated, distance, exact) in [
+        (false, DistanceEncoding::Cone, true),
+        (false, DistanceEncoding::Polyhedral(8), false),
+        (true, DistanceEncoding::Cone, false),
+    ] {
+        let (m, ad, bd) = dist_case(negated);
+        let hist = vec![vec![negated]];
+        let x0 = DVector::zeros(4);
+        let est = vec![vec![DVector::from_column_slice(&c); 4]];
+        let input = EncodeInput {
+            mission: &m,
+            spec: SpecId(0),
+            a_d: &ad,
+            b_d: &bd,
+            step: 0,
+            horizon: Some(3),
+            x0: &x0,
+            history: &hist,
+            estimates: &est,
+        };
+        let opts = EncodeOptions {
+            objective: ObjectiveKind::Feasibility,
+            distance,
+            ..EncodeOptions::default()
+        };
+        let enc = encode(&input, &opts).expect("encodes");
+        let (mut sat_feasible, mut sat_total) = (0, 0);
+        let steps = [-1.0, 0.0, 1.0];
+        for code in 0..729usize {
+            let us: Vec<[f64; 2]> = (0..3)
+                .map(|s| {
+                    let k = code / 9usize.pow(s) % 9;
+                    [steps[k % 3], steps[k / 3]]
+                })
+                .collect();
+            let mut x = DVector::zeros(4);
+            let mut fixed = Vec::new();
+            let mut within = Vec::new();
+            for (q, u) in us.iter().enumerate() {
+                x = &ad * &x + &bd * DVector::from_column_slice(u);
+                for k in 0..2 {
+                    fixed.push((enc.u[q][k].index(), u[k]));
+                    fixed.push((enc.y[q][k].index(), x[k]));
+                }
+                for k in 0..4 {
+                    fixed.push((enc.x[q][k].index(), x[k]));
+                }
+                within.push(((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)).sqrt() <= 0.6);
+            }
+            let want = if negated {
+                within.iter().all(|w| !w)
+            } else {
+                within.iter().any(|w| *w)
+            };
+            let got = feasible_with(&enc.model, &fixed);
+            if exact {
+                assert_eq!(got, want, "{us:?}");
+            } else {
+                assert!(!got || want, "feasible but violating: {us:?}");
+            }
+            sat_total += usize::from(want);
+            sat_feasible += usize::from(got && want);
+        }
+        assert!(
+            sat_total > 0 && sat_feasible > 0,
+            "{distance:?} neg={negated}: {sat_feasible}/{sat_total}"
+        );
+    }
+}
