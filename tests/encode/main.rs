@@ -922,3 +922,38 @@ fn distance_atoms_against_reference() {
         );
     }
 }
+
+#[test]
+fn quadratic_objective_is_diagonal_and_checked() {
+    let (m, ad, bd) = mission_1d();
+    let mut m = m;
+    let mut b = Build { m: &mut m };
+    let p = lin(&mut b, 1.0, Cmp::Le, 5.0);
+    let g = b.al(always(), p);
+    b.spec("s", g);
+    let case = Case { m, ad, bd };
+    let quad = |q: Vec<f64>, r: Vec<f64>| EncodeOptions {
+        objective: ObjectiveKind::Quadratic { q, r },
+        ..EncodeOptions::default()
+    };
+    let enc = case
+        .encode(&[], 4, &quad(vec![1.0, 0.0], vec![0.5]))
+        .expect("encodes");
+    let terms = &enc.model.objective.quadratic;
+    assert_eq!(
+        terms.len(),
+        4 + 4,
+        "positions at 4 indices and 4 inputs, zero velocity weight dropped"
+    );
+    assert!(terms.iter().all(|(a, b, _)| a == b));
+    assert!(
+        terms
+            .windows(2)
+            .all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1))
+    );
+    assert!(terms.iter().any(|(v, _, w)| *v == enc.u[2][0] && *w == 0.5));
+    assert_eq!(
+        first_code(case.encode(&[], 4, &quad(vec![1.0], vec![0.5]))),
+        "E0406"
+    );
+}
