@@ -594,6 +594,26 @@ fn errors_have_codes() {
         bd: bd.clone(),
     };
     assert_eq!(first_code(c.encode(&[], 3, &o)), "E0403");
+    let mut truepos = base.m.clone();
+    let mut b = Build { m: &mut truepos };
+    let r = b.boxr("R", &[0.0], &[1.0]);
+    let t = b.atom(AtomKind::InRegion {
+        pos: mtlc::ir::PosRef::True(mtlc::ir::ExplorerId(0)),
+        region: r,
+    });
+    let ft = b.ev(Interval::bounded(1, 2), t);
+    truepos.specs[0].root = ft;
+    let span = truepos.formulas.atoms()[1].span;
+    let c = Case {
+        m: truepos,
+        ad: ad.clone(),
+        bd: bd.clone(),
+    };
+    let err = c.encode(&[], 3, &o).expect_err("true position");
+    let d = err.iter().next().expect("diagnostic");
+    assert_eq!(d.code, codes::E0403_UNPLANNABLE);
+    assert_eq!(d.labels[0].span, span);
+    assert!(d.message.contains("true explorer position"));
     let mut svc = base.m.clone();
     let mut b = Build { m: &mut svc };
     let sv = b.node(FormulaKind::Service(ServiceForm::Strict));
