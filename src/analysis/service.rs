@@ -98,9 +98,13 @@ pub fn specs_use_service(mission: &ir::Mission) -> bool {
     false
 }
 
-/// The output components of explorer `e`'s distance to the relay: the rows of its C that are
+/// The output components of explorer `e`'s distance to the relay: the axes of the mission's
+/// `service over [..];` declaration when there is one, else the rows of the explorer's C that are
 /// not identically zero.
 pub fn service_axes(mission: &ir::Mission, e: ExplorerId) -> Vec<usize> {
+    if let Some(axes) = &mission.service_axes {
+        return axes.value.clone();
+    }
     let Some(model) = mission
         .explorers
         .get(e.index())
