@@ -275,7 +275,7 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
                 span_of(p.v_t.as_ref()),
                 format!(
                     "{}; with a larger V_T an explorer may be outside the communication radius \
-                     when the relay reaches its estimate: lower `VT` or `eta`, or raise `comm_radius`",
+                     when the relay reaches its estimate: lower `VT` or `eta`, or raise `R`",
                     c.statement
                 ),
             ),
@@ -283,7 +283,7 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
                 codes::W0311_ETA_RANGE,
                 "theorem 4 does not apply: `eta` is not in [0, R)".into(),
                 span_of(p.eta.as_ref()),
-                format!("{}; choose `eta` below `comm_radius`", c.statement),
+                format!("{}; choose `eta` below `R`", c.statement),
             ),
             ConditionKind::Consensus => {
                 let e = c.explorer.and_then(|e| mission.explorers.get(e.index()));
@@ -296,7 +296,7 @@ fn warnings(mission: &ir::Mission, table: &TheoremTable) -> Diagnostics {
                     e.map(|e| e.span),
                     format!(
                         "{} does not hold; the ultimate bound of the tracking error does not fit \
-                         in the goal region: raise `goal_radius` or `k`, or lower `VT` or the \
+                         in the goal region: raise `Rf` or `k`, or lower `VT` or the \
                          disturbance bound",
                         c.statement
                     ),

@@ -52,7 +52,7 @@ pub struct EncodeInput<'a> {
     pub b_d: &'a DMatrix<f64>,
     /// The current step ℓ.
     pub step: u32,
-    /// The horizon N; `None` takes the mission's `horizon` parameter.
+    /// The horizon N; `None` takes the mission's `N` parameter.
     pub horizon: Option<u32>,
     /// The relay's current state x₀^ℓ.
     pub x0: &'a DVector<f64>,
