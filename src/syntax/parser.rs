@@ -16,7 +16,31 @@ pub struct MissionParser;
 type Res<T> = Result<T, Diagnostic>;
 
 /// Parses a whole mission file.
+///
+/// The generated parser recurses once per nesting level with large frames (in debug builds
+/// about 100 KiB per bracket level), so it runs on a scoped thread with a `PARSER_STACK`-byte
+/// stack; a pre-scan (E0108) bounds the depth first, so that stack always suffices and the
+/// smaller recursion of the later stages fits on any thread.
 pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
+    if let Some(d) = errors::nesting(src) {
+        return Err(d.into());
+    }
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("mtlc-parse".into())
+            .stack_size(PARSER_STACK)
+            .spawn_scoped(scope, || parse_unbounded(src));
+        match worker.map(|w| w.join()) {
+            Ok(Ok(result)) => result,
+            _ => Err(bug(Span::default(), "parser thread").into()),
+        }
+    })
+}
+
+/// Stack of the parser thread, in bytes.
+const PARSER_STACK: usize = 64 << 20;
+
+fn parse_unbounded(src: &str) -> Result<Mission, Diagnostics> {
     let mut pairs = match MissionParser::parse(Rule::file, src) {
         Ok(p) => p,
         Err(e) => return Err(errors::from_pest(src, &e).into()),
@@ -479,8 +503,8 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
         Rule::ff => FormulaKind::False,
         Rule::service => FormulaKind::Service,
         Rule::service_paper => FormulaKind::ServicePaper,
-        Rule::formula => {
-            let mut f = formula(p)?;
+        Rule::paren => {
+            let mut f = formula(next(&mut inner(p), sp, "parenthesised formula")?)?;
             f.span = sp;
             return Ok(f);
         }
@@ -524,4 +548,70 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
         _ => return Err(bug(sp, "atom")),
     };
     Ok(Formula { kind, span: sp })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(src: &str) -> Formula {
+        let m = parse(src).unwrap();
+        match m.decls.into_iter().last() {
+            Some(Decl::Spec { formula, .. }) => formula,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn prefix_binds_tighter_than_until_and_until_tighter_than_and() {
+        let f = spec("spec s = !a U b & c;");
+        let FormulaKind::And(parts) = f.kind else {
+            panic!("{f:?}")
+        };
+        let FormulaKind::Until { lhs, .. } = &parts[0].kind else {
+            panic!("{parts:?}")
+        };
+        assert!(matches!(lhs.kind, FormulaKind::Not(_)));
+    }
+
+    #[test]
+    fn implication_is_right_associative_and_loosest() {
+        let f = spec("spec s = a | b -> c -> d;");
+        let FormulaKind::Implies(l, r) = f.kind else {
+            panic!("{f:?}")
+        };
+        assert!(matches!(l.kind, FormulaKind::Or(_)));
+        assert!(matches!(r.kind, FormulaKind::Implies(_, _)));
+    }
+
+    #[test]
+    fn spans_cover_the_written_text() {
+        let src = "spec s = F[0, 2s] (relay.z >= 4);";
+        let f = spec(src);
+        assert_eq!(&src[f.span.start..f.span.end], "F[0, 2s] (relay.z >= 4)");
+        let FormulaKind::Eventually { interval, body } = f.kind else {
+            panic!()
+        };
+        let i = interval.unwrap();
+        assert!(!i.lo.seconds && i.hi.seconds);
+        assert_eq!(&src[body.span.start..body.span.end], "(relay.z >= 4)");
+    }
+
+    #[test]
+    fn arithmetic_is_left_associative_with_usual_precedence() {
+        let m = parse("const a = 1 - 2 - 3 * -4;").unwrap();
+        let Some(Decl::Const { value, .. }) = m.decls.first() else {
+            panic!()
+        };
+        let ExprKind::Binary {
+            op: BinOp::Sub,
+            lhs,
+            rhs,
+        } = &value.kind
+        else {
+            panic!("{value:?}")
+        };
+        assert!(matches!(lhs.kind, ExprKind::Binary { op: BinOp::Sub, .. }));
+        assert!(matches!(rhs.kind, ExprKind::Binary { op: BinOp::Mul, .. }));
+    }
 }
