@@ -296,7 +296,6 @@ pub const E0461_HIGHS_FAILED: Code = Code::new("E0461", "HiGHS reported an error
 /// HiGHS could not read an LP or MPS file.
 pub const E0462_HIGHS_READ: Code = Code::new("E0462", "HiGHS could not read a model file");
 
-
 // ---- E05xx: traces (owned by `semantics::trace`) ----
 
 /// The trace CSV has no header line.
