@@ -32,7 +32,7 @@ impl Enc<'_> {
                 .enumerate()
                 .map(|(k, r)| {
                     self.model
-                        .add_var(format!("u{j}[{k}]"), VarKind::Continuous, r.lo, r.hi)
+                        .add_var(format!("u{j}({k})"), VarKind::Continuous, r.lo, r.hi)
                 })
                 .collect();
             self.u.push(u);
@@ -45,7 +45,7 @@ impl Enc<'_> {
                 .enumerate()
                 .map(|(k, r)| {
                     self.model
-                        .add_var(format!("x{j}[{k}]"), VarKind::Continuous, r.lo, r.hi)
+                        .add_var(format!("x{j}({k})"), VarKind::Continuous, r.lo, r.hi)
                 })
                 .collect();
             for (i, xi) in x.iter().enumerate() {
@@ -61,7 +61,7 @@ impl Enc<'_> {
                     e.add_term(*um, -b[(i, m)]);
                 }
                 self.model.add_row(
-                    format!("dyn_x{j}[{i}]"),
+                    format!("dyn_x{j}({i})"),
                     origin(Role::Dynamics, j),
                     e,
                     Sense::Eq,
@@ -71,7 +71,7 @@ impl Enc<'_> {
             let y: Vec<VarId> = (0..c.nrows())
                 .map(|k| {
                     self.model.add_var(
-                        format!("y{j}[{k}]"),
+                        format!("y{j}({k})"),
                         VarKind::Continuous,
                         f64::NEG_INFINITY,
                         f64::INFINITY,
@@ -84,7 +84,7 @@ impl Enc<'_> {
                     e.add_term(*xm, -c[(k, m)]);
                 }
                 self.model.add_row(
-                    format!("out_y{j}[{k}]"),
+                    format!("out_y{j}({k})"),
                     origin(Role::Dynamics, j),
                     e,
                     Sense::Eq,
@@ -116,12 +116,12 @@ impl Enc<'_> {
                         Norm::L1 => {
                             for (k, uk) in u.iter().enumerate() {
                                 let s = self.model.add_var(
-                                    format!("s{j}[{k}]"),
+                                    format!("s{j}({k})"),
                                     VarKind::Continuous,
                                     0.0,
                                     f64::INFINITY,
                                 );
-                                self.abs_rows(&format!("obj_u{j}[{k}]"), &o, *uk, s);
+                                self.abs_rows(&format!("obj_u{j}({k})"), &o, *uk, s);
                                 obj.add_term(s, 1.0);
                             }
                         }
@@ -133,7 +133,7 @@ impl Enc<'_> {
                                 f64::INFINITY,
                             );
                             for (k, uk) in u.iter().enumerate() {
-                                self.abs_rows(&format!("obj_u{j}[{k}]"), &o, *uk, t);
+                                self.abs_rows(&format!("obj_u{j}({k})"), &o, *uk, t);
                             }
                             obj.add_term(t, 1.0);
                         }
@@ -180,7 +180,7 @@ impl Enc<'_> {
 
     /// s ≥ u and s ≥ −u.
     fn abs_rows(&mut self, name: &str, o: &RowOrigin, u: VarId, s: VarId) {
-        for (sign, tag) in [(1.0, "+"), (-1.0, "-")] {
+        for (sign, tag) in [(1.0, "_p"), (-1.0, "_n")] {
             self.model.add_row(
                 format!("{name}{tag}"),
                 o.clone(),

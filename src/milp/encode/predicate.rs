@@ -101,7 +101,7 @@ pub(crate) fn classify(
                             .get(e.index())
                             .and_then(|v| v.get(q))
                             .and_then(|y| y.get(*k))
-                            .ok_or_else(|| super::bug(format!("no estimate `{}`[{k}]", e.0)))?;
+                            .ok_or_else(|| super::bug(format!("no estimate `{}`({k})", e.0)))?;
                         known += c * v;
                     }
                     SignalRef::True(..) => {
