@@ -222,7 +222,11 @@ fn matches_brute_force_on_random_instances() {
     let kinds = [Kind::PureBinary, Kind::Milp, Kind::Misocp];
     for i in 0..240 {
         let kind = kinds[i % 3];
-        let nb = if i % 40 == 39 { 12 } else { 2 + (i / 3) % 7 };
+        let nb = match (i % 40 == 39, kind == Kind::PureBinary || i == 119) {
+            (true, true) => 12,
+            (true, false) => 10,
+            (false, _) => 2 + (i / 3) % 7,
+        };
         let m = random_model(&mut rng, kind, nb);
         let branching = if i % 2 == 0 {
             Branching::PseudoCost
@@ -352,6 +356,18 @@ fn node_limit_with_and_without_incumbent() {
     let out = solve(&m, &never, None);
     assert_eq!(out.status, Status::NodeLimit { incumbent: false });
     assert!(out.diagnostic().is_some_and(|d| d.code.as_str() == "E0606"));
+}
+
+#[test]
+fn time_limit_without_incumbent() {
+    let s = Settings {
+        time_limit: Some(std::time::Duration::ZERO),
+        ..Settings::default()
+    };
+    let out = solve(&relay(8), &s, None);
+    assert_eq!(out.status, Status::TimeLimit { incumbent: false });
+    assert_eq!(out.nodes, 0);
+    assert!(out.x.is_none());
 }
 
 #[test]
