@@ -238,6 +238,29 @@ pub const E0406_SHAPE: Code = Code::new("E0406", "encoder input of the wrong sha
 /// A polyhedral distance approximation with fewer than 3 facets.
 pub const E0407_FACETS: Code = Code::new("E0407", "too few facets for a polyhedral distance");
 
+/// The codes of this section.
+pub const ENCODING: &[Code] = &[
+    E0401_NO_RELAY,
+    E0402_NO_HORIZON,
+    E0403_UNPLANNABLE,
+    E0404_UNBOUNDED,
+    E0405_VIOLATED,
+    E0406_SHAPE,
+    E0407_FACETS,
+    E0450_INVALID_NAME,
+    E0451_DUPLICATE_NAME,
+    E0452_INVALID_BOUNDS,
+    E0453_BINARY_BOUNDS,
+    E0454_NON_FINITE,
+    E0455_UNKNOWN_VAR,
+    E0456_BAD_QUADRATIC,
+    E0457_CONES_UNSUPPORTED,
+    E0458_EMPTY_ROW,
+    E0460_HIGHS_NOT_LINEAR,
+    E0461_HIGHS_FAILED,
+    E0462_HIGHS_READ,
+];
+
 // E0450–E0469: model validation, writers and the HiGHS backend (owned by `milp` model/writers
 // and `highs`).
 
@@ -272,29 +295,6 @@ pub const E0460_HIGHS_NOT_LINEAR: Code = Code::new(
 pub const E0461_HIGHS_FAILED: Code = Code::new("E0461", "HiGHS reported an error");
 /// HiGHS could not read an LP or MPS file.
 pub const E0462_HIGHS_READ: Code = Code::new("E0462", "HiGHS could not read a model file");
-
-/// The codes of this section.
-pub const ENCODING: &[Code] = &[
-    E0401_NO_RELAY,
-    E0402_NO_HORIZON,
-    E0403_UNPLANNABLE,
-    E0404_UNBOUNDED,
-    E0405_VIOLATED,
-    E0406_SHAPE,
-    E0407_FACETS,
-    E0450_INVALID_NAME,
-    E0451_DUPLICATE_NAME,
-    E0452_INVALID_BOUNDS,
-    E0453_BINARY_BOUNDS,
-    E0454_NON_FINITE,
-    E0455_UNKNOWN_VAR,
-    E0456_BAD_QUADRATIC,
-    E0457_CONES_UNSUPPORTED,
-    E0458_EMPTY_ROW,
-    E0460_HIGHS_NOT_LINEAR,
-    E0461_HIGHS_FAILED,
-    E0462_HIGHS_READ,
-];
 
 // ---- E05xx: traces (owned by `semantics::trace`) ----
 
@@ -387,7 +387,7 @@ pub const E0675_WRITE_FAILED: Code = Code::new("E0675", "writing an output file 
 /// The history given to `mtlc emit --at` is too short or inconsistent.
 pub const E0676_BAD_HISTORY: Code = Code::new("E0676", "the history does not reach the step");
 
-/// The codes of this section (E0601–E0649 solving, E0650–E0669 simulation, E0670–E0689 synthesis).
+/// The codes of this section.
 pub const SOLVE: &[Code] = &[
     E0601_SOLVER_SETUP,
     E0602_INVALID_MODEL,
@@ -395,7 +395,6 @@ pub const SOLVE: &[Code] = &[
     E0604_UNBOUNDED,
     E0605_NUMERICAL,
     E0606_LIMIT,
-    W0605_INACCURATE,
     E0650_SIM_INVALID_PARAMETER,
     E0651_SIM_SHAPE_MISMATCH,
     E0652_SIM_UNICYCLE_SHAPE,
@@ -403,6 +402,7 @@ pub const SOLVE: &[Code] = &[
     E0654_SIM_PLAN_MALFORMED,
     E0655_SIM_DIVERGED,
     E0656_SIM_WRITE_FAILED,
+    W0605_INACCURATE,
     E0670_NO_RELAY_MODEL,
     E0671_NO_EXPLORER_MODEL,
     E0672_TRACE_COLUMN,
