@@ -281,3 +281,21 @@ fn closed_loop_report_compares_with_the_analysis_bounds() {
     assert_eq!(rep.samples, result.trace.len());
     assert!(rep.render_text().contains("spec `serve`"));
 }
+
+#[test]
+fn debug_progress_and_check_trace_read_a_history() {
+    let dir = temp_dir("progress");
+    let csv = dir.join("history.csv");
+    std::fs::write(&csv, HISTORY).unwrap();
+    let spec = root().join("specs/reach_avoid.mtl");
+    let (spec, csv) = (spec.to_str().unwrap(), csv.to_str().unwrap());
+    let (exit, out, err) = mtlc(&["debug", "progress", spec, "--trace", csv, "--at", "1"]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    assert!(out.starts_with("history: 2 of 3 samples\n"), "{out}");
+    assert!(out.contains("spec `reach_avoid`"), "{out}");
+    let (exit, out, err) = mtlc(&["check", spec, "--trace", csv, "--format", "json"]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(doc["trace"]["samples"], 3, "{doc}");
+    assert_eq!(doc["trace"]["specs"][0]["name"], "reach_avoid");
+}

@@ -122,13 +122,18 @@ pub(super) fn run(
             }
         }
         ReportFormat::Json => {
-            let doc = serde_json::json!({
+            let mut doc = serde_json::json!({
                 "file": src.name,
                 "valid": true,
                 "specs": specs,
                 "report": analysed.report,
-                "trace": trace_report,
             });
+            if let (Some(t), Some(obj)) = (&trace_report, doc.as_object_mut()) {
+                obj.insert(
+                    "trace".to_owned(),
+                    serde_json::to_value(t).map_err(io::Error::other)?,
+                );
+            }
             let text = serde_json::to_string_pretty(&doc).map_err(io::Error::other)?;
             writeln!(out, "{text}")?;
         }
