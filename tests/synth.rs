@@ -299,3 +299,46 @@ fn debug_progress_and_check_trace_read_a_history() {
     assert_eq!(doc["trace"]["samples"], 3, "{doc}");
     assert_eq!(doc["trace"]["specs"][0]["name"], "reach_avoid");
 }
+
+#[test]
+fn option_values_are_checked() {
+    let spec = root().join("specs/reach_avoid.mtl");
+    let spec = spec.to_str().unwrap();
+    let (exit, _, err) = mtlc(&["emit", spec, "--distance", "polyhedral:2", "--norm", "1"]);
+    assert_eq!(exit, Exit::Invalid, "{err}");
+    assert!(err.contains("E0407"), "{err}");
+    let (exit, _, err) = mtlc(&["emit", spec, "--distance", "sphere"]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    let (exit, _, err) = mtlc(&["synth", spec, "--simulate", "--termination", "settled:0"]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    let (exit, _, err) = mtlc(&["synth", spec, "--gap", "-1"]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    let (exit, _, err) = mtlc(&["emit", spec, "--spec", "nope"]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    assert!(err.contains("E0222"), "{err}");
+    let (exit, out, err) = mtlc(&["emit", spec, "-N", "3", "--norm", "2", "--format", "lp"]);
+    assert_eq!(exit, Exit::Invalid, "{out}{err}");
+    assert!(err.contains("E0457"), "{err}");
+    let (exit, out, _) = mtlc(&["emit", spec, "-N", "3", "--format", "lp"]);
+    assert_eq!(exit, Exit::Valid);
+    assert!(
+        out.contains("Subject To") || out.contains("subject to"),
+        "{out}"
+    );
+}
+
+#[cfg(not(feature = "highs"))]
+#[test]
+fn highs_without_the_feature_is_a_solver_failure() {
+    let spec = root().join("specs/reach_avoid.mtl");
+    let (exit, _, err) = mtlc(&[
+        "synth",
+        spec.to_str().unwrap(),
+        "-N",
+        "3",
+        "--solver",
+        "highs",
+    ]);
+    assert_eq!(exit, Exit::SolverFailure, "{err}");
+    assert!(err.contains("E0674"), "{err}");
+}
