@@ -274,7 +274,7 @@ fn closed_loop_report_compares_with_the_analysis_bounds() {
             .dwell_steps(mtlc::ir::ExplorerId::from_index(i))
             .unwrap();
         assert_eq!(e.dwell_bound, Some(n));
-        assert_eq!(e.gap_ok, Some(e.largest_gap <= n as usize));
+        assert_eq!(e.gap_ok, Some(e.largest_gap.max(e.open_gap) <= n as usize));
         assert_eq!(e.e1_ok, Some(e.max_e1 <= 1.0));
         assert!(e.lambda_rho_star.is_some_and(|l| l > 0.0));
     }

@@ -21,8 +21,8 @@ use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::ModelId;
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
-    self, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner, SimulationReport, SolveVerdict,
-    SolverKind, SynthOptions,
+    self, DEFAULT_MARGIN, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner,
+    SimulationReport, SolveVerdict, SolverKind, SynthOptions,
 };
 
 /// The solver.
@@ -79,6 +79,9 @@ pub struct SynthArgs {
     /// Wall-clock limit of each solve, in seconds.
     #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS)]
     pub time_limit: f64,
+    /// Plan against distance and linear comparison atoms tightened by this margin.
+    #[arg(long, default_value_t = DEFAULT_MARGIN)]
+    pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -133,6 +136,12 @@ pub(super) fn run(
             ),
         );
     }
+    if !(a.margin.is_finite() && a.margin >= 0.0) {
+        return usage(
+            err,
+            &format!("`--margin {}` is not a non-negative number", a.margin),
+        );
+    }
     let loaded = match load(&a.file, a.model.spec.as_deref(), r, err)? {
         Ok(l) => l,
         Err(e) => return Ok(e),
@@ -146,6 +155,7 @@ pub(super) fn run(
         rel_gap: a.gap,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
         horizon: a.model.horizon,
+        margin: a.margin,
     };
     if a.simulate {
         closed_loop(a, &loaded, opts, r, out, err)

@@ -30,7 +30,8 @@ pub struct ExplorerVerdict {
     pub open_gap: usize,
     /// nᵢ from the dwell-time analysis.
     pub dwell_bound: Option<u32>,
-    /// Whether `largest_gap ≤ nᵢ`.
+    /// Whether `max(largest_gap, open_gap) ≤ nᵢ` (a run that ends long after the last service
+    /// has missed one too).
     pub gap_ok: Option<bool>,
     /// Largest ‖e₁ᵢ‖ recorded.
     pub max_e1: f64,
@@ -108,7 +109,7 @@ impl SimulationReport {
                     largest_gap: s.largest_gap,
                     open_gap: s.open_gap,
                     dwell_bound: dwell,
-                    gap_ok: dwell.map(|n| s.largest_gap <= n as usize),
+                    gap_ok: dwell.map(|n| s.largest_gap.max(s.open_gap) <= n as usize),
                     max_e1: s.max_e1,
                     e1_ok: v_t.map(|v| s.max_e1 <= v),
                     final_error: s.final_error,
@@ -170,7 +171,7 @@ impl SimulationReport {
                 s,
                 "{:<10} {:>8} {:>7} {:>4} {:>9.4} {:>10} {:>9} {:>10.4} {:>10} {:>9}",
                 e.name,
-                e.largest_gap,
+                e.largest_gap.max(e.open_gap),
                 e.dwell_bound.map_or("-".to_owned(), |n| n.to_string()),
                 ok(e.gap_ok),
                 e.max_e1,
