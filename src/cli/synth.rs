@@ -269,6 +269,11 @@ fn closed_loop(
     if let Some(n) = opts.horizon {
         setup.horizon = n as usize;
     }
+    // The simulator's default service axes are the shared leading outputs; `service over [..]`
+    // chooses them explicitly, and the plan's service atoms use exactly those.
+    if let Some(axes) = &m.service_axes {
+        setup.service_axes = axes.value.clone();
+    }
     if let Some(s) = a.steps {
         setup.max_steps = s;
     }
