@@ -15,7 +15,9 @@ use super::{Exit, Renderer, Source, failure, front, select_spec};
 use crate::analysis::{self, Analysed};
 use crate::diag::Diagnostics;
 use crate::ir::SpecId;
-use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoding, Norm, ObjectiveKind};
+use crate::milp::encode::{
+    DistanceEncoding, EncodeOptions, Encoding, Norm, ObjectiveKind, PLAN_MARGIN,
+};
 use crate::milp::{json, lp, mps, print};
 use crate::semantics;
 use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
@@ -108,6 +110,7 @@ impl ModelArgs {
                 EncodingArg::Standard => Encoding::Standard,
                 EncodingArg::Compact => Encoding::Compact,
             },
+            margin: PLAN_MARGIN,
         }
     }
 }

@@ -5,9 +5,10 @@
 //! [`SimSetup`] with the defaults below, or every missing or inconsistent item as diagnostics
 //! labelled with the mission's spans; and the regions as [`PlotRegion`]s on the plan axes.
 //!
-//! Defaults: the service and plan axes are the leading outputs whose names agree between the
-//! relay and every explorer model (e.g. `x`, `y` for a relay with outputs `x, y, z` and explorers
-//! with `x, y`); the termination rule is [`Termination::Paper`], the failure policy
+//! Defaults: the plan axes are the leading outputs whose names agree between the relay and every
+//! explorer model (e.g. `x`, `y`); the service axes are the ones the expanded `service` atoms
+//! compare (the mission's `service over [..]`, see `analysis::service`), so the simulator
+//! services exactly when the spec's atom holds; the termination rule is [`Termination::Paper`], the failure policy
 //! [`FailurePolicy::Stop`], the seed 0 and the step limit 1000 when the mission sets none.
 
 use nalgebra::DMatrix;
@@ -41,6 +42,23 @@ fn required<T: Copy>(p: Option<&Spanned<T>>, name: &str, errs: &mut Vec<Diagnost
 
 fn names(v: &[Spanned<String>]) -> Vec<String> {
     v.iter().map(|s| s.value.clone()).collect()
+}
+
+/// The axes of the service distance: exactly those the expanded `service` atoms compare
+/// ([`crate::analysis::service::service_axes`]: the mission's `service over [..]`, else the
+/// explorers' non-zero output rows), restricted to the shared axes; the shared axes when the
+/// mission has no explorer.
+fn service_axes(m: &Mission, shared: &[usize]) -> Vec<usize> {
+    if m.explorers.is_empty() {
+        return shared.to_vec();
+    }
+    let axes = crate::analysis::service::service_axes(m, crate::ir::ExplorerId(0));
+    let kept: Vec<usize> = axes.into_iter().filter(|a| shared.contains(a)).collect();
+    if kept.is_empty() {
+        shared.to_vec()
+    } else {
+        kept
+    }
 }
 
 /// The common leading output axes of the relay and every explorer model.
@@ -157,7 +175,7 @@ pub fn setup_from_mission(
         explorers,
         goal: goal.value.clone(),
         eta,
-        service_axes: axes.clone(),
+        service_axes: service_axes(mission, &axes),
         plane_axes: [axes[0], axes[1]],
         comm_radius,
         goal_radius,

@@ -66,6 +66,7 @@ impl Default for SynthOptions {
         Self {
             encode: EncodeOptions {
                 distance: encode::DistanceEncoding::Polyhedral(DEFAULT_FACETS),
+                margin: encode::PLAN_MARGIN,
                 ..EncodeOptions::default()
             },
             solver: SolverKind::Bnb,

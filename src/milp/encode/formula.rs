@@ -597,7 +597,7 @@ impl<'a> Enc<'a> {
         };
         for (f, h, big_m, margin) in live {
             let mut e = self.y_expr(j, &h.terms);
-            let mut rhs = h.rhs;
+            let mut rhs = h.rhs - self.opts.margin * (1.0 + h.rhs.abs());
             if let Some(r) = self.rob {
                 e.add_term(r, 1.0);
                 if margin.is_finite() {
@@ -642,7 +642,7 @@ impl<'a> Enc<'a> {
             return Ok(Lit::Const(true));
         }
         let big_m = d.hi - radius;
-        let mut t = LinExpr::constant(radius);
+        let mut t = LinExpr::constant(radius - self.opts.margin * (1.0 + radius.abs()));
         let z = if req {
             None
         } else {

@@ -120,7 +120,17 @@ pub struct EncodeOptions {
     pub distance: DistanceEncoding,
     /// Disjunctions. Default: [`Encoding::Standard`].
     pub encoding: Encoding,
+    /// Relative margin μ by which every emitted predicate row and distance cone is tightened:
+    /// a·y ≤ b becomes a·y ≤ b − μ(1 + |b|), ‖y − c‖ ≤ r becomes ‖y − c‖ ≤ r − μ(1 + r).
+    /// Default 0 (the exact encoding). Planners use [`PLAN_MARGIN`]: without a margin an optimal
+    /// plan sits exactly on a predicate's boundary (a vertex of the polyhedral ball, a face of a
+    /// box) and the executed trajectory, which differs from the plan by round-off and solver
+    /// tolerances (~10⁻⁸), falls just outside. Constant folding and big-M values stay exact.
+    pub margin: f64,
 }
+
+/// The margin the planners (`mtlc synth`, the closed loop, `mtlc emit`) use.
+pub const PLAN_MARGIN: f64 = 1e-6;
 
 impl Default for EncodeOptions {
     fn default() -> Self {
@@ -128,6 +138,7 @@ impl Default for EncodeOptions {
             objective: ObjectiveKind::InputNorm(Norm::L1),
             distance: DistanceEncoding::Cone,
             encoding: Encoding::Standard,
+            margin: 0.0,
         }
     }
 }

@@ -286,8 +286,16 @@ fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
                 for i in 0..k {
                     let th = 2.0 * PI * f64::from(i) / f64::from(k);
                     let (s, c) = th.sin_cos();
+                    // cos(π/2) is 6e-17, not 0: drop such round-off so axis-aligned facets
+                    // read `y <= ..` and the model gets no spurious non-zeros.
+                    let snap = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+                    let (s, c) = (snap(s), snap(c));
+                    let terms = [(*a, c), (*b, s)]
+                        .into_iter()
+                        .filter(|t| t.1 != 0.0)
+                        .collect();
                     out.push(Half {
-                        terms: vec![(*a, c), (*b, s)],
+                        terms,
                         rhs: off + c * ca + s * cb,
                     });
                 }
