@@ -4,12 +4,17 @@
 
 use mtlc::diag::Diagnostics;
 
+/// The errors of the front end, or else those of the theory passes (e.g. an unstabilisable
+/// explorer model).
 fn diagnose(src: &str) -> Diagnostics {
     match mtlc::cli::front(src) {
-        Ok(l) => panic!(
-            "expected an error, got a mission with {} specs",
-            l.mission.specs.len()
-        ),
+        Ok(l) => match mtlc::analysis::analyse(l.mission) {
+            Ok(a) => panic!(
+                "expected an error, got a mission with {} specs",
+                a.mission.specs.len()
+            ),
+            Err(d) => d,
+        },
         Err(d) => d,
     }
 }
@@ -225,4 +230,18 @@ fn explorer_points_and_distances() {
         mtlc::ir::print::atom(&m, atom),
         "3.0000*relay.p + est(e).p - 2.0000*pos(e).p > 1.0000"
     );
+}
+
+#[test]
+fn every_code_is_documented() {
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/errors.md")).unwrap();
+    for code in mtlc::diag::codes::all() {
+        assert!(
+            doc.contains(&format!("| {} |", code.as_str())),
+            "{} ({}) is missing from docs/errors.md",
+            code.as_str(),
+            code.summary()
+        );
+    }
 }
