@@ -19,10 +19,11 @@ use super::emit::{Loaded, ModelArgs, load, report};
 use super::{Exit, Renderer};
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::ModelId;
+use crate::milp::encode::PLAN_MARGIN;
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
-    self, DEFAULT_MARGIN, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner,
-    SimulationReport, SolveVerdict, SolverKind, SynthOptions,
+    self, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner, SimulationReport, SolveVerdict,
+    SolverKind, SynthOptions,
 };
 
 /// The solver.
@@ -79,8 +80,8 @@ pub struct SynthArgs {
     /// Wall-clock limit of each solve, in seconds.
     #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS)]
     pub time_limit: f64,
-    /// Plan against distance and linear comparison atoms tightened by this margin.
-    #[arg(long, default_value_t = DEFAULT_MARGIN)]
+    /// Relative margin by which the encoder tightens every predicate row and distance cone.
+    #[arg(long, default_value_t = PLAN_MARGIN)]
     pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
     #[arg(long)]
@@ -146,7 +147,7 @@ pub(super) fn run(
         Ok(l) => l,
         Err(e) => return Ok(e),
     };
-    let opts = SynthOptions {
+    let mut opts = SynthOptions {
         encode: a.model.encode_options(),
         solver: match a.solver {
             SolverArg::Bnb => SolverKind::Bnb,
@@ -155,8 +156,8 @@ pub(super) fn run(
         rel_gap: a.gap,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
         horizon: a.model.horizon,
-        margin: a.margin,
     };
+    opts.encode.margin = a.margin;
     if a.simulate {
         closed_loop(a, &loaded, opts, r, out, err)
     } else {
@@ -268,11 +269,6 @@ fn closed_loop(
     };
     if let Some(n) = opts.horizon {
         setup.horizon = n as usize;
-    }
-    // The simulator's default service axes are the shared leading outputs; `service over [..]`
-    // chooses them explicitly, and the plan's service atoms use exactly those.
-    if let Some(axes) = &m.service_axes {
-        setup.service_axes = axes.value.clone();
     }
     if let Some(s) = a.steps {
         setup.max_steps = s;
