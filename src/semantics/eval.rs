@@ -168,34 +168,20 @@ fn fmax(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
 }
 
-/// ¬ maps (ρ_S, ρ_W) to (−ρ_W, −ρ_S); ∧/∨ act componentwise.
-impl Value for Robustness {
+/// One robustness component (ρ_S or ρ_W): ∧ is min, ∨ is max, ¬ negates. The pair is kept as
+/// two separate `f64` signals (see [`Rob`]), so every kernel streams 8 bytes per sample.
+impl Value for f64 {
     fn neg(self) -> Self {
-        Robustness {
-            strong: -self.weak,
-            weak: -self.strong,
-        }
+        -self
     }
     fn meet(self, o: Self) -> Self {
-        Robustness {
-            strong: fmin(self.strong, o.strong),
-            weak: fmin(self.weak, o.weak),
-        }
+        fmin(self, o)
     }
     fn join(self, o: Self) -> Self {
-        Robustness {
-            strong: fmax(self.strong, o.strong),
-            weak: fmax(self.weak, o.weak),
-        }
+        fmax(self, o)
     }
-    const TOP: Self = Robustness {
-        strong: f64::INFINITY,
-        weak: f64::INFINITY,
-    };
-    const BOT: Self = Robustness {
-        strong: f64::NEG_INFINITY,
-        weak: f64::NEG_INFINITY,
-    };
+    const TOP: Self = f64::INFINITY;
+    const BOT: Self = f64::NEG_INFINITY;
     fn pool<'e>(ev: &'e Evaluator<'_>) -> &'e RefCell<Pool<Self>> {
         &ev.robustness_pool
     }
@@ -215,11 +201,16 @@ impl<T> Default for Pool<T> {
 }
 
 impl<T: Copy> Pool<T> {
-    const KEEP: usize = 4;
+    const KEEP: usize = 6;
 
-    fn copy_of(&mut self, src: &[T]) -> Vec<T> {
+    fn fresh(&mut self) -> Vec<T> {
         let mut v = self.free.pop().unwrap_or_default();
         v.clear();
+        v
+    }
+
+    fn copy_of(&mut self, src: &[T]) -> Vec<T> {
+        let mut v = self.fresh();
         v.extend_from_slice(src);
         v
     }
@@ -231,11 +222,12 @@ impl<T: Copy> Pool<T> {
     }
 }
 
+/// Output indices per cache block of [`window`]: the block's prefix/suffix scratch stays in the
+/// L1/L2 cache, so the kernel reads the input and writes the output once.
+const CHUNK: usize = 4096;
+
 /// For every `j` in `0..sig.len()`, the extremum (max if `max`) of `sig` over `[j+lo, j+hi]`
-/// clamped onto the last index (the trailing constant), in O(n) whatever the width: the van
-/// Herk/Gil-Werman scheme, with blocks of the window's length, a prefix extremum `g` and a
-/// suffix extremum `h` inside each block, so a full window [l, r] is `h[l] ⊕ g[r]`; windows
-/// cut by the end of the signal use a suffix extremum of the tail.
+/// clamped onto the last index (the trailing constant), in O(n) whatever the width.
 fn window<T: Value>(
     sig: &[T],
     lo: usize,
@@ -243,53 +235,97 @@ fn window<T: Value>(
     max: bool,
     pool: &mut Pool<T>,
 ) -> Vec<T> {
-    let op = |a: T, b: T| if max { a.join(b) } else { a.meet(b) };
+    if max {
+        window_by(sig, lo, hi, T::join, pool)
+    } else {
+        window_by(sig, lo, hi, T::meet, pool)
+    }
+}
+
+/// [`window`] for one operator `op` (monomorphised, so the inner loops carry no branch on it).
+///
+/// Unbounded windows are a backward suffix scan. Bounded windows use the van Herk/Gil-Werman
+/// scheme: clamping `hi` and `lo` onto the last index is exact (every index past it holds the
+/// same constant), so the width is w = hi − lo + 1 ≤ n; the output is produced in chunks, and
+/// for a chunk of outputs [c₀, c₁) the inputs [c₀+lo, c₁+hi) are cut into blocks of length w
+/// with a prefix extremum g and a suffix extremum h inside each block, so the window starting
+/// at relative position t is `h[t] ⊕ g[t + w − 1]` (three operations per sample, no branch).
+fn window_by<T: Value>(
+    sig: &[T],
+    lo: usize,
+    hi: Option<usize>,
+    op: impl Fn(T, T) -> T + Copy,
+    pool: &mut Pool<T>,
+) -> Vec<T> {
     let n = sig.len();
-    let last = n - 1;
-    let clamp = |j: usize, d: usize| j.saturating_add(d).min(last);
+    let Some(last) = n.checked_sub(1) else {
+        return pool.fresh();
+    };
     let Some(hi) = hi else {
         let mut out = pool.copy_of(sig);
         for i in (0..last).rev() {
             out[i] = op(out[i], out[i + 1]);
         }
-        for j in 0..n {
-            out[j] = out[clamp(j, lo)];
+        let lo = lo.min(last);
+        if lo > 0 {
+            for j in 0..n {
+                out[j] = out[(j + lo).min(last)];
+            }
         }
         return out;
     };
-    let w = hi.saturating_sub(lo).saturating_add(1).min(n);
-    let p0 = clamp(last.saturating_sub(hi), lo);
-    let mut tail = sig[p0..].to_vec();
-    for i in (0..tail.len().saturating_sub(1)).rev() {
-        tail[i] = op(tail[i], tail[i + 1]);
-    }
-    let mut g = pool.copy_of(sig);
-    for block in g.chunks_mut(w) {
-        for i in 1..block.len() {
-            block[i] = op(block[i - 1], block[i]);
-        }
-    }
-    let mut h = pool.copy_of(sig);
-    for block in h.chunks_mut(w) {
-        for i in (0..block.len().saturating_sub(1)).rev() {
-            block[i] = op(block[i], block[i + 1]);
-        }
-    }
-    for j in 0..n {
-        let r = j.saturating_add(hi);
-        g[j] = if r >= last {
-            tail[clamp(j, lo) - p0]
+    let hi = hi.min(last);
+    let lo = lo.min(hi);
+    let w = hi - lo + 1;
+    let chunk = CHUNK.max(w);
+    let mut out = pool.fresh();
+    out.reserve(n);
+    let mut ext: Vec<T> = Vec::new();
+    let mut g: Vec<T> = Vec::with_capacity(chunk + w);
+    let mut h: Vec<T> = Vec::with_capacity(chunk + w);
+    let mut c0 = 0;
+    while c0 < n {
+        let c1 = (c0 + chunk).min(n);
+        let base = c0 + lo;
+        let m = c1 - c0 + w - 1;
+        let src: &[T] = if base + m <= n {
+            &sig[base..base + m]
         } else {
-            op(h[j + lo], g[r])
+            ext.clear();
+            ext.extend((base..base + m).map(|i| sig[i.min(last)]));
+            &ext
         };
+        g.clear();
+        g.extend_from_slice(src);
+        for block in g.chunks_mut(w) {
+            for i in 1..block.len() {
+                block[i] = op(block[i - 1], block[i]);
+            }
+        }
+        h.clear();
+        h.extend_from_slice(src);
+        for block in h.chunks_mut(w) {
+            for i in (1..block.len()).rev() {
+                block[i - 1] = op(block[i - 1], block[i]);
+            }
+        }
+        out.extend(
+            h[..c1 - c0]
+                .iter()
+                .zip(&g[w - 1..])
+                .map(|(a, b)| op(*a, *b)),
+        );
+        c0 = c1;
     }
-    pool.give(h);
-    g
+    out
 }
 
+/// φ₁ U_I φ₂ over two signals of equal length (each with its trailing constant).
 fn until<T: Value>(s1: &[T], s2: &[T], iv: Interval, pool: &mut Pool<T>) -> Vec<T> {
     let n = s1.len();
-    let last = n - 1;
+    let Some(last) = n.checked_sub(1) else {
+        return pool.fresh();
+    };
     let mut unb = pool.copy_of(s2);
     for j in (0..last).rev() {
         unb[j] = s2[j].join(s1[j].meet(unb[j + 1]));
@@ -325,6 +361,59 @@ fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool, pool: &mut Pool<T>) -
     window(sig, iv.lo as usize, hi, max, pool)
 }
 
+/// A robustness pair signal over `0..=H` plus its trailing constants, fused where the two views
+/// coincide: ρ_S is `strong` (length n = H + 2); ρ_W equals ρ_S at every index below `split`
+/// and is `weak[i − split]` from there. Atoms agree on the whole trace (`split` = H + 1), and a
+/// bounded window of width ≤ hi moves the split only by hi, so most operators compute ρ_W on a
+/// short tail instead of a second full pass.
+#[derive(Clone, Debug)]
+struct Rob {
+    strong: Vec<f64>,
+    split: usize,
+    weak: Vec<f64>,
+}
+
+impl Rob {
+    /// ρ_W over `[from, n)`.
+    fn weak_from(&self, from: usize, pool: &mut Pool<f64>) -> Vec<f64> {
+        let mut v = pool.fresh();
+        if from >= self.split {
+            v.extend_from_slice(&self.weak[from - self.split..]);
+        } else {
+            v.extend_from_slice(&self.strong[from..self.split]);
+            v.extend_from_slice(&self.weak);
+        }
+        v
+    }
+
+    /// ρ_W at index `j`, clamped onto the trailing constant.
+    fn weak_at(&self, j: usize) -> f64 {
+        let j = j.min(self.strong.len().saturating_sub(1));
+        if j < self.split {
+            self.strong[j]
+        } else {
+            self.weak
+                .get(j - self.split)
+                .copied()
+                .unwrap_or(f64::INFINITY)
+        }
+    }
+
+    /// The pair at index `j`, clamped onto the trailing constants.
+    fn at(&self, j: usize) -> Robustness {
+        let j = j.min(self.strong.len().saturating_sub(1));
+        Robustness {
+            strong: self.strong.get(j).copied().unwrap_or(f64::NEG_INFINITY),
+            weak: self.weak_at(j),
+        }
+    }
+
+    fn recycle(self, pool: &mut Pool<f64>) {
+        pool.give(self.strong);
+        pool.give(self.weak);
+    }
+}
+
 /// Fills a (pooled, empty) buffer with an atom's signal over `0..=H` and its value beyond H.
 type Leaf<'f, T> = dyn Fn(&crate::ir::AtomKind, Vec<T>) -> Result<Vec<T>, Diagnostic> + 'f;
 
@@ -336,7 +425,7 @@ pub struct Evaluator<'a> {
     regions: &'a [Region],
     samples: &'a Samples,
     verdict_pool: RefCell<Pool<Verdict>>,
-    robustness_pool: RefCell<Pool<Robustness>>,
+    robustness_pool: RefCell<Pool<f64>>,
 }
 
 impl<'a> Evaluator<'a> {
@@ -375,21 +464,176 @@ impl<'a> Evaluator<'a> {
 
     /// The robustness pair of `root` at every index.
     pub fn robustness_signal(&self, root: FormulaId) -> Result<Signal<Robustness>, Diagnostic> {
-        self.run(root, &|kind: &crate::ir::AtomKind,
-                         mut ext: Vec<Robustness>| {
-            let rho = atoms::robustness(kind, self.regions, self.samples)?;
-            ext.extend(rho.into_iter().map(|r| Robustness { strong: r, weak: r }));
-            ext.push(Robustness {
-                strong: f64::NEG_INFINITY,
-                weak: f64::INFINITY,
-            });
-            Ok(ext)
-        })
+        let rob = self.run_robustness(root)?;
+        let ext = (0..rob.strong.len()).map(|j| rob.at(j)).collect();
+        self.keep_robustness_buffers(rob);
+        Ok(Signal { ext })
     }
 
     /// The robustness pair of `root` at index 0.
     pub fn robustness(&self, root: FormulaId) -> Result<Robustness, Diagnostic> {
-        Ok(self.robustness_signal(root)?.at(0))
+        let rob = self.run_robustness(root)?;
+        let r = rob.at(0);
+        self.keep_robustness_buffers(rob);
+        Ok(r)
+    }
+
+    fn keep_robustness_buffers(&self, rob: Rob) {
+        if let Ok(mut p) = self.robustness_pool.try_borrow_mut() {
+            rob.recycle(&mut p);
+        }
+    }
+
+    /// The fused robustness pass: ρ_S over the whole trace for every node, ρ_W only from the
+    /// node's split on (see [`Rob`]).
+    fn run_robustness(&self, root: FormulaId) -> Result<Rob, Diagnostic> {
+        let order = self.post_order(root)?;
+        let n = self.samples.len() + 1;
+        let count = self.formulas.nodes().len();
+        let mut uses = vec![0usize; count];
+        for id in &order {
+            for c in self.formulas.children(*id) {
+                uses[c.index()] += 1;
+            }
+        }
+        let mut sigs: Vec<Option<Rob>> = vec![None; count];
+        let mut pool = self
+            .robustness_pool
+            .try_borrow_mut()
+            .map(|mut p| std::mem::take(&mut *p))
+            .unwrap_or_default();
+        for id in order {
+            let kind = self.formulas.kind(id);
+            let children = self.formulas.children(id);
+            let out = match kind {
+                FormulaKind::True | FormulaKind::False => {
+                    let v = if matches!(kind, FormulaKind::True) {
+                        f64::INFINITY
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    let mut strong = pool.fresh();
+                    strong.resize(n, v);
+                    Rob {
+                        strong,
+                        split: n,
+                        weak: pool.fresh(),
+                    }
+                }
+                FormulaKind::Atom(a) => {
+                    let kind = &self.formulas.atom(*a).kind;
+                    let mut strong = atoms::robustness(kind, self.regions, self.samples)?;
+                    strong.push(f64::NEG_INFINITY);
+                    let mut weak = pool.fresh();
+                    weak.push(f64::INFINITY);
+                    Rob {
+                        strong,
+                        split: n - 1,
+                        weak,
+                    }
+                }
+                FormulaKind::Not(c) => {
+                    let mut r = take(&mut sigs, &mut uses, *c)?;
+                    r.strong.iter_mut().for_each(|x| *x = x.neg());
+                    r.weak.iter_mut().for_each(|x| *x = x.neg());
+                    let split = r.split.min(r.strong.len());
+                    r.strong[split..].swap_with_slice(&mut r.weak);
+                    r
+                }
+                FormulaKind::And(cs) | FormulaKind::Or(cs) => {
+                    let and = matches!(kind, FormulaKind::And(_));
+                    let unit = if and {
+                        f64::INFINITY
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    let kids = cs
+                        .iter()
+                        .map(|c| borrow(&sigs, *c))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let split = kids.iter().map(|k| k.split).min().unwrap_or(n);
+                    let mut strong = match kids.first() {
+                        Some(k) => pool.copy_of(&k.strong),
+                        None => vec![unit; n],
+                    };
+                    let mut weak = match kids.first() {
+                        Some(k) => k.weak_from(split, &mut pool),
+                        None => Vec::new(),
+                    };
+                    for k in kids.iter().skip(1) {
+                        combine(&mut strong, &k.strong, and);
+                        let kw = k.weak_from(split, &mut pool);
+                        combine(&mut weak, &kw, and);
+                        pool.give(kw);
+                    }
+                    Rob {
+                        strong,
+                        split,
+                        weak,
+                    }
+                }
+                FormulaKind::Eventually { interval, body }
+                | FormulaKind::Always { interval, body } => {
+                    let max = matches!(kind, FormulaKind::Eventually { .. });
+                    let k = borrow(&sigs, *body)?;
+                    let split = match interval.hi {
+                        Bound::Finite(hi) => k.split.saturating_sub(hi as usize),
+                        Bound::Unbounded => 0,
+                    };
+                    let strong = window_of(&k.strong, *interval, max, &mut pool);
+                    let kw = k.weak_from(split, &mut pool);
+                    let weak = window_of(&kw, *interval, max, &mut pool);
+                    pool.give(kw);
+                    Rob {
+                        strong,
+                        split,
+                        weak,
+                    }
+                }
+                FormulaKind::Until { lhs, rhs, interval } => {
+                    let (k1, k2) = (borrow(&sigs, *lhs)?, borrow(&sigs, *rhs)?);
+                    let split = match interval.hi {
+                        Bound::Finite(hi) => k1.split.min(k2.split).saturating_sub(hi as usize),
+                        Bound::Unbounded => 0,
+                    };
+                    let strong = until(&k1.strong, &k2.strong, *interval, &mut pool);
+                    let (w1, w2) = (
+                        k1.weak_from(split, &mut pool),
+                        k2.weak_from(split, &mut pool),
+                    );
+                    let weak = until(&w1, &w2, *interval, &mut pool);
+                    pool.give(w1);
+                    pool.give(w2);
+                    Rob {
+                        strong,
+                        split,
+                        weak,
+                    }
+                }
+                FormulaKind::Service(_) => {
+                    return Err(bug("`service` reached the semantics unexpanded".to_string()));
+                }
+            };
+            if !matches!(kind, FormulaKind::Not(_)) {
+                for c in children {
+                    uses[c.index()] = uses[c.index()].saturating_sub(1);
+                    if uses[c.index()] == 0 {
+                        if let Some(r) = sigs[c.index()].take() {
+                            r.recycle(&mut pool);
+                        }
+                    }
+                }
+            }
+            sigs[id.index()] = Some(out);
+        }
+        let out = sigs[root.index()].take();
+        for r in sigs.into_iter().flatten() {
+            r.recycle(&mut pool);
+        }
+        if let Ok(mut p) = self.robustness_pool.try_borrow_mut() {
+            *p = pool;
+        }
+        out.ok_or_else(|| bug("root not evaluated".to_string()))
     }
 
     fn run<T: Value>(&self, root: FormulaId, leaf: &Leaf<'_, T>) -> Result<Signal<T>, Diagnostic> {
@@ -426,10 +670,7 @@ impl<'a> Evaluator<'a> {
                         None => vec![if and { T::TOP } else { T::BOT }; n],
                     };
                     for c in cs.iter().skip(1) {
-                        let v = borrow(&sigs, *c)?;
-                        for (a, b) in acc.iter_mut().zip(v) {
-                            *a = if and { a.meet(*b) } else { a.join(*b) };
-                        }
+                        combine(&mut acc, borrow(&sigs, *c)?, and);
                     }
                     acc
                 }
@@ -497,18 +738,18 @@ impl<'a> Evaluator<'a> {
     }
 }
 
-fn borrow<T>(sigs: &[Option<Vec<T>>], c: FormulaId) -> Result<&[T], Diagnostic> {
+fn borrow<S>(sigs: &[Option<S>], c: FormulaId) -> Result<&S, Diagnostic> {
     sigs[c.index()]
-        .as_deref()
+        .as_ref()
         .ok_or_else(|| bug(format!("child {c:?} evaluated out of order")))
 }
 
 /// Takes the child's signal, moving it when this is its last use.
-fn take<T: Clone>(
-    sigs: &mut [Option<Vec<T>>],
+fn take<S: Clone>(
+    sigs: &mut [Option<S>],
     uses: &mut [usize],
     c: FormulaId,
-) -> Result<Vec<T>, Diagnostic> {
+) -> Result<S, Diagnostic> {
     uses[c.index()] = uses[c.index()].saturating_sub(1);
     let slot = &mut sigs[c.index()];
     let v = if uses[c.index()] == 0 {
@@ -517,6 +758,15 @@ fn take<T: Clone>(
         slot.clone()
     };
     v.ok_or_else(|| bug(format!("child {c:?} evaluated out of order")))
+}
+
+/// `acc ← acc ∧ b` (`and`) or `acc ← acc ∨ b` elementwise, the branch hoisted out of the loop.
+fn combine<T: Value>(acc: &mut [T], b: &[T], and: bool) {
+    if and {
+        acc.iter_mut().zip(b).for_each(|(a, b)| *a = a.meet(*b));
+    } else {
+        acc.iter_mut().zip(b).for_each(|(a, b)| *a = a.join(*b));
+    }
 }
 
 fn release<T: Copy>(
@@ -730,6 +980,84 @@ mod tests {
                 assert_eq!(fast, brute, "lo {lo} hi {hi:?} max {max}");
             }
         }
+    }
+
+    #[test]
+    fn chunked_f64_windows_agree_with_naive_min_max() {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut sig: Vec<f64> = (0..2 * CHUNK + 777)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                (state >> 40) as f64 - 8_388_608.0
+            })
+            .collect();
+        sig.push(f64::NEG_INFINITY);
+        let last = sig.len() - 1;
+        let cases = [
+            (0, Some(0)),
+            (0, Some(20)),
+            (5, Some(6)),
+            (0, Some(CHUNK - 1)),
+            (3, Some(CHUNK + 10)),
+            (100, Some(last - 50)),
+            (last + 5, Some(last + 9)),
+            (0, Some(10 * last)),
+            (7, None),
+        ];
+        let mut pool = Pool::default();
+        for max in [true, false] {
+            for (lo, hi) in cases {
+                let fast = window(&sig, lo, hi, max, &mut pool);
+                assert_eq!(fast.len(), sig.len());
+                for j in (0..sig.len()).step_by(13).chain(last - 40..=last) {
+                    let l = (j + lo).min(last);
+                    let r = hi.map_or(last, |h| (j + h).min(last));
+                    let w = sig[l..=r].iter().copied();
+                    let naive = if max {
+                        w.fold(f64::NEG_INFINITY, f64::max)
+                    } else {
+                        w.fold(f64::INFINITY, f64::min)
+                    };
+                    assert_eq!(fast[j], naive, "j {j} lo {lo} hi {hi:?} max {max}");
+                }
+                pool.give(fast);
+            }
+        }
+    }
+
+    #[test]
+    fn fused_robustness_equals_the_pair_at_every_index() {
+        let xs: Vec<f64> = (0..40).map(|k| ((k * 7) % 11) as f64 - 5.0).collect();
+        let mut fx = Fx::new(&xs);
+        let p = fx.atom(Cmp::Gt, 0.0);
+        let q = fx.atom(Cmp::Lt, 2.0);
+        let f = fx.eventually(Interval::bounded(1, 4), p);
+        let nq = fx.node(FormulaKind::Not(q));
+        let g = fx.always(Interval::bounded(0, 3), nq);
+        let and = fx.node(FormulaKind::And(vec![f, g, p]));
+        let u = fx.node(FormulaKind::Until {
+            lhs: and,
+            rhs: q,
+            interval: Interval::bounded(2, 6),
+        });
+        let root = fx.node(FormulaKind::Or(vec![u, nq]));
+        let ev = Evaluator::new(&fx.f, &[], &fx.s);
+        let sig = ev.robustness_signal(root).unwrap();
+        let verdicts = ev.verdicts(root).unwrap();
+        for j in 0..=xs.len() {
+            let r = sig.at(j);
+            assert!(r.strong <= r.weak, "ρ_S ≤ ρ_W at {j}");
+            let v = verdicts.at(j);
+            if r.strong > 0.0 {
+                assert_eq!(v, S, "ρ_S > 0 at {j}");
+            }
+            if r.weak < 0.0 {
+                assert_eq!(v, V, "ρ_W < 0 at {j}");
+            }
+        }
+        assert_eq!(sig.at(0), ev.robustness(root).unwrap());
     }
 
     #[test]
