@@ -13,6 +13,9 @@ use mtlc::semantics::{Evaluator, Samples};
 
 const N: usize = 1_000_000;
 const RUNS: usize = 7;
+/// Evaluations per timed run: the kernel's CPU-time counter advances in scheduler ticks (about
+/// 4 ms), so one run times several evaluations and reports the mean.
+const REPS: usize = 5;
 
 fn trace() -> Samples {
     let mut state: u64 = 0x2545_F491_4F6C_DD1D;
@@ -73,17 +76,20 @@ fn cpu_ns() -> Option<u64> {
     text.split_whitespace().next()?.parse().ok()
 }
 
-/// Median over `RUNS` runs of (on-CPU ms, wall ms).
+/// Median over `RUNS` runs of (on-CPU ms, wall ms) per evaluation, each run timing `REPS`
+/// evaluations.
 fn median_ms(mut run: impl FnMut()) -> (f64, f64) {
     let mut cpu = Vec::with_capacity(RUNS);
     let mut wall = Vec::with_capacity(RUNS);
     for _ in 0..RUNS {
         let c0 = cpu_ns();
         let t = Instant::now();
-        run();
-        let w = t.elapsed().as_secs_f64() * 1e3;
+        for _ in 0..REPS {
+            run();
+        }
+        let w = t.elapsed().as_secs_f64() * 1e3 / REPS as f64;
         let c = match (c0, cpu_ns()) {
-            (Some(a), Some(b)) => (b - a) as f64 / 1e6,
+            (Some(a), Some(b)) => (b - a) as f64 / 1e6 / REPS as f64,
             _ => w,
         };
         cpu.push(c);
@@ -130,7 +136,7 @@ fn main() {
 
     let ev = Evaluator::new(&b.f, &[], &s);
     println!(
-        "trace: {N} samples, median of {RUNS} runs, one thread; ms = on-CPU time (wall in parentheses)"
+        "trace: {N} samples, median of {RUNS} runs of {REPS} evaluations, one thread; ms = on-CPU time per evaluation (wall in parentheses)"
     );
     println!();
     println!(

@@ -263,15 +263,7 @@ fn window_by<T: Value>(
     };
     let Some(hi) = hi else {
         let mut out = pool.copy_of(sig);
-        for i in (0..last).rev() {
-            out[i] = op(out[i], out[i + 1]);
-        }
-        let lo = lo.min(last);
-        if lo > 0 {
-            for j in 0..n {
-                out[j] = out[(j + lo).min(last)];
-            }
-        }
+        suffix_in_place(&mut out, lo, op);
         return out;
     };
     let hi = hi.min(last);
@@ -318,6 +310,22 @@ fn window_by<T: Value>(
         c0 = c1;
     }
     out
+}
+
+/// The unbounded window [j+lo, ∞) in place: a backward suffix scan, then a shift by `lo`.
+fn suffix_in_place<T: Copy>(v: &mut [T], lo: usize, op: impl Fn(T, T) -> T) {
+    let Some(last) = v.len().checked_sub(1) else {
+        return;
+    };
+    for i in (0..last).rev() {
+        v[i] = op(v[i], v[i + 1]);
+    }
+    let lo = lo.min(last);
+    if lo > 0 {
+        for j in 0..v.len() {
+            v[j] = v[(j + lo).min(last)];
+        }
+    }
 }
 
 /// φ₁ U_I φ₂ over two signals of equal length (each with its trailing constant).
@@ -581,9 +589,22 @@ impl<'a> Evaluator<'a> {
                         Bound::Unbounded => 0,
                     };
                     let strong = window_of(&k.strong, *interval, max, &mut pool);
-                    let kw = k.weak_from(split, &mut pool);
-                    let weak = window_of(&kw, *interval, max, &mut pool);
-                    pool.give(kw);
+                    let mut kw = k.weak_from(split, &mut pool);
+                    let weak = match (interval.hi, max) {
+                        (Bound::Unbounded, true) => {
+                            suffix_in_place(&mut kw, interval.lo as usize, fmax);
+                            kw
+                        }
+                        (Bound::Unbounded, false) => {
+                            suffix_in_place(&mut kw, interval.lo as usize, fmin);
+                            kw
+                        }
+                        (Bound::Finite(_), _) => {
+                            let weak = window_of(&kw, *interval, max, &mut pool);
+                            pool.give(kw);
+                            weak
+                        }
+                    };
                     Rob {
                         strong,
                         split,
