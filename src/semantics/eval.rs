@@ -13,7 +13,10 @@
 //! (−ρ_W, −ρ_S), ∧/∨/F/G/U act componentwise.
 //!
 //! Cost: one pass per node; `F`/`G` use a van Herk/Gil-Werman sliding-window extremum (block
-//! prefix/suffix extrema, branch-free), so time is O(H) whatever the interval width.
+//! prefix/suffix extrema, branch-free, cache-blocked in chunks), so time is O(H) whatever the
+//! interval width. The robustness pair is fused: ρ_S and ρ_W are separate `f64` signals and ρ_W
+//! is kept only from the index on where it can differ from ρ_S (the private `Rob` type), so
+//! bounded operators compute ρ_W over a short tail only.
 //! Bounded until uses the identity φ₁ U_[a,b] φ₂ = (min over [j, j+a) of φ₁) ∧ (F_[0,b−a] φ₂ ∧
 //! φ₁ U φ₂)(j + a), exact in both the Boolean and the robustness semantics, with the unbounded
 //! until computed by the backward recursion U(j) = φ₂(j) ∨ (φ₁(j) ∧ U(j+1)). A child's signal
