@@ -135,9 +135,8 @@ fn main() {
     cases.push(("F[0,1000](x>0)", f1000));
 
     let ev = Evaluator::new(&b.f, &[], &s);
-    println!(
-        "trace: {N} samples, median of {RUNS} runs of {REPS} evaluations, one thread; ms = on-CPU time per evaluation (wall in parentheses)"
-    );
+    println!("trace: {N} samples, median of {RUNS} runs of {REPS} evaluations, one thread;");
+    println!("ms = on-CPU time per evaluation (wall in parentheses)");
     println!();
     println!(
         "| formula | Boolean ms | Boolean Msamples/s | robustness pair ms | robustness Msamples/s |"
