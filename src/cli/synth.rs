@@ -19,9 +19,10 @@ use super::emit::{Loaded, ModelArgs, load, report};
 use super::{Exit, Renderer};
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::ModelId;
+use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
-    self, DEFAULT_MARGIN, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner,
+    self, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner,
     SimulationReport, SolveVerdict, SolverKind, SynthOptions,
 };
 
@@ -79,8 +80,8 @@ pub struct SynthArgs {
     /// Wall-clock limit of each solve, in seconds.
     #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS)]
     pub time_limit: f64,
-    /// Plan against distance and linear comparison atoms tightened by this margin.
-    #[arg(long, default_value_t = DEFAULT_MARGIN)]
+    /// Relative margin by which planned predicates are tightened (`EncodeOptions::margin`).
+    #[arg(long, default_value_t = PLAN_MARGIN)]
     pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
     #[arg(long)]
@@ -147,7 +148,10 @@ pub(super) fn run(
         Err(e) => return Ok(e),
     };
     let opts = SynthOptions {
-        encode: a.model.encode_options(),
+        encode: EncodeOptions {
+            margin: a.margin,
+            ..a.model.encode_options()
+        },
         solver: match a.solver {
             SolverArg::Bnb => SolverKind::Bnb,
             SolverArg::Highs => SolverKind::Highs,
@@ -155,7 +159,6 @@ pub(super) fn run(
         rel_gap: a.gap,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
         horizon: a.model.horizon,
-        margin: a.margin,
     };
     if a.simulate {
         closed_loop(a, &loaded, opts, r, out, err)

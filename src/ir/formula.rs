@@ -256,11 +256,6 @@ impl Formulas {
         &self.atoms
     }
 
-    /// All atoms, mutably (their kinds may be adjusted; the arena's shape stays).
-    pub fn atoms_mut(&mut self) -> &mut [Atom] {
-        &mut self.atoms
-    }
-
     /// The direct children of node `id`, in order.
     pub fn children(&self, id: FormulaId) -> Vec<FormulaId> {
         match self.kind(id) {

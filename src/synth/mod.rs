@@ -41,9 +41,6 @@ pub const DEFAULT_TIME_LIMIT_SECS: f64 = 20.0;
 /// counts as weakly satisfying the spec (solvers meet constraints only to their tolerance, so
 /// a plan on a region's boundary can miss it by 1e-12).
 pub const CHECK_TOL: f64 = 1e-6;
-/// Default planning margin: distance and linear comparison atoms are tightened by this much
-/// before encoding (see [`tightened`]).
-pub const DEFAULT_MARGIN: f64 = 1e-6;
 /// Default number of facets of the polyhedral distance approximation.
 pub const DEFAULT_FACETS: u32 = 16;
 
@@ -60,8 +57,6 @@ pub struct SynthOptions {
     pub time_limit: Option<Duration>,
     /// Horizon N; `None` takes the mission's `N` parameter.
     pub horizon: Option<u32>,
-    /// Planning margin ε ≥ 0 of [`tightened`] (0 plans against the atoms as written).
-    pub margin: f64,
 }
 
 impl Default for SynthOptions {
@@ -78,38 +73,8 @@ impl Default for SynthOptions {
             rel_gap: DEFAULT_REL_GAP,
             time_limit: Some(Duration::from_secs_f64(DEFAULT_TIME_LIMIT_SECS)),
             horizon: None,
-            margin: DEFAULT_MARGIN,
         }
     }
-}
-
-/// `analysed` with its distance and linear comparison atoms tightened by `margin`:
-/// `dist ≤ d` becomes `dist ≤ d − ε`, `dist ≥ d` becomes `dist ≥ d + ε`, and `c·s ≤ r` becomes
-/// `c·s ≤ r − ε‖c‖₂` (alike for `≥`). Solvers meet rows only to a tolerance, so a plan on the
-/// boundary of `dist ≤ η` can miss it by 1e-12 in exact arithmetic — and the simulator's exact
-/// service test would then not reset the explorer. Region membership is left as written (a
-/// region atom may occur under both polarities). Plans are re-checked against the exact atoms.
-pub fn tightened(analysed: &Analysed, margin: f64) -> Analysed {
-    use crate::ir::{AtomKind, Cmp};
-    let mut out = analysed.clone();
-    if margin <= 0.0 {
-        return out;
-    }
-    let shift = |cmp: Cmp| match cmp {
-        Cmp::Lt | Cmp::Le => -margin,
-        Cmp::Gt | Cmp::Ge => margin,
-    };
-    for atom in out.mission.formulas.atoms_mut() {
-        match &mut atom.kind {
-            AtomKind::Dist { cmp, bound, .. } => *bound = (*bound + shift(*cmp)).max(0.0),
-            AtomKind::Linear { terms, cmp, rhs } => {
-                let norm = terms.iter().map(|(_, c)| c * c).sum::<f64>().sqrt();
-                *rhs += shift(*cmp) * norm;
-            }
-            AtomKind::InRegion { .. } => {}
-        }
-    }
-    out
 }
 
 /// An open-loop plan: the relay's inputs, states and outputs over the horizon.
@@ -390,8 +355,7 @@ pub fn plan_once(
         })?;
     let n = horizon(m, opts)?;
     let at = initial_state(analysed, n)?;
-    let tight = tightened(analysed, opts.margin);
-    let enc = match encode_at(&tight, spec, &at, n, &opts.encode) {
+    let enc = match encode_at(analysed, spec, &at, n, &opts.encode) {
         Ok(e) => e,
         Err(d) if d.iter().all(|x| x.code == codes::E0405_VIOLATED) && !d.is_empty() => {
             return Ok(PlanReport {

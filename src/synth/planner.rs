@@ -14,7 +14,7 @@ use nalgebra::DVector;
 
 use super::solver::Verdict;
 use super::{
-    EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace, solve_model, tightened,
+    EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace, solve_model,
 };
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
@@ -25,7 +25,6 @@ use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
 /// Plans the relay with the encoder and the chosen solver.
 pub struct MissionPlanner<'a> {
     analysed: &'a Analysed,
-    tight: Analysed,
     spec: SpecId,
     opts: SynthOptions,
 }
@@ -35,7 +34,6 @@ impl<'a> MissionPlanner<'a> {
     pub fn new(analysed: &'a Analysed, spec: SpecId, opts: SynthOptions) -> Self {
         Self {
             analysed,
-            tight: tightened(analysed, opts.margin),
             spec,
             opts,
         }
@@ -94,7 +92,7 @@ impl sim::Planner for MissionPlanner<'_> {
             history,
             estimates: req.predicted.to_vec(),
         };
-        let enc = encode_at(&self.tight, self.spec, &at, req.horizon, &self.opts.encode)
+        let enc = encode_at(&self.analysed, self.spec, &at, req.horizon, &self.opts.encode)
             .map_err(|d| encode_failure(mission, &d))?;
         let solved = solve_model(&enc.model, &self.opts, None);
         let stats = SolveStats {

@@ -1,0 +1,96 @@
+//! The shipped specs solved with HiGHS (feature `highs`): every spec's first receding-horizon
+//! model at its mission horizon (N = 20 for the paper) yields a plan that weakly satisfies the
+//! spec under the independent semantics, and the Scenario I model read back from mtlc's LP and
+//! MPS files has the in-memory optimum.
+#![cfg(feature = "highs")]
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use mtlc::analysis::{Analysed, analyse};
+use mtlc::highs::{self, HighsOptions, HighsStatus};
+use mtlc::ir::SpecId;
+use mtlc::milp::{lp, mps};
+use mtlc::synth::{SolverKind, SynthOptions, encode_initial, plan_once};
+
+fn analysed(path: &str) -> Analysed {
+    let src = std::fs::read_to_string(path).unwrap();
+    let lowered = mtlc::cli::front(&src).unwrap_or_else(|d| panic!("{d:?}"));
+    analyse(lowered.mission).unwrap_or_else(|d| panic!("{d:?}"))
+}
+
+/// HiGHS stopping at its first plan: a relative gap of 1 accepts any incumbent, since the
+/// relaxation bound of these big-M models is 0.
+fn first_plan() -> SynthOptions {
+    SynthOptions {
+        solver: SolverKind::Highs,
+        rel_gap: 1.0,
+        time_limit: Some(Duration::from_secs(300)),
+        ..SynthOptions::default()
+    }
+}
+
+#[test]
+fn every_shipped_spec_has_a_weakly_satisfying_plan() {
+    for file in [
+        "specs/paper.mtl",
+        "specs/reach_avoid.mtl",
+        "specs/patrol.mtl",
+    ] {
+        let a = analysed(file);
+        for (i, spec) in a.mission.specs.iter().enumerate() {
+            let report = plan_once(&a, SpecId::from_index(i), &first_plan())
+                .unwrap_or_else(|d| panic!("{file} `{}`: {d:?}", spec.name.value));
+            let plan = report.plan.unwrap_or_else(|| {
+                panic!(
+                    "{file} `{}`: no plan ({})",
+                    spec.name.value, report.solve.status
+                )
+            });
+            assert!(
+                plan.check.verdict.weak(),
+                "{file} `{}`: the plan is not weakly satisfying: {}",
+                spec.name.value,
+                plan.check.verdict.as_str()
+            );
+        }
+    }
+}
+
+fn temp_file(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("mtlc-highs-specs-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn scenario_one_lp_and_mps_read_back_with_the_same_optimum() {
+    let a = analysed("specs/paper.mtl");
+    let spec = SpecId::from_index(0);
+    // N = 10 keeps the three exact solves to seconds; the file formats do not depend on N.
+    let opts = SynthOptions {
+        horizon: Some(10),
+        ..SynthOptions::default()
+    };
+    let model = encode_initial(&a, spec, &opts).unwrap().model;
+    let exact = HighsOptions {
+        mip_rel_gap: Some(1e-9),
+        ..HighsOptions::default()
+    };
+    let memory = highs::solve(&model, &exact).unwrap();
+    assert_eq!(memory.status, HighsStatus::Optimal);
+    let optimum = memory.objective.unwrap();
+    for (name, text) in [
+        ("s1.lp", lp::to_lp(&model).unwrap()),
+        ("s1.mps", mps::to_mps(&model, "s1_phi1").unwrap()),
+    ] {
+        let path = temp_file(name);
+        std::fs::write(&path, text).unwrap();
+        let read = highs::solve_file(&path, &exact).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(read.status, HighsStatus::Optimal, "{name}");
+        let got = read.objective.unwrap();
+        assert!(
+            (got - optimum).abs() <= 1e-6 * optimum.abs().max(1.0),
+            "{name}: {got} vs {optimum}"
+        );
+    }
+}
