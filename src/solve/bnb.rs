@@ -11,7 +11,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
 
-use crate::solve::heuristics::{Incumbent, polish};
+use crate::solve::heuristics::{DiveBudget, Incumbent, fix_and_propagate, polish};
 use crate::solve::presolve::Propagator;
 use crate::solve::relaxation::{RelaxStatus, Relaxation};
 use crate::solve::settings::{Branching, NodeSelection, Settings};
@@ -21,6 +21,13 @@ use crate::solve::status::Status;
 /// big-M models a 1 commits a position to a region and propagation fixes its neighbours, while
 /// a string of 0s only postpones the visit until the dive is infeasible.
 const DIVE_UP_FROM: f64 = 0.1;
+
+/// Budget of the fix-and-propagate dive at the root.
+const ROOT_DIVE: DiveBudget = DiveBudget {
+    solves: 400,
+    propagations: 20_000,
+    up_from: DIVE_UP_FROM,
+};
 
 /// What the search works on besides the relaxation.
 #[derive(Clone, Debug)]
@@ -33,6 +40,9 @@ pub struct Problem<'a> {
     pub binaries: Vec<usize>,
     /// Bound propagation applied at every node, if any.
     pub propagator: Option<&'a Propagator>,
+    /// The binaries as (variable, time index) in the order the root fix-and-propagate dive
+    /// decides them (see [`crate::solve::heuristics::time_order`]); empty disables that dive.
+    pub order: Vec<(usize, u32)>,
 }
 
 /// Result of [`search`].
@@ -403,6 +413,14 @@ pub fn search<R: Relaxation>(
             ) {
                 s.offer(inc);
             }
+            if let Some(p) = problem.propagator.filter(|_| !problem.order.is_empty()) {
+                let (inc, used) =
+                    fix_and_propagate(relax, &lo, &hi, &problem.order, &out.x, p, ROOT_DIVE);
+                heuristic_solves += used;
+                if let Some(inc) = inc {
+                    s.offer(inc);
+                }
+            }
         }
         let f = v - v.floor();
         let down = Branched {
@@ -554,6 +572,7 @@ mod tests {
                     hi: vec![1.0; n],
                     binaries: (0..n).collect(),
                     propagator: None,
+                    order: Vec::new(),
                 };
                 let out = search(&mut k, &problem, &settings, None, Instant::now());
                 assert_eq!(out.status, Status::Optimal);
@@ -586,6 +605,7 @@ mod tests {
             hi: vec![1.0; 5],
             binaries: (0..5).collect(),
             propagator: None,
+            order: Vec::new(),
         };
         let out = search(&mut k, &problem, &settings, None, Instant::now());
         assert!(matches!(out.status, Status::NodeLimit { .. }));

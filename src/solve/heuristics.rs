@@ -1,11 +1,11 @@
-//! Primal heuristics: rounding with a fixed-binary polish solve, and the check of a
-//! caller-supplied start.
+//! Primal heuristics: rounding with a fixed-binary polish solve, a time-ordered
+//! fix-and-propagate dive with backtracking, and the check of a caller-supplied start.
 //!
 //! Consumes: a relaxation, root bounds and a point. Produces: an [`Incumbent`] when the binaries
-//! of the point, fixed, leave a feasible continuous problem. Diving is done by the search itself
-//! ([`crate::solve::settings::NodeSelection::BestBoundWithDives`]).
+//! of the point, fixed, leave a feasible continuous problem. Depth-first dives of the tree are
+//! done by the search itself ([`crate::solve::settings::NodeSelection::BestBoundWithDives`]).
 
-use crate::milp::{Model, Sense};
+use crate::milp::{Model, Sense, VarKind};
 use crate::solve::presolve::Propagator;
 use crate::solve::relaxation::{RelaxStatus, Relaxation};
 
@@ -93,4 +93,168 @@ pub fn is_feasible(model: &Model, x: &[f64], tol: f64) -> bool {
         norm <= t + tol * (1.0 + t.abs())
     });
     bounds && rows && cones
+}
+
+/// The time index of a binary from its encoder name (`z_a3n_t5` → 5, the last `_t<digits>`
+/// segment), `None` for names without one.
+fn time_of(name: &str) -> Option<u32> {
+    name.rsplit("_t").find_map(|seg| {
+        let digits: String = seg.chars().take_while(char::is_ascii_digit).collect();
+        let rest = &seg[digits.len()..];
+        (!digits.is_empty() && (rest.is_empty() || rest.starts_with('_')))
+            .then(|| digits.parse().ok())
+            .flatten()
+    })
+}
+
+/// The binaries of `model` as (index, time) sorted by time, then index: the order in which
+/// [`fix_and_propagate`] decides them. Binaries without a time index in their name come last.
+pub fn time_order(model: &Model) -> Vec<(usize, u32)> {
+    let mut order: Vec<(usize, u32)> = model
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.kind == VarKind::Binary)
+        .map(|(j, v)| (j, time_of(&v.name).unwrap_or(u32::MAX)))
+        .collect();
+    order.sort_by_key(|&(j, t)| (t, j));
+    order
+}
+
+/// Work limits and value choice of [`fix_and_propagate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiveBudget {
+    /// Relaxation solves (one after each time step's decisions).
+    pub solves: u64,
+    /// Propagation calls (one per decision).
+    pub propagations: u64,
+    /// A binary is tried at 1 first unless its relaxed value is below this.
+    pub up_from: f64,
+}
+
+/// One decision of the dive and the state before it.
+struct Decision {
+    k: usize,
+    value: f64,
+    flipped: bool,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    hint: Vec<f64>,
+}
+
+/// The value a dive tries first for a binary whose relaxed value is `v`: 1 unless `v` is
+/// below `up_from` (a 1 commits a visit and propagation fixes its neighbours).
+fn preferred(v: f64, up_from: f64) -> f64 {
+    if v >= up_from { 1.0 } else { 0.0 }
+}
+
+/// Fix-and-propagate: decides the binaries in `order` (time order, see [`time_order`]) one at
+/// a time, trying first the value suggested by the relaxed point `hint`, propagating the rows
+/// after each decision; after the last decision of each time step the relaxation is solved
+/// (its point becomes the new hint). An empty propagation or an infeasible relaxation flips
+/// the last decision; when both values failed the dive backtracks. Returns the incumbent and
+/// the relaxation solves used, `None` when the budget runs out first.
+pub fn fix_and_propagate<R: Relaxation>(
+    relax: &mut R,
+    root_lo: &[f64],
+    root_hi: &[f64],
+    order: &[(usize, u32)],
+    hint: &[f64],
+    propagator: &Propagator,
+    budget: DiveBudget,
+) -> (Option<Incumbent>, u64) {
+    let mut lo = root_lo.to_vec();
+    let mut hi = root_hi.to_vec();
+    let mut x = hint.to_vec();
+    let mut stack: Vec<Decision> = Vec::new();
+    let mut solves = 0u64;
+    let mut props = 0u64;
+    let mut k = 0usize;
+    let mut dirty = true;
+    let mut last_time: Option<u32> = None;
+    let apply = |j: usize, v: f64, lo: &mut Vec<f64>, hi: &mut Vec<f64>, props: &mut u64| {
+        lo[j] = v;
+        hi[j] = v;
+        *props += 1;
+        propagator.propagate(lo, hi, 20)
+    };
+    loop {
+        while k < order.len() && lo[order[k].0] >= hi[order[k].0] {
+            k += 1;
+        }
+        let next_time = order.get(k).map(|&(_, t)| t);
+        if dirty && (k == order.len() || next_time != last_time) {
+            if solves >= budget.solves {
+                return (None, solves);
+            }
+            solves += 1;
+            let out = relax.solve(&lo, &hi);
+            if out.status == RelaxStatus::Optimal {
+                dirty = false;
+                if k == order.len() {
+                    let mut point = out.x;
+                    for &(j, _) in order {
+                        point[j] = lo[j];
+                    }
+                    return (
+                        Some(Incumbent {
+                            x: point,
+                            objective: out.objective,
+                        }),
+                        solves,
+                    );
+                }
+                x = out.x;
+                continue;
+            }
+        } else {
+            let Some(&(j, t)) = order.get(k) else {
+                return (None, solves);
+            };
+            if props >= budget.propagations {
+                return (None, solves);
+            }
+            let value = preferred(x[j], budget.up_from);
+            stack.push(Decision {
+                k,
+                value,
+                flipped: false,
+                lo: lo.clone(),
+                hi: hi.clone(),
+                hint: x.clone(),
+            });
+            dirty = true;
+            last_time = Some(t);
+            if apply(j, value, &mut lo, &mut hi, &mut props) {
+                continue;
+            }
+        }
+        loop {
+            let Some(d) = stack.pop() else {
+                return (None, solves);
+            };
+            lo = d.lo;
+            hi = d.hi;
+            x = d.hint;
+            k = d.k;
+            if d.flipped || props >= budget.propagations {
+                continue;
+            }
+            let (j, t) = order[k];
+            let value = 1.0 - d.value;
+            stack.push(Decision {
+                k,
+                value,
+                flipped: true,
+                lo: lo.clone(),
+                hi: hi.clone(),
+                hint: x.clone(),
+            });
+            dirty = true;
+            last_time = Some(t);
+            if apply(j, value, &mut lo, &mut hi, &mut props) {
+                break;
+            }
+        }
+    }
 }

@@ -260,6 +260,7 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
             .filter(|&j| pre.model.vars[j].kind == VarKind::Binary)
             .collect(),
         propagator: settings.presolve.then_some(&propagator),
+        order: heuristics::time_order(&pre.model),
     };
 
     let mut heuristic_solves = 0;
