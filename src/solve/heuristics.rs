@@ -258,3 +258,17 @@ pub fn fix_and_propagate<R: Relaxation>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::time_of;
+
+    #[test]
+    fn time_index_is_the_last_t_segment() {
+        assert_eq!(time_of("z_a3n_t5"), Some(5));
+        assert_eq!(time_of("z_a12_t17"), Some(17));
+        assert_eq!(time_of("w_a1_t4_0"), Some(4));
+        assert_eq!(time_of("b_tx"), None);
+        assert_eq!(time_of("plain"), None);
+    }
+}
