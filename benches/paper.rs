@@ -13,7 +13,8 @@ use mtlc::analysis::analyse;
 use mtlc::ir::{ExplorerId, SignalRef, SpecId};
 use mtlc::milp::Model;
 use mtlc::milp::encode::{
-    DistanceEncoding, EncodeInput, EncodeOptions, Encoding, Norm, ObjectiveKind, encode,
+    DistanceEncoding, EncodeInput, EncodeOptions, Encoding, Norm, ObjectiveKind, PLAN_MARGIN,
+    encode,
 };
 use mtlc::semantics::atoms::{Samples, signals_of, truth};
 use mtlc::solve::{Outcome, Settings, Status, solve};
@@ -215,6 +216,7 @@ fn main() -> Result<(), String> {
                 objective: ObjectiveKind::InputNorm(Norm::L1),
                 distance: DistanceEncoding::Polyhedral(16),
                 encoding: Encoding::Standard,
+                margin: PLAN_MARGIN,
             },
         )];
         if cones {
@@ -224,6 +226,7 @@ fn main() -> Result<(), String> {
                     objective: ObjectiveKind::InputNorm(Norm::L2),
                     distance: DistanceEncoding::Cone,
                     encoding: Encoding::Standard,
+                    margin: PLAN_MARGIN,
                 },
             ));
         }
