@@ -3,7 +3,6 @@
 //!
 //! `cargo run --example check_spec -- specs/paper.mtl`
 
-use mtlc::analysis::analyse;
 use mtlc::ir::ExplorerId;
 
 fn main() -> Result<(), String> {
@@ -11,13 +10,12 @@ fn main() -> Result<(), String> {
         .nth(1)
         .unwrap_or_else(|| "specs/paper.mtl".to_owned());
     let src = std::fs::read_to_string(&path).map_err(|e| format!("cannot read `{path}`: {e}"))?;
-    let first_error = |d: mtlc::diag::Diagnostics| {
+    let analysed = mtlc::compile(&src).map_err(|d| {
         d.iter()
-            .next()
-            .map_or_else(String::new, |x| format!("{}: {}", x.code, x.message))
-    };
-    let lowered = mtlc::cli::front(&src).map_err(first_error)?;
-    let analysed = analyse(lowered.mission).map_err(first_error)?;
+            .map(|x| format!("{}: {}", x.code, x.message))
+            .collect::<Vec<_>>()
+            .join("\n")
+    })?;
     for (i, e) in analysed.mission.explorers.iter().enumerate() {
         let id = ExplorerId::from_index(i);
         let n = analysed.report.dwell_steps(id);

@@ -2,7 +2,6 @@
 //!
 //! `cargo run --example plan_once -- specs/reach_avoid.mtl`
 
-use mtlc::analysis::analyse;
 use mtlc::ir::SpecId;
 use mtlc::synth::{SynthOptions, plan_once};
 
@@ -11,18 +10,18 @@ fn main() -> Result<(), String> {
         .nth(1)
         .unwrap_or_else(|| "specs/patrol.mtl".to_owned());
     let src = std::fs::read_to_string(&path).map_err(|e| format!("cannot read `{path}`: {e}"))?;
-    let first_error = |d: mtlc::diag::Diagnostics| {
+    let messages = |d: mtlc::diag::Diagnostics| {
         d.iter()
-            .next()
-            .map_or_else(String::new, |x| format!("{}: {}", x.code, x.message))
+            .map(|x| format!("{}: {}", x.code, x.message))
+            .collect::<Vec<_>>()
+            .join("\n")
     };
-    let lowered = mtlc::cli::front(&src).map_err(first_error)?;
-    let analysed = analyse(lowered.mission).map_err(first_error)?;
+    let analysed = mtlc::compile(&src).map_err(messages)?;
     let opts = SynthOptions {
         horizon: Some(6),
         ..SynthOptions::default()
     };
-    let report = plan_once(&analysed, SpecId::from_index(0), &opts).map_err(first_error)?;
+    let report = plan_once(&analysed, SpecId::from_index(0), &opts).map_err(messages)?;
     print!("{}", report.render_text());
     Ok(())
 }

@@ -25,3 +25,12 @@ pub mod sim;
 pub mod solve;
 pub mod syntax;
 pub mod synth;
+
+/// Parses, lowers and analyses a mission: the pipeline up to [`analysis::Analysed`], which every
+/// later stage (trace checking, encoding, planning, simulation) starts from. Lowering warnings
+/// are dropped; use [`syntax::parse`], [`lower::lower`] and [`analysis::analyse`] to keep them.
+pub fn compile(src: &str) -> Result<analysis::Analysed, diag::Diagnostics> {
+    let ast = syntax::parse(src)?;
+    let lowered = lower::lower(&ast)?;
+    analysis::analyse(lowered.mission)
+}
