@@ -14,7 +14,7 @@ use mtlc::milp::{lp, mps};
 use mtlc::synth::{SolverKind, SynthOptions, encode_initial, plan_once};
 
 fn analysed(path: &str) -> Analysed {
-    let src = std::fs::read_to_string(path).unwrap();
+    let src = std::fs::read_to_string(path).expect("a shipped spec is readable");
     let lowered = mtlc::cli::front(&src).unwrap_or_else(|d| panic!("{d:?}"));
     analyse(lowered.mission).unwrap_or_else(|d| panic!("{d:?}"))
 }
@@ -70,24 +70,32 @@ fn scenario_one_lp_and_mps_read_back_with_the_same_optimum() {
         horizon: Some(10),
         ..SynthOptions::default()
     };
-    let model = encode_initial(&a, spec, &opts).unwrap().model;
+    let model = encode_initial(&a, spec, &opts)
+        .expect("Scenario I encodes")
+        .model;
     let exact = HighsOptions {
         mip_rel_gap: Some(1e-9),
         ..HighsOptions::default()
     };
-    let memory = highs::solve(&model, &exact).unwrap();
+    let memory = highs::solve(&model, &exact).expect("HiGHS solves the model");
     assert_eq!(memory.status, HighsStatus::Optimal);
-    let optimum = memory.objective.unwrap();
+    let optimum = memory.objective.expect("an optimum has a value");
     for (name, text) in [
-        ("s1.lp", lp::to_lp(&model).unwrap()),
-        ("s1.mps", mps::to_mps(&model, "s1_phi1").unwrap()),
+        (
+            "s1.lp",
+            lp::to_lp(&model).expect("a linear model has an LP form"),
+        ),
+        (
+            "s1.mps",
+            mps::to_mps(&model, "s1_phi1").expect("a linear model has an MPS form"),
+        ),
     ] {
         let path = temp_file(name);
-        std::fs::write(&path, text).unwrap();
-        let read = highs::solve_file(&path, &exact).unwrap();
+        std::fs::write(&path, text).expect("the temp dir is writable");
+        let read = highs::solve_file(&path, &exact).expect("HiGHS reads the file");
         let _ = std::fs::remove_file(&path);
         assert_eq!(read.status, HighsStatus::Optimal, "{name}");
-        let got = read.objective.unwrap();
+        let got = read.objective.expect("an optimum has a value");
         assert!(
             (got - optimum).abs() <= 1e-6 * optimum.abs().max(1.0),
             "{name}: {got} vs {optimum}"
