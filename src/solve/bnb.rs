@@ -66,6 +66,23 @@ pub struct SearchOutcome {
     pub failed_solves: u64,
 }
 
+impl SearchOutcome {
+    /// A search that ended without incumbent or bound (unbounded relaxation, numerical failure
+    /// at the root), with its counts `[nodes, heuristic_solves, inaccurate, failed]`.
+    fn unproven(status: Status, [nodes, heuristic_solves, inaccurate, failed]: [u64; 4]) -> Self {
+        Self {
+            status,
+            incumbent: None,
+            bound: f64::NEG_INFINITY,
+            nodes,
+            heuristic_solves,
+            time_to_first_incumbent: None,
+            inaccurate_solves: inaccurate,
+            failed_solves: failed,
+        }
+    }
+}
+
 /// An open node: the branching decisions from the root and the parent's bound.
 #[derive(Clone, Debug)]
 struct Node {
@@ -327,16 +344,10 @@ pub fn search<R: Relaxation>(
         match out.status {
             RelaxStatus::Infeasible => continue,
             RelaxStatus::Unbounded => {
-                return SearchOutcome {
-                    status: Status::Unbounded,
-                    incumbent: None,
-                    bound: f64::NEG_INFINITY,
-                    nodes,
-                    heuristic_solves,
-                    time_to_first_incumbent: None,
-                    inaccurate_solves: inaccurate,
-                    failed_solves: failed,
-                };
+                return SearchOutcome::unproven(
+                    Status::Unbounded,
+                    [nodes, heuristic_solves, inaccurate, failed],
+                );
             }
             RelaxStatus::Failed(what) => {
                 failed += 1;
@@ -350,16 +361,10 @@ pub fn search<R: Relaxation>(
                         open.push(up);
                     }
                     None if is_root && s.incumbent.is_none() => {
-                        return SearchOutcome {
-                            status: Status::NumericalTrouble { what },
-                            incumbent: None,
-                            bound: f64::NEG_INFINITY,
-                            nodes,
-                            heuristic_solves,
-                            time_to_first_incumbent: None,
-                            inaccurate_solves: inaccurate,
-                            failed_solves: failed,
-                        };
+                        return SearchOutcome::unproven(
+                            Status::NumericalTrouble { what },
+                            [nodes, heuristic_solves, inaccurate, failed],
+                        );
                     }
                     None => lost_bound = lost_bound.min(node.bound),
                 }

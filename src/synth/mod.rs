@@ -162,7 +162,8 @@ impl PlanReport {
     }
 }
 
-fn fmt_num(x: f64) -> String {
+/// A number at 4 decimals, infinities as `+inf`/`-inf` (the synth reports' one format).
+pub(crate) fn fmt_num(x: f64) -> String {
     if x.is_finite() {
         format!("{x:.4}")
     } else if x > 0.0 {

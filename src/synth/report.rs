@@ -15,6 +15,7 @@ use crate::semantics::check::check_samples;
 use crate::semantics::{Robustness, Verdict};
 use crate::sim::SimResult;
 
+use super::fmt_num;
 use super::history::samples_of;
 
 /// One explorer's closed-loop figures and the bounds they are compared with.
@@ -158,8 +159,8 @@ impl SimulationReport {
         let _ = writeln!(
             s,
             "robustness: [{}, {}]",
-            num(self.robustness.strong),
-            num(self.robustness.weak)
+            fmt_num(self.robustness.strong),
+            fmt_num(self.robustness.weak)
         );
         let _ = writeln!(
             s,
@@ -175,10 +176,10 @@ impl SimulationReport {
                 e.dwell_bound.map_or("-".to_owned(), |n| n.to_string()),
                 ok(e.gap_ok),
                 e.max_e1,
-                self.v_t.map_or("-".to_owned(), num),
+                self.v_t.map_or("-".to_owned(), fmt_num),
                 ok(e.e1_ok),
                 e.final_error,
-                e.lambda_rho_star.map_or("-".to_owned(), num),
+                e.lambda_rho_star.map_or("-".to_owned(), fmt_num),
                 ok(e.final_ok)
             );
         }
@@ -190,15 +191,5 @@ impl SimulationReport {
         let mut t = serde_json::to_string_pretty(self).unwrap_or_default();
         t.push('\n');
         t
-    }
-}
-
-fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:.4}")
-    } else if x > 0.0 {
-        "+inf".to_owned()
-    } else {
-        "-inf".to_owned()
     }
 }
