@@ -80,6 +80,16 @@ pub struct SynthArgs {
     /// Wall-clock limit of each solve, in seconds.
     #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS)]
     pub time_limit: f64,
+    /// Progress of the built-in solver on stderr: 1 a summary per solve, 2 also every improved
+    /// plan, 3 also every node.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=3))]
+    pub solver_log: u8,
+    /// Turn off the built-in solver's neighbourhood search (for comparisons).
+    #[arg(long)]
+    pub no_lns: bool,
+    /// Closed loop: start each solve cold instead of from the shifted previous plan.
+    #[arg(long, requires = "simulate")]
+    pub no_warm_start: bool,
     /// Relative margin by which planned predicates are tightened (`EncodeOptions::margin`).
     #[arg(long, default_value_t = PLAN_MARGIN)]
     pub margin: f64,
@@ -159,6 +169,9 @@ pub(super) fn run(
         rel_gap: a.gap,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
         horizon: a.model.horizon,
+        solver_log: a.solver_log,
+        lns: !a.no_lns,
+        warm_start: !a.no_warm_start,
     };
     if a.simulate {
         closed_loop(a, &loaded, opts, r, out, err)

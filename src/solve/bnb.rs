@@ -29,8 +29,20 @@ const ROOT_DIVE: DiveBudget = DiveBudget {
     up_from: DIVE_UP_FROM,
 };
 
+/// An improvement heuristic: a better incumbent than the given one (or the same) and the
+/// relaxations it solved.
+pub type Improve<'a> = &'a dyn Fn(Incumbent) -> (Incumbent, u64);
+
+/// Nodes the tree solves before the improvement heuristic runs: small searches (the paper's
+/// models up to N ≈ 10) finish within them and never pay for it.
+const IMPROVE_AFTER: u64 = 300;
+
+/// The improvement heuristic runs only while the relative gap is above this: a search this
+/// close to its bound gains more from the tree than from re-optimising the incumbent.
+const IMPROVE_GAP: f64 = 0.1;
+
 /// What the search works on besides the relaxation.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Problem<'a> {
     /// Lower bounds at the root.
     pub lo: Vec<f64>,
@@ -43,6 +55,9 @@ pub struct Problem<'a> {
     /// The binaries as (variable, time index) in the order the root fix-and-propagate dive
     /// decides them (see [`crate::solve::heuristics::time_order`]); empty disables that dive.
     pub order: Vec<(usize, u32)>,
+    /// Improvement heuristic, run once on the incumbent when the tree has solved
+    /// `IMPROVE_AFTER` (300) nodes and the gap is still above `IMPROVE_GAP` (10 %).
+    pub improve: Option<Improve<'a>>,
 }
 
 /// Result of [`search`].
@@ -290,6 +305,7 @@ pub fn search<R: Relaxation>(
     let mut inaccurate = 0u64;
     let mut failed = 0u64;
     let mut root_done = false;
+    let mut improved = false;
     let mut limit: Option<Status> = None;
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
@@ -315,6 +331,20 @@ pub fn search<R: Relaxation>(
         if limit.is_some() {
             open.push(node);
             break;
+        }
+        let stalled = s.incumbent.as_ref().is_some_and(|inc| {
+            inc.objective - global > IMPROVE_GAP * inc.objective.abs().max(1e-9)
+        });
+        if nodes >= IMPROVE_AFTER && stalled && !improved {
+            if let (Some(improve), Some(inc)) = (problem.improve, s.incumbent.clone()) {
+                improved = true;
+                let (better, used) = improve(inc);
+                heuristic_solves += used;
+                s.offer(better);
+                if node.bound >= s.cutoff() {
+                    continue;
+                }
+            }
         }
 
         let mut lo = problem.lo.clone();
@@ -418,7 +448,8 @@ pub fn search<R: Relaxation>(
             ) {
                 s.offer(inc);
             }
-            if let Some(p) = problem.propagator.filter(|_| !problem.order.is_empty()) {
+            let searching = s.incumbent.is_none() && !problem.order.is_empty();
+            if let Some(p) = problem.propagator.filter(|_| searching) {
                 let (inc, used) =
                     fix_and_propagate(relax, &lo, &hi, &problem.order, &out.x, p, ROOT_DIVE);
                 heuristic_solves += used;
@@ -578,6 +609,7 @@ mod tests {
                     binaries: (0..n).collect(),
                     propagator: None,
                     order: Vec::new(),
+                    improve: None,
                 };
                 let out = search(&mut k, &problem, &settings, None, Instant::now());
                 assert_eq!(out.status, Status::Optimal);
@@ -611,6 +643,7 @@ mod tests {
             binaries: (0..5).collect(),
             propagator: None,
             order: Vec::new(),
+            improve: None,
         };
         let out = search(&mut k, &problem, &settings, None, Instant::now());
         assert!(matches!(out.status, Status::NodeLimit { .. }));

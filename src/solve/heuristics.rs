@@ -95,16 +95,24 @@ pub fn is_feasible(model: &Model, x: &[f64], tol: f64) -> bool {
     bounds && rows && cones
 }
 
-/// The time index of a binary from its encoder name (`z_a3n_t5` → 5, the last `_t<digits>`
-/// segment), `None` for names without one.
-fn time_of(name: &str) -> Option<u32> {
-    name.rsplit("_t").find_map(|seg| {
-        let digits: String = seg.chars().take_while(char::is_ascii_digit).collect();
-        let rest = &seg[digits.len()..];
-        (!digits.is_empty() && (rest.is_empty() || rest.starts_with('_')))
-            .then(|| digits.parse().ok())
-            .flatten()
+/// Splits the time segment off an encoder name: `z_a3n_t5` → (`z_a3n`, 5), `w_a1_t4_0` →
+/// (`w_a1_0`, 4). The segment is the last `_t<digits>` followed by the end or `_`; `None` for
+/// names without one.
+pub fn split_time(name: &str) -> Option<(String, u32)> {
+    name.rmatch_indices("_t").find_map(|(at, _)| {
+        let tail = &name[at + 2..];
+        let digits = tail.len() - tail.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        let rest = &tail[digits..];
+        if digits == 0 || !(rest.is_empty() || rest.starts_with('_')) {
+            return None;
+        }
+        let t = tail[..digits].parse().ok()?;
+        Some((format!("{}{rest}", &name[..at]), t))
     })
+}
+
+fn time_of(name: &str) -> Option<u32> {
+    split_time(name).map(|(_, t)| t)
 }
 
 /// The binaries of `model` as (index, time) sorted by time, then index: the order in which
@@ -261,10 +269,12 @@ pub fn fix_and_propagate<R: Relaxation>(
 
 #[cfg(test)]
 mod tests {
-    use super::time_of;
+    use super::{split_time, time_of};
 
     #[test]
     fn time_index_is_the_last_t_segment() {
+        assert_eq!(split_time("w_a1_t4_0"), Some(("w_a1_0".to_owned(), 4)));
+        assert_eq!(split_time("z_t3_tx"), Some(("z_tx".to_owned(), 3)));
         assert_eq!(time_of("z_a3n_t5"), Some(5));
         assert_eq!(time_of("z_a12_t17"), Some(17));
         assert_eq!(time_of("w_a1_t4_0"), Some(4));

@@ -14,6 +14,7 @@ pub mod bnb;
 pub mod clarabel;
 pub mod fixtures;
 pub mod heuristics;
+pub mod lns;
 pub mod presolve;
 pub mod relaxation;
 pub mod settings;
@@ -26,7 +27,7 @@ pub use settings::{Branching, NodeSelection, Settings};
 pub use status::Status;
 
 use crate::diag::{Diagnostic, codes};
-use crate::milp::{LinExpr, Model, VarKind};
+use crate::milp::{LinExpr, Model, VarId, VarKind};
 use heuristics::{Incumbent, is_feasible, objective_value, polish};
 use presolve::{PresolveStats, Presolved, Propagator};
 use relaxation::{RelaxStatus, Relaxation};
@@ -253,6 +254,10 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
         }
     };
     let propagator = Propagator::new(&pre.model);
+    let order = heuristics::time_order(&pre.model);
+    let deadline = settings.time_limit.and_then(|t| started.checked_add(t));
+    let improve =
+        |inc: Incumbent| lns::improve(&pre.model, &order, inc, settings, lns::DEFAULT, deadline);
     let problem = bnb::Problem {
         lo: pre.model.vars.iter().map(|v| v.lo).collect(),
         hi: pre.model.vars.iter().map(|v| v.hi).collect(),
@@ -260,7 +265,10 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
             .filter(|&j| pre.model.vars[j].kind == VarKind::Binary)
             .collect(),
         propagator: settings.presolve.then_some(&propagator),
-        order: heuristics::time_order(&pre.model),
+        order: order.clone(),
+        improve: settings
+            .lns
+            .then_some(&improve as &dyn Fn(Incumbent) -> (Incumbent, u64)),
     };
 
     let mut heuristic_solves = 0;
@@ -312,6 +320,37 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
         inaccurate_solves: out.inaccurate_solves,
         failed_solves: out.failed_solves,
     }
+}
+
+/// Node limit of [`complete`]: with the inputs held the binaries are mostly implied, so a
+/// completion that needs more than a few nodes is not worth its time.
+const COMPLETE_NODES: u64 = 20;
+
+/// Completes a partial point into a feasible point of `model`, for use as the start of
+/// [`solve`]: the variables in `fixed` are held at their values (clamped into their bounds)
+/// and a short search (at most 20 nodes, within `settings`' time limit) finds the rest.
+/// `None` when the held values leave no feasible point or the search found none. In the closed
+/// loop `fixed` is the shifted previous plan's inputs.
+pub fn complete(model: &Model, fixed: &[(VarId, f64)], settings: &Settings) -> Option<Vec<f64>> {
+    let mut held = model.clone();
+    for &(v, value) in fixed {
+        let var = held.vars.get_mut(v.index())?;
+        let value = value.clamp(var.lo, var.hi);
+        if !value.is_finite() {
+            return None;
+        }
+        var.lo = value;
+        var.hi = value;
+    }
+    let short = Settings {
+        node_limit: COMPLETE_NODES,
+        rel_gap: 1.0,
+        lns: false,
+        verbosity: 0,
+        ..settings.clone()
+    };
+    let out = solve(&held, &short, None);
+    out.status.has_incumbent().then_some(out.x).flatten()
 }
 
 /// Re-solves the continuous part at `settings.final_tol` with the incumbent's binaries fixed;

@@ -57,6 +57,9 @@ pub struct Settings {
     /// Bound propagation on the binaries at every node (fixes binaries the branching
     /// decisions imply). Default `true`.
     pub node_propagation: bool,
+    /// Large neighbourhood search over time windows after the root heuristics found an
+    /// incumbent ([`crate::solve::lns`]). Default `true`.
+    pub lns: bool,
     /// Progress lines on stderr: 0 silent, 1 a summary, 2 one line per improved incumbent,
     /// 3 one line per node. Default `0`.
     pub verbosity: u8,
@@ -77,6 +80,7 @@ impl Default for Settings {
             max_ipm_iterations: 100,
             presolve: true,
             node_propagation: true,
+            lns: true,
             verbosity: 0,
         }
     }

@@ -57,6 +57,12 @@ pub struct SynthOptions {
     pub time_limit: Option<Duration>,
     /// Horizon N; `None` takes the mission's `N` parameter.
     pub horizon: Option<u32>,
+    /// Progress lines of the built-in solver on stderr (`Settings::verbosity`).
+    pub solver_log: u8,
+    /// The built-in solver's neighbourhood search (`Settings::lns`).
+    pub lns: bool,
+    /// Closed loop: seed each built-in solve with the completed shifted previous plan.
+    pub warm_start: bool,
 }
 
 impl Default for SynthOptions {
@@ -73,6 +79,9 @@ impl Default for SynthOptions {
             rel_gap: DEFAULT_REL_GAP,
             time_limit: Some(Duration::from_secs_f64(DEFAULT_TIME_LIMIT_SECS)),
             horizon: None,
+            solver_log: 0,
+            lns: true,
+            warm_start: true,
         }
     }
 }

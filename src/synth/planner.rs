@@ -5,20 +5,25 @@
 //! `[φ]^ℓ₀` with the solve's statistics — or [`PlanFailure`]s naming the solver status and, when
 //! the encoder finds one, the conjunct of φ that the history already violates.
 //!
-//! Warm start: the request's shifted previous plan fixes only the inputs; completing it to a
-//! full point would need every literal and epigraph variable, so the solver is started cold
-//! (`None`). Each solve is therefore independent of the previous plan, which also keeps runs
-//! deterministic.
+//! Warm start: the request's shifted previous plan gives the inputs of the first steps; the
+//! built-in solver's [`crate::solve::complete`] holds them and finds the tail's inputs, the
+//! literals and the epigraph variables, and the result seeds the solve's incumbent (the
+//! fix-and-propagate dive is then skipped and the neighbourhood search starts from it). When
+//! the shifted plan cannot be completed — a reset moved an explorer's estimate, or a new
+//! obligation enters the horizon — the solve starts cold. Both steps are deterministic.
 
 use nalgebra::DVector;
 
-use super::solver::Verdict;
+use super::solver::{SolverKind, Verdict};
 use super::{EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace, solve_model};
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
+use crate::milp::VarId;
+use crate::milp::encode::Encoded;
 use crate::semantics::progress::formula_text;
 use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
+use crate::solve::{self, Settings};
 
 /// Plans the relay with the encoder and the chosen solver.
 pub struct MissionPlanner<'a> {
@@ -36,6 +41,22 @@ impl<'a> MissionPlanner<'a> {
             opts,
         }
     }
+}
+
+/// The shifted previous plan completed into a start point of `enc.model` (see the module
+/// docs).
+fn warm_start(enc: &Encoded, shifted: &[DVector<f64>], opts: &SynthOptions) -> Option<Vec<f64>> {
+    let fixed: Vec<(VarId, f64)> = enc
+        .u
+        .iter()
+        .zip(shifted)
+        .flat_map(|(vars, u)| vars.iter().copied().zip(u.iter().copied()))
+        .collect();
+    let settings = Settings {
+        time_limit: opts.time_limit,
+        ..Settings::default()
+    };
+    solve::complete(&enc.model, &fixed, &settings)
 }
 
 fn first_message(d: &Diagnostics) -> String {
@@ -98,7 +119,13 @@ impl sim::Planner for MissionPlanner<'_> {
             &self.opts.encode,
         )
         .map_err(|d| encode_failure(mission, &d))?;
-        let solved = solve_model(&enc.model, &self.opts, None);
+        let start = match (req.warm_start, self.opts.solver) {
+            (Some(shifted), SolverKind::Bnb) if self.opts.warm_start => {
+                warm_start(&enc, shifted, &self.opts)
+            }
+            _ => None,
+        };
+        let solved = solve_model(&enc.model, &self.opts, start.as_deref());
         let stats = SolveStats {
             status: solved.status.clone(),
             objective: solved.objective,

@@ -129,6 +129,8 @@ fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solve
     let settings = Settings {
         rel_gap: opts.rel_gap,
         time_limit: opts.time_limit,
+        verbosity: opts.solver_log,
+        lns: opts.lns,
         ..Settings::default()
     };
     let out = solve::solve(model, &settings, start);

@@ -1,0 +1,274 @@
+//! Large neighbourhood search over time windows: the improvement heuristic of the search.
+//!
+//! Consumes: the presolved model, its binaries in time order
+//! ([`crate::solve::heuristics::time_order`]), an incumbent and the search's [`Settings`].
+//! Produces: the best incumbent found (the given one when nothing improved) and the number of
+//! relaxations solved.
+//!
+//! A neighbourhood frees the binaries of a window of consecutive time steps and fixes every
+//! other binary to its value in the incumbent. The sub-model goes through the whole solver —
+//! presolve substitutes the fixed binaries out and propagation fixes most of the window, so
+//! its relaxations are small — with a node limit and the incumbent as start. Windows sweep the
+//! horizon from the first step, then each predicate's binaries are freed over the whole
+//! horizon (which moves one explorer's visits); sweeps repeat while one of them improved the
+//! incumbent.
+//!
+//! Why: with big-M predicates the root bound of the relay models is near 0, so the tree cannot
+//! prune and a first incumbent from the dive is rarely improved by branching. Re-optimising
+//! the schedule a few steps at a time, with the rest of the plan held, is what the planning
+//! problem is made of: which visit happens when. Node limits, not the clock, bound every
+//! sub-solve, so the result is deterministic unless the caller's time limit cuts a sweep short.
+
+use std::time::Instant;
+
+use crate::milp::Model;
+use crate::solve::Settings;
+use crate::solve::heuristics::{Incumbent, objective_value, split_time};
+
+/// Shape and work limits of the neighbourhoods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Neighbourhoods {
+    /// Time steps freed per neighbourhood.
+    pub window: u32,
+    /// Steps between the starts of consecutive windows.
+    pub stride: u32,
+    /// Node limit of each sub-solve.
+    pub nodes: u64,
+    /// Maximum number of sweeps over the horizon.
+    pub sweeps: u32,
+}
+
+/// The neighbourhoods the search uses (chosen on the paper's Scenario I and II models at
+/// N = 20, see `docs/solver.md`).
+pub const DEFAULT: Neighbourhoods = Neighbourhoods {
+    window: 4,
+    stride: 2,
+    nodes: 40,
+    sweeps: 20,
+};
+
+/// The binaries of `model` grouped by predicate: the name without its time segment
+/// (`z_a3n_t5` → `z_a3n`), groups in order of first appearance.
+fn predicate_groups(model: &Model, order: &[(usize, u32)]) -> Vec<Vec<usize>> {
+    let mut stems: Vec<(String, Vec<usize>)> = Vec::new();
+    let mut sorted: Vec<usize> = order.iter().map(|&(j, _)| j).collect();
+    sorted.sort_unstable();
+    for j in sorted {
+        let name = &model.vars[j].name;
+        let stem = split_time(name).map_or_else(|| name.clone(), |(stem, _)| stem);
+        match stems.iter_mut().find(|(s, _)| *s == stem) {
+            Some((_, g)) => g.push(j),
+            None => stems.push((stem, vec![j])),
+        }
+    }
+    stems.into_iter().map(|(_, g)| g).collect()
+}
+
+/// The free sets of one sweep: windows of `hood.window` steps every `hood.stride` steps, then
+/// each predicate's binaries over the whole horizon (when there is more than one predicate).
+/// Pairs of predicates were tried on the paper's models: they cost four times as much and
+/// found nothing the single ones did not.
+pub fn free_sets(model: &Model, order: &[(usize, u32)], hood: Neighbourhoods) -> Vec<Vec<usize>> {
+    let mut sets = Vec::new();
+    let last = order
+        .iter()
+        .map(|&(_, t)| t)
+        .filter(|&t| t != u32::MAX)
+        .max();
+    if let Some(last) = last {
+        let window = hood.window.max(1);
+        let mut from = 0u32;
+        loop {
+            let to = from.saturating_add(window);
+            sets.push(
+                order
+                    .iter()
+                    .filter(|&&(_, t)| t >= from && t < to)
+                    .map(|&(j, _)| j)
+                    .collect(),
+            );
+            if to > last {
+                break;
+            }
+            from += hood.stride.max(1);
+        }
+    }
+    let groups = predicate_groups(model, order);
+    if groups.len() > 1 {
+        sets.extend(groups);
+    }
+    sets.retain(|s: &Vec<usize>| !s.is_empty());
+    sets
+}
+
+/// Improves `inc` (a feasible point of `model`) by sweeping the neighbourhoods of
+/// [`free_sets`]; `order` lists the binaries with their time steps. Stops at `deadline`.
+pub fn improve(
+    model: &Model,
+    order: &[(usize, u32)],
+    inc: Incumbent,
+    settings: &Settings,
+    hood: Neighbourhoods,
+    deadline: Option<Instant>,
+) -> (Incumbent, u64) {
+    let sets = free_sets(model, order, hood);
+    let mut best = inc;
+    let mut solves = 0u64;
+    let mut free = vec![false; model.vars.len()];
+    'sweeps: for _ in 0..hood.sweeps {
+        let mut improved = false;
+        for (k, set) in sets.iter().enumerate() {
+            let remaining = match deadline {
+                Some(d) => match d.checked_duration_since(Instant::now()) {
+                    Some(r) if !r.is_zero() => Some(r),
+                    _ => break 'sweeps,
+                },
+                None => None,
+            };
+            for &j in set {
+                free[j] = true;
+            }
+            let mut sub = model.clone();
+            for &(j, _) in order {
+                if !free[j] {
+                    let v = best.x[j].round();
+                    sub.vars[j].lo = v;
+                    sub.vars[j].hi = v;
+                }
+            }
+            for &j in set {
+                free[j] = false;
+            }
+            let sub_settings = Settings {
+                node_limit: hood.nodes,
+                time_limit: remaining,
+                lns: false,
+                verbosity: 0,
+                ..settings.clone()
+            };
+            let out = super::solve(&sub, &sub_settings, Some(&best.x));
+            solves += out.nodes + out.heuristic_solves;
+            if let Some(x) = out.x {
+                let objective = objective_value(model, &x);
+                if objective < best.objective - settings.abs_gap.max(1e-9 * best.objective.abs()) {
+                    if settings.verbosity >= 2 {
+                        eprintln!(
+                            "lns: neighbourhood {k} ({} binaries) improves to {objective:.6} ({} nodes)",
+                            set.len(),
+                            out.nodes
+                        );
+                    }
+                    best = Incumbent { x, objective };
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    (best, solves)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::milp::{LinExpr, Role, RowOrigin, Sense, VarId, VarKind};
+    use crate::solve::heuristics::{is_feasible, time_order};
+
+    const STEPS: usize = 6;
+
+    fn origin() -> RowOrigin {
+        RowOrigin {
+            role: Role::Window,
+            node: None,
+            time: None,
+        }
+    }
+
+    /// Two predicates over six steps: `a0` holds at least twice, `a1` at least once, never
+    /// both at one step; holding costs `cost[p][t]`.
+    fn schedule(cost: [[f64; STEPS]; 2]) -> Model {
+        let mut m = Model::new();
+        let z: Vec<Vec<VarId>> = (0..2)
+            .map(|p| {
+                (0..STEPS)
+                    .map(|t| m.add_var(format!("z_a{p}_t{t}"), VarKind::Binary, 0.0, 1.0))
+                    .collect()
+            })
+            .collect();
+        for (p, need) in [(0, 2.0), (1, 1.0)] {
+            let e = LinExpr::from_terms(z[p].iter().map(|&v| (v, -1.0)), 0.0);
+            m.add_row(format!("need_a{p}"), origin(), e, Sense::Le, -need);
+        }
+        for (t, (&a, &b)) in z[0].iter().zip(&z[1]).enumerate() {
+            let e = LinExpr::from_terms([(a, 1.0), (b, 1.0)], 0.0);
+            m.add_row(format!("one_t{t}"), origin(), e, Sense::Le, 1.0);
+        }
+        m.objective.linear = LinExpr::from_terms(
+            (0..2)
+                .flat_map(|p| (0..STEPS).map(move |t| (p, t)))
+                .map(|(p, t)| (z[p][t], cost[p][t])),
+            0.0,
+        );
+        m
+    }
+
+    fn brute(m: &Model) -> f64 {
+        let n = m.vars.len();
+        (0..1u32 << n)
+            .map(|bits| (0..n).map(|j| f64::from(bits >> j & 1)).collect::<Vec<_>>())
+            .filter(|x| is_feasible(m, x, 1e-9))
+            .map(|x| objective_value(m, &x))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn free_sets_cover_every_step_and_each_predicate() {
+        let m = schedule([[1.0; STEPS]; 2]);
+        let order = time_order(&m);
+        let sets = free_sets(&m, &order, DEFAULT);
+        let windows = &sets[..2];
+        assert_eq!(windows[0], vec![0, 6, 1, 7, 2, 8, 3, 9]);
+        assert_eq!(windows[1], vec![2, 8, 3, 9, 4, 10, 5, 11]);
+        assert_eq!(sets[2], (0..STEPS).collect::<Vec<_>>());
+        assert_eq!(sets[3], (STEPS..2 * STEPS).collect::<Vec<_>>());
+        assert_eq!(sets.len(), 4);
+    }
+
+    #[test]
+    fn a_poor_schedule_is_moved_to_the_optimum() {
+        let m = schedule([
+            [9.0, 8.0, 1.0, 7.0, 2.0, 6.0],
+            [5.0, 9.0, 3.0, 9.0, 1.0, 4.0],
+        ]);
+        let mut x = vec![0.0; 2 * STEPS];
+        x[0] = 1.0;
+        x[1] = 1.0;
+        x[STEPS + 3] = 1.0;
+        assert!(is_feasible(&m, &x, 1e-9));
+        let start = Incumbent {
+            objective: objective_value(&m, &x),
+            x,
+        };
+        let order = time_order(&m);
+        let (best, solves) = improve(
+            &m,
+            &order,
+            start.clone(),
+            &Settings::default(),
+            DEFAULT,
+            None,
+        );
+        assert!(solves > 0);
+        assert!(is_feasible(&m, &best.x, 1e-6));
+        assert!((best.objective - objective_value(&m, &best.x)).abs() < 1e-6);
+        let optimum = brute(&m);
+        assert!(start.objective > optimum + 1.0);
+        assert!(
+            (best.objective - optimum).abs() < 1e-6,
+            "{} vs {optimum}",
+            best.objective
+        );
+    }
+}
