@@ -1,7 +1,8 @@
 //! The shipped specs solved with HiGHS (feature `highs`): every spec's first receding-horizon
 //! model at its mission horizon (N = 20 for the paper) yields a plan that weakly satisfies the
-//! spec under the independent semantics, and the Scenario I model read back from mtlc's LP and
-//! MPS files has the in-memory optimum.
+//! spec under the independent semantics; the built-in branch-and-bound and HiGHS agree on the
+//! optimum of every paper spec's linear model (at a horizon the built-in solver closes); and the Scenario I model read back from mtlc's
+//! LP and MPS files has the in-memory optimum.
 #![cfg(feature = "highs")]
 
 use std::path::PathBuf;
@@ -54,6 +55,58 @@ fn every_shipped_spec_has_a_weakly_satisfying_plan() {
                 plan.check.verdict.as_str()
             );
         }
+    }
+}
+
+/// The horizon at which the built-in solver proves optimality of a paper spec in seconds: its
+/// bound does not close the N = 20 models (docs/solver.md), Scenario I closes at N = 6 and
+/// Scenario II (219 binaries at N = 20, the `!F G[0,k] (relay in E)` conjunct) only at N = 5.
+/// `reach_avoid` and `patrol` are left out: their optimum is 0 below N ≈ 37 and 15 (the weak
+/// semantics drops obligations past the horizon) and the built-in tree does not close them at
+/// their own N.
+fn agreement_horizon(spec: &str) -> u32 {
+    if spec.starts_with("s2_") { 5 } else { 6 }
+}
+
+#[test]
+fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
+    let rel_gap = 1e-4;
+    let file = "specs/paper.mtl";
+    let a = analysed(file);
+    for (i, spec) in a.mission.specs.iter().enumerate() {
+        let name = &spec.name.value;
+        let horizon = Some(agreement_horizon(name));
+        let solve = |solver| {
+            let opts = SynthOptions {
+                solver,
+                rel_gap,
+                horizon,
+                time_limit: Some(Duration::from_secs(300)),
+                ..SynthOptions::default()
+            };
+            plan_once(&a, SpecId::from_index(i), &opts)
+                .unwrap_or_else(|d| panic!("{file} `{name}`: {d:?}"))
+        };
+        let built_in = solve(SolverKind::Bnb);
+        let reference = solve(SolverKind::Highs);
+        assert_eq!(
+            built_in.solve.status, "optimal",
+            "{file} `{name}` (built-in)"
+        );
+        assert_eq!(reference.solve.status, "optimal", "{file} `{name}` (HiGHS)");
+        let ours = built_in.solve.objective.expect("an optimum has a value");
+        let theirs = reference.solve.objective.expect("an optimum has a value");
+        let slack = rel_gap * theirs.abs().max(1.0) + 1e-6;
+        assert!(
+            (ours - theirs).abs() <= slack,
+            "{file} `{name}`: built-in {ours} vs HiGHS {theirs}"
+        );
+        let plan = built_in.plan.expect("an optimal solve has a plan");
+        assert!(
+            plan.check.verdict.weak(),
+            "{file} `{name}`: the built-in plan is not weakly satisfying: {}",
+            plan.check.verdict.as_str()
+        );
     }
 }
 

@@ -17,8 +17,7 @@ use clap::{Args, ValueEnum};
 use super::check::ReportFormat;
 use super::emit::{Loaded, ModelArgs, load, report};
 use super::{Exit, Renderer};
-use crate::diag::{Diagnostic, Diagnostics, codes};
-use crate::ir::ModelId;
+use crate::diag::{Diagnostic, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
@@ -111,14 +110,6 @@ pub struct SynthArgs {
     /// What the closed loop does when a solve fails.
     #[arg(long, value_enum, default_value = "stop", requires = "simulate")]
     pub on_failure: OnFailureArg,
-}
-
-fn bag(v: Vec<Diagnostic>) -> Diagnostics {
-    let mut d = Diagnostics::new();
-    for x in v {
-        d.push(x);
-    }
-    d
 }
 
 fn usage(err: &mut dyn Write, what: &str) -> io::Result<Exit> {
@@ -260,36 +251,10 @@ fn closed_loop(
 ) -> io::Result<Exit> {
     let an = &l.analysed;
     let m = &an.mission;
-    let (a_d, b_d) = match synth::relay_discrete(an) {
-        Ok(x) => x,
-        Err(d) => return report(&d.into(), &l.src, r, err),
-    };
-    let mut p = Vec::with_capacity(m.models.len());
-    for i in 0..m.models.len() {
-        match an.report.care(ModelId::from_index(i)) {
-            Some(c) => p.push(c.p.clone()),
-            None => {
-                let d = Diagnostic::error(
-                    codes::E0671_NO_EXPLORER_MODEL,
-                    format!("no Riccati solution for model `{}`", m.models[i].name.value),
-                )
-                .with_help("declare `param k` and a stabilisable explorer model");
-                return report(&d.into(), &l.src, r, err);
-            }
-        }
-    }
-    let mut setup = match sim::setup_from_mission(m, a_d, b_d, &p) {
+    let mut setup = match synth::closed_loop_setup(an, &opts) {
         Ok(s) => s,
-        Err(d) => return report(&bag(d), &l.src, r, err),
+        Err(d) => return report(&d, &l.src, r, err),
     };
-    if let Some(n) = opts.horizon {
-        setup.horizon = n as usize;
-    }
-    // The simulator's default service axes are the shared leading outputs; `service over [..]`
-    // chooses them explicitly, and the plan's service atoms use exactly those.
-    if let Some(axes) = &m.service_axes {
-        setup.service_axes = axes.value.clone();
-    }
     if let Some(s) = a.steps {
         setup.max_steps = s;
     }
@@ -302,15 +267,19 @@ fn closed_loop(
     let mut planner = MissionPlanner::new(an, l.spec, opts);
     let result = match sim::run(&setup, &mut planner) {
         Ok(x) => x,
-        Err(d) => return report(&bag(d), &l.src, r, err),
+        Err(d) => return report(&d.into_iter().collect(), &l.src, r, err),
     };
     let verdicts = match SimulationReport::new(an, l.spec, &result) {
         Ok(v) => v,
         Err(d) => return report(&d, &l.src, r, err),
     };
     err.write_all(
-        r.render(&bag(result.diagnostics()), &l.src.name, &l.src.text)
-            .as_bytes(),
+        r.render(
+            &result.diagnostics().into_iter().collect(),
+            &l.src.name,
+            &l.src.text,
+        )
+        .as_bytes(),
     )?;
     match a.format {
         ReportFormat::Text => {

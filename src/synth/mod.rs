@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
-use crate::ir::{ExplorerId, Mission, SpecId};
+use crate::ir::{ExplorerId, Mission, ModelId, SpecId};
 use crate::milp::Model;
 use crate::milp::encode::{self, EncodeInput, EncodeOptions, EncodeStats, Encoded};
 use crate::semantics::{SpecReport, check::check_samples};
@@ -191,6 +191,41 @@ pub fn relay_discrete(analysed: &Analysed) -> Result<(&DMatrix<f64>, &DMatrix<f6
         )
         .with_help("declare the relay agent and `param Ts` so that the relay can be discretised")
     })
+}
+
+/// The closed loop's [`sim::SimSetup`] for `analysed`: the relay's Ā₀, B̄₀, each model's
+/// Riccati P, the mission's agents, seed and limits, the horizon of `opts` (else the
+/// mission's `N`) and the service axes of `service over [..]` (else the simulator's default,
+/// the shared leading outputs), so that "serviced" means what the plan's service atoms mean.
+pub fn closed_loop_setup(
+    analysed: &Analysed,
+    opts: &SynthOptions,
+) -> Result<sim::SimSetup, Diagnostics> {
+    let m = &analysed.mission;
+    let (a_d, b_d) = relay_discrete(analysed)?;
+    let mut p = Vec::with_capacity(m.models.len());
+    for i in 0..m.models.len() {
+        let care = analysed
+            .report
+            .care(ModelId::from_index(i))
+            .ok_or_else(|| {
+                Diagnostic::error(
+                    codes::E0671_NO_EXPLORER_MODEL,
+                    format!("no Riccati solution for model `{}`", m.models[i].name.value),
+                )
+                .with_help("declare `param k` and a stabilisable explorer model")
+            })?;
+        p.push(care.p.clone());
+    }
+    let mut setup = sim::setup_from_mission(m, a_d, b_d, &p)
+        .map_err(|v| v.into_iter().collect::<Diagnostics>())?;
+    if let Some(n) = opts.horizon {
+        setup.horizon = n as usize;
+    }
+    if let Some(axes) = &m.service_axes {
+        setup.service_axes = axes.value.clone();
+    }
+    Ok(setup)
 }
 
 /// The horizon N: the option, else the mission's `N`, else E0402.
