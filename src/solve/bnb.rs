@@ -41,6 +41,9 @@ const IMPROVE_AFTER: u64 = 300;
 /// close to its bound gains more from the tree than from re-optimising the incumbent.
 const IMPROVE_GAP: f64 = 0.1;
 
+/// A construction heuristic: a first incumbent, if it finds one, and the relaxations it solved.
+pub type Construct<'a> = &'a dyn Fn() -> (Option<Incumbent>, u64);
+
 /// What the search works on besides the relaxation.
 #[derive(Clone)]
 pub struct Problem<'a> {
@@ -58,6 +61,8 @@ pub struct Problem<'a> {
     /// Improvement heuristic, run once on the incumbent when the tree has solved
     /// `IMPROVE_AFTER` (300) nodes and the gap is still above `IMPROVE_GAP` (10 %).
     pub improve: Option<Improve<'a>>,
+    /// Construction heuristic, run at the root when the root heuristics found no incumbent.
+    pub construct: Option<Construct<'a>>,
 }
 
 /// Result of [`search`].
@@ -457,6 +462,13 @@ pub fn search<R: Relaxation>(
                     s.offer(inc);
                 }
             }
+            if let (Some(construct), None) = (problem.construct, &s.incumbent) {
+                let (inc, used) = construct();
+                heuristic_solves += used;
+                if let Some(inc) = inc {
+                    s.offer(inc);
+                }
+            }
         }
         let f = v - v.floor();
         let down = Branched {
@@ -610,6 +622,7 @@ mod tests {
                     propagator: None,
                     order: Vec::new(),
                     improve: None,
+                    construct: None,
                 };
                 let out = search(&mut k, &problem, &settings, None, Instant::now());
                 assert_eq!(out.status, Status::Optimal);
@@ -644,6 +657,7 @@ mod tests {
             propagator: None,
             order: Vec::new(),
             improve: None,
+            construct: None,
         };
         let out = search(&mut k, &problem, &settings, None, Instant::now());
         assert!(matches!(out.status, Status::NodeLimit { .. }));

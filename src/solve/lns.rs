@@ -1,9 +1,14 @@
-//! Large neighbourhood search over time windows: the improvement heuristic of the search.
+//! Time-window heuristics that re-enter the whole solver: relax-and-fix (a first plan when the
+//! root dive found none) and large neighbourhood search (the improvement heuristic).
 //!
 //! Consumes: the presolved model, its binaries in time order
-//! ([`crate::solve::heuristics::time_order`]), an incumbent and the search's [`Settings`].
-//! Produces: the best incumbent found (the given one when nothing improved) and the number of
-//! relaxations solved.
+//! ([`crate::solve::heuristics::time_order`]), an incumbent (for the improvement) and the
+//! search's [`Settings`]. Produces: an incumbent (the best found; for the improvement the given
+//! one when nothing improved) and the number of relaxations solved.
+//!
+//! Relax-and-fix keeps a window of steps binary, relaxes the later ones and holds the earlier
+//! ones, solving sub-models from the first step to the last; on the Scenario II models the dive
+//! backtracks step by step without a plan, while the windows see the coming steps.
 //!
 //! A neighbourhood frees the binaries of a window of consecutive time steps and fixes every
 //! other binary to its value in the incumbent. The sub-model goes through the whole solver —
@@ -21,7 +26,7 @@
 
 use std::time::Instant;
 
-use crate::milp::Model;
+use crate::milp::{Model, VarKind};
 use crate::solve::Settings;
 use crate::solve::heuristics::{Incumbent, objective_value, split_time};
 
@@ -101,6 +106,15 @@ pub fn free_sets(model: &Model, order: &[(usize, u32)], hood: Neighbourhoods) ->
     sets
 }
 
+/// The windows of [`relax_and_fix`]: 6 binary steps advancing by 3, 20 nodes per sub-solve
+/// (on s2_phi1 at N = 20: a plan after 9.5 s with 20 nodes, 11.9 s with 50, 15.6 s with 100).
+pub const RELAX_AND_FIX: Neighbourhoods = Neighbourhoods {
+    window: 6,
+    stride: 3,
+    nodes: 20,
+    sweeps: 1,
+};
+
 /// Improves `inc` (a feasible point of `model`) by sweeping the neighbourhoods of
 /// [`free_sets`]; `order` lists the binaries with their time steps. Stops at `deadline`.
 pub fn improve(
@@ -170,6 +184,71 @@ pub fn improve(
     (best, solves)
 }
 
+/// Relax-and-fix over time windows, for when the root dive found no plan: the binaries of
+/// `window` consecutive steps are kept binary, later ones relaxed to [0, 1], earlier ones held
+/// at the previous sub-solve's values; each sub-model is solved by the whole solver with
+/// `nodes` nodes, and the window advances by `stride` steps (the overlap is decided again with
+/// the next steps in view). `None` when a sub-model has no solution within its limits.
+pub fn relax_and_fix(
+    model: &Model,
+    order: &[(usize, u32)],
+    settings: &Settings,
+    hood: Neighbourhoods,
+    deadline: Option<Instant>,
+) -> (Option<Incumbent>, u64) {
+    let last = order
+        .iter()
+        .map(|&(_, t)| t)
+        .filter(|&t| t != u32::MAX)
+        .max();
+    let Some(last) = last else {
+        return (None, 0);
+    };
+    let mut solves = 0u64;
+    let mut held: Option<Vec<f64>> = None;
+    let mut from = 0u32;
+    loop {
+        let remaining = match deadline {
+            Some(d) => match d.checked_duration_since(Instant::now()) {
+                Some(r) if !r.is_zero() => Some(r),
+                _ => return (None, solves),
+            },
+            None => None,
+        };
+        let to = from.saturating_add(hood.window.max(1));
+        let mut sub = model.clone();
+        for &(j, t) in order {
+            if t < from {
+                if let Some(x) = &held {
+                    let v = x[j].round();
+                    sub.vars[j].lo = v;
+                    sub.vars[j].hi = v;
+                }
+            } else if t >= to && t != u32::MAX {
+                sub.vars[j].kind = VarKind::Continuous;
+            }
+        }
+        let sub_settings = Settings {
+            node_limit: hood.nodes,
+            time_limit: remaining,
+            lns: false,
+            verbosity: 0,
+            ..settings.clone()
+        };
+        let out = super::solve(&sub, &sub_settings, None);
+        solves += out.nodes + out.heuristic_solves;
+        let Some(x) = out.x else {
+            return (None, solves);
+        };
+        if to > last {
+            let objective = objective_value(model, &x);
+            return (Some(Incumbent { x, objective }), solves);
+        }
+        held = Some(x);
+        from += hood.stride.max(1);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,6 +300,26 @@ mod tests {
             .filter(|x| is_feasible(m, x, 1e-9))
             .map(|x| objective_value(m, &x))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn relax_and_fix_builds_a_feasible_schedule_window_by_window() {
+        let m = schedule([
+            [9.0, 8.0, 1.0, 7.0, 2.0, 6.0],
+            [5.0, 9.0, 3.0, 9.0, 1.0, 4.0],
+        ]);
+        let order = time_order(&m);
+        let hood = Neighbourhoods {
+            window: 2,
+            stride: 1,
+            nodes: 20,
+            sweeps: 1,
+        };
+        let (inc, solves) = relax_and_fix(&m, &order, &Settings::default(), hood, None);
+        let inc = inc.expect("the schedule is feasible and every window leaves room");
+        assert!(solves >= 5, "one sub-solve per window: {solves}");
+        assert!(is_feasible(&m, &inc.x, 1e-6));
+        assert!(inc.objective >= brute(&m) - 1e-9);
     }
 
     #[test]

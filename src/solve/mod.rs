@@ -258,6 +258,8 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
     let deadline = settings.time_limit.and_then(|t| started.checked_add(t));
     let improve =
         |inc: Incumbent| lns::improve(&pre.model, &order, inc, settings, lns::DEFAULT, deadline);
+    let construct =
+        || lns::relax_and_fix(&pre.model, &order, settings, lns::RELAX_AND_FIX, deadline);
     let problem = bnb::Problem {
         lo: pre.model.vars.iter().map(|v| v.lo).collect(),
         hi: pre.model.vars.iter().map(|v| v.hi).collect(),
@@ -269,6 +271,9 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
         improve: settings
             .lns
             .then_some(&improve as &dyn Fn(Incumbent) -> (Incumbent, u64)),
+        construct: settings
+            .lns
+            .then_some(&construct as &dyn Fn() -> (Option<Incumbent>, u64)),
     };
 
     let mut heuristic_solves = 0;

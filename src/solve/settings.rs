@@ -57,8 +57,9 @@ pub struct Settings {
     /// Bound propagation on the binaries at every node (fixes binaries the branching
     /// decisions imply). Default `true`.
     pub node_propagation: bool,
-    /// Large neighbourhood search over time windows after the root heuristics found an
-    /// incumbent ([`crate::solve::lns`]). Default `true`.
+    /// The time-window heuristics of [`crate::solve::lns`]: relax-and-fix when the root
+    /// heuristics found no incumbent, and the neighbourhood search once the tree has solved
+    /// 300 nodes with the gap above 10 %. Default `true`.
     pub lns: bool,
     /// Progress lines on stderr: 0 silent, 1 a summary, 2 one line per improved incumbent,
     /// 3 one line per node. Default `0`.
