@@ -24,11 +24,11 @@
 //! problem is made of: which visit happens when. Node limits, not the clock, bound every
 //! sub-solve, so the result is deterministic unless the caller's time limit cuts a sweep short.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::milp::{Model, VarKind};
-use crate::solve::Settings;
 use crate::solve::heuristics::{Incumbent, objective_value, split_time};
+use crate::solve::{Outcome, Settings};
 
 /// Shape and work limits of the neighbourhoods.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,6 +51,45 @@ pub const DEFAULT: Neighbourhoods = Neighbourhoods {
     nodes: 40,
     sweeps: 20,
 };
+
+/// The last time step of `order` (`None` when no binary has one).
+fn last_step(order: &[(usize, u32)]) -> Option<u32> {
+    order
+        .iter()
+        .map(|&(_, t)| t)
+        .filter(|&t| t != u32::MAX)
+        .max()
+}
+
+/// Time left before `deadline`: `Some(None)` without a deadline, `None` once it has passed.
+fn time_left(deadline: Option<Instant>) -> Option<Option<Duration>> {
+    match deadline {
+        None => Some(None),
+        Some(d) => d
+            .checked_duration_since(Instant::now())
+            .filter(|r| !r.is_zero())
+            .map(Some),
+    }
+}
+
+/// Solves a sub-model with the whole solver, `nodes` nodes and no time-window heuristics of
+/// its own.
+fn sub_solve(
+    sub: &Model,
+    settings: &Settings,
+    nodes: u64,
+    time_limit: Option<Duration>,
+    start: Option<&[f64]>,
+) -> Outcome {
+    let sub_settings = Settings {
+        node_limit: nodes,
+        time_limit,
+        lns: false,
+        verbosity: 0,
+        ..settings.clone()
+    };
+    super::solve(sub, &sub_settings, start)
+}
 
 /// The binaries of `model` grouped by predicate: the name without its time segment
 /// (`z_a3n_t5` → `z_a3n`), groups in order of first appearance.
@@ -75,11 +114,7 @@ fn predicate_groups(model: &Model, order: &[(usize, u32)]) -> Vec<Vec<usize>> {
 /// found nothing the single ones did not.
 pub fn free_sets(model: &Model, order: &[(usize, u32)], hood: Neighbourhoods) -> Vec<Vec<usize>> {
     let mut sets = Vec::new();
-    let last = order
-        .iter()
-        .map(|&(_, t)| t)
-        .filter(|&t| t != u32::MAX)
-        .max();
+    let last = last_step(order);
     if let Some(last) = last {
         let window = hood.window.max(1);
         let mut from = 0u32;
@@ -132,12 +167,8 @@ pub fn improve(
     'sweeps: for _ in 0..hood.sweeps {
         let mut improved = false;
         for (k, set) in sets.iter().enumerate() {
-            let remaining = match deadline {
-                Some(d) => match d.checked_duration_since(Instant::now()) {
-                    Some(r) if !r.is_zero() => Some(r),
-                    _ => break 'sweeps,
-                },
-                None => None,
+            let Some(remaining) = time_left(deadline) else {
+                break 'sweeps;
             };
             for &j in set {
                 free[j] = true;
@@ -153,14 +184,7 @@ pub fn improve(
             for &j in set {
                 free[j] = false;
             }
-            let sub_settings = Settings {
-                node_limit: hood.nodes,
-                time_limit: remaining,
-                lns: false,
-                verbosity: 0,
-                ..settings.clone()
-            };
-            let out = super::solve(&sub, &sub_settings, Some(&best.x));
+            let out = sub_solve(&sub, settings, hood.nodes, remaining, Some(&best.x));
             solves += out.nodes + out.heuristic_solves;
             if let Some(x) = out.x {
                 let objective = objective_value(model, &x);
@@ -196,11 +220,7 @@ pub fn relax_and_fix(
     hood: Neighbourhoods,
     deadline: Option<Instant>,
 ) -> (Option<Incumbent>, u64) {
-    let last = order
-        .iter()
-        .map(|&(_, t)| t)
-        .filter(|&t| t != u32::MAX)
-        .max();
+    let last = last_step(order);
     let Some(last) = last else {
         return (None, 0);
     };
@@ -208,12 +228,8 @@ pub fn relax_and_fix(
     let mut held: Option<Vec<f64>> = None;
     let mut from = 0u32;
     loop {
-        let remaining = match deadline {
-            Some(d) => match d.checked_duration_since(Instant::now()) {
-                Some(r) if !r.is_zero() => Some(r),
-                _ => return (None, solves),
-            },
-            None => None,
+        let Some(remaining) = time_left(deadline) else {
+            return (None, solves);
         };
         let to = from.saturating_add(hood.window.max(1));
         let mut sub = model.clone();
@@ -228,14 +244,7 @@ pub fn relax_and_fix(
                 sub.vars[j].kind = VarKind::Continuous;
             }
         }
-        let sub_settings = Settings {
-            node_limit: hood.nodes,
-            time_limit: remaining,
-            lns: false,
-            verbosity: 0,
-            ..settings.clone()
-        };
-        let out = super::solve(&sub, &sub_settings, None);
+        let out = sub_solve(&sub, settings, hood.nodes, remaining, None);
         solves += out.nodes + out.heuristic_solves;
         let Some(x) = out.x else {
             return (None, solves);
