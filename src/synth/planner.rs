@@ -5,12 +5,17 @@
 //! `[φ]^ℓ₀` with the solve's statistics — or [`PlanFailure`]s naming the solver status and, when
 //! the encoder finds one, the conjunct of φ that the history already violates.
 //!
-//! Warm start: the request's shifted previous plan gives the inputs of the first steps; the
-//! built-in solver's [`crate::solve::complete`] holds them and finds the tail's inputs, the
-//! literals and the epigraph variables, and the result seeds the solve's incumbent (the
-//! fix-and-propagate dive is then skipped and the neighbourhood search starts from it). When
-//! the shifted plan cannot be completed — a reset moved an explorer's estimate, or a new
-//! obligation enters the horizon — the solve starts cold. Both steps are deterministic.
+//! Warm start (built-in solver): the previous plan's schedule — its binaries, matched by name,
+//! since the encoder names every literal by its absolute step — is held and
+//! [`crate::solve::complete`] re-optimises the inputs and finds the binaries of the steps new
+//! to the horizon; when that fails, the request's shifted inputs are held instead. The point
+//! seeds the solve's incumbent (the fix-and-propagate dive is then skipped). Holding the
+//! schedule rather than the inputs is what survives a service: the reset moves the serviced
+//! explorer's predicted estimates, so the old inputs miss the next visit by a little while the
+//! same visit times remain feasible. When neither completes, the solve starts cold. All of it
+//! is deterministic.
+
+use std::collections::BTreeMap;
 
 use nalgebra::DVector;
 
@@ -19,8 +24,8 @@ use super::{EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace,
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
-use crate::milp::VarId;
 use crate::milp::encode::Encoded;
+use crate::milp::{VarId, VarKind};
 use crate::semantics::progress::formula_text;
 use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
 use crate::solve::{self, Settings};
@@ -30,6 +35,10 @@ pub struct MissionPlanner<'a> {
     analysed: &'a Analysed,
     spec: SpecId,
     opts: SynthOptions,
+    /// The last plan's binaries by name. The encoder names a literal by its absolute step
+    /// (`z_a10_t25`: atom 10 at ℓ + q = 25), so a name denotes the same decision in every
+    /// later model: the shifted schedule.
+    schedule: BTreeMap<String, f64>,
 }
 
 impl<'a> MissionPlanner<'a> {
@@ -39,24 +48,53 @@ impl<'a> MissionPlanner<'a> {
             analysed,
             spec,
             opts,
+            schedule: BTreeMap::new(),
         }
     }
-}
 
-/// The shifted previous plan completed into a start point of `enc.model` (see the module
-/// docs).
-fn warm_start(enc: &Encoded, shifted: &[DVector<f64>], opts: &SynthOptions) -> Option<Vec<f64>> {
-    let fixed: Vec<(VarId, f64)> = enc
-        .u
-        .iter()
-        .zip(shifted)
-        .flat_map(|(vars, u)| vars.iter().copied().zip(u.iter().copied()))
-        .collect();
-    let settings = Settings {
-        time_limit: opts.time_limit,
-        ..Settings::default()
-    };
-    solve::complete(&enc.model, &fixed, &settings)
+    /// The warm start of `enc.model` (see the module docs): the previous plan's schedule
+    /// completed, else its shifted inputs completed, else `None`.
+    fn warm_start(&self, enc: &Encoded, shifted: Option<&[DVector<f64>]>) -> Option<Vec<f64>> {
+        let settings = Settings {
+            time_limit: self.opts.time_limit,
+            ..Settings::default()
+        };
+        let held: Vec<(VarId, f64)> = enc
+            .model
+            .vars
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.kind == VarKind::Binary)
+            .filter_map(|(j, v)| {
+                let value = *self.schedule.get(&v.name)?;
+                Some((VarId(u32::try_from(j).ok()?), value))
+            })
+            .collect();
+        if !held.is_empty() {
+            if let Some(x) = solve::complete(&enc.model, &held, &settings) {
+                return Some(x);
+            }
+        }
+        let inputs: Vec<(VarId, f64)> = enc
+            .u
+            .iter()
+            .zip(shifted?)
+            .flat_map(|(vars, u)| vars.iter().copied().zip(u.iter().copied()))
+            .collect();
+        solve::complete(&enc.model, &inputs, &settings)
+    }
+
+    /// Remembers the binaries of a solved plan.
+    fn remember(&mut self, enc: &Encoded, x: &[f64]) {
+        self.schedule = enc
+            .model
+            .vars
+            .iter()
+            .zip(x)
+            .filter(|(v, _)| v.kind == VarKind::Binary)
+            .map(|(v, value)| (v.name.clone(), value.round()))
+            .collect();
+    }
 }
 
 fn first_message(d: &Diagnostics) -> String {
@@ -119,12 +157,10 @@ impl sim::Planner for MissionPlanner<'_> {
             &self.opts.encode,
         )
         .map_err(|d| encode_failure(mission, &d))?;
-        let start = match (req.warm_start, self.opts.solver) {
-            (Some(shifted), SolverKind::Bnb) if self.opts.warm_start => {
-                warm_start(&enc, shifted, &self.opts)
-            }
-            _ => None,
-        };
+        let warm = self.opts.warm_start && self.opts.solver == SolverKind::Bnb;
+        let start = warm
+            .then(|| self.warm_start(&enc, req.warm_start))
+            .flatten();
         let solved = solve_model(&enc.model, &self.opts, start.as_deref());
         let stats = SolveStats {
             status: solved.status.clone(),
@@ -134,6 +170,7 @@ impl sim::Planner for MissionPlanner<'_> {
         };
         match (&solved.x, solved.verdict) {
             (Some(x), Verdict::Optimal | Verdict::Feasible) => {
+                self.remember(&enc, x);
                 let mut inputs = extract_inputs(&enc, x);
                 inputs.resize(req.horizon, DVector::zeros(req.n_inputs));
                 Ok(Plan { inputs, stats })
