@@ -43,8 +43,8 @@ pub struct Neighbourhoods {
     pub sweeps: u32,
 }
 
-/// The neighbourhoods the search uses (chosen on the paper's Scenario I and II models at
-/// N = 20, see `docs/solver.md`).
+/// The neighbourhoods the search uses (chosen on s1_phi1 of the paper at N = 20 among the
+/// variants listed in `docs/solver.md`).
 pub const DEFAULT: Neighbourhoods = Neighbourhoods {
     window: 4,
     stride: 2,
