@@ -61,9 +61,9 @@ fn every_shipped_spec_has_a_weakly_satisfying_plan() {
 /// The horizon at which the built-in solver proves optimality of a paper spec in seconds: its
 /// bound does not close the N = 20 models (docs/solver.md), Scenario I closes at N = 6 and
 /// Scenario II (219 binaries at N = 20, the `!F G[0,k] (relay in E)` conjunct) only at N = 5.
-/// `reach_avoid` and `patrol` are left out: their optimum is 0 below N ≈ 37 and 15 (the weak
-/// semantics drops obligations past the horizon) and the built-in tree does not close them at
-/// their own N.
+/// `reach_avoid` and `patrol` are checked separately (below): their optimum is 0 below N ≈ 37
+/// and 15 (the weak semantics drops obligations past the horizon) and the built-in tree does
+/// not close them at their own N.
 fn agreement_horizon(spec: &str) -> u32 {
     if spec.starts_with("s2_") { 5 } else { 6 }
 }
@@ -105,6 +105,47 @@ fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
         assert!(
             plan.check.verdict.weak(),
             "{file} `{name}`: the built-in plan is not weakly satisfying: {}",
+            plan.check.verdict.as_str()
+        );
+    }
+}
+
+/// Where the built-in solver does not close the gap, HiGHS's optimum must still lie inside the
+/// interval it reports: bound ≤ optimum ≤ objective.
+#[test]
+fn built_in_bound_and_plan_bracket_the_highs_optimum() {
+    for file in ["specs/reach_avoid.mtl", "specs/patrol.mtl"] {
+        let a = analysed(file);
+        let solve = |solver, rel_gap, secs| {
+            let opts = SynthOptions {
+                solver,
+                rel_gap,
+                time_limit: Some(Duration::from_secs(secs)),
+                ..SynthOptions::default()
+            };
+            plan_once(&a, SpecId::from_index(0), &opts).unwrap_or_else(|d| panic!("{file}: {d:?}"))
+        };
+        let reference = solve(SolverKind::Highs, 1e-6, 300);
+        assert_eq!(reference.solve.status, "optimal", "{file} (HiGHS)");
+        let optimum = reference.solve.objective.expect("an optimum has a value");
+        let built_in = solve(SolverKind::Bnb, 1e-4, 10);
+        let objective = built_in
+            .solve
+            .objective
+            .expect("the built-in solver finds a plan");
+        let bound = built_in
+            .solve
+            .bound
+            .expect("the built-in solver reports a bound");
+        let tol = 1e-6 * optimum.abs().max(1.0);
+        assert!(
+            bound <= optimum + tol && optimum <= objective + tol,
+            "{file}: HiGHS optimum {optimum} outside the built-in [{bound}, {objective}]"
+        );
+        let plan = built_in.plan.expect("a plan was found");
+        assert!(
+            plan.check.verdict.weak(),
+            "{file}: {}",
             plan.check.verdict.as_str()
         );
     }
