@@ -12,7 +12,7 @@ use mtlc::analysis::{Analysed, analyse};
 use mtlc::highs::{self, HighsOptions, HighsStatus};
 use mtlc::ir::SpecId;
 use mtlc::milp::{lp, mps};
-use mtlc::synth::{SolverKind, SynthOptions, encode_initial, plan_once};
+use mtlc::synth::{PlanReport, SolverKind, SynthOptions, encode_initial, plan_once};
 
 fn analysed(path: &str) -> Analysed {
     let src = std::fs::read_to_string(path).expect("a shipped spec is readable");
@@ -68,6 +68,37 @@ fn agreement_horizon(spec: &str) -> u32 {
     if spec.starts_with("s2_") { 5 } else { 6 }
 }
 
+/// The open-loop plan of `spec` with `solver`, a relative gap, a horizon (`None`: the
+/// mission's) and a time limit in seconds.
+fn plan(
+    a: &Analysed,
+    spec: SpecId,
+    solver: SolverKind,
+    rel_gap: f64,
+    horizon: Option<u32>,
+    secs: u64,
+) -> PlanReport {
+    let opts = SynthOptions {
+        solver,
+        rel_gap,
+        horizon,
+        time_limit: Some(Duration::from_secs(secs)),
+        ..SynthOptions::default()
+    };
+    plan_once(a, spec, &opts)
+        .unwrap_or_else(|d| panic!("{}: {d:?}", a.mission.specs[spec.index()].name.value))
+}
+
+/// The report has a plan and the checker finds it weakly satisfying.
+fn assert_weakly_satisfying(report: PlanReport, what: &str) {
+    let plan = report.plan.unwrap_or_else(|| panic!("{what}: no plan"));
+    assert!(
+        plan.check.verdict.weak(),
+        "{what}: the built-in plan is not weakly satisfying: {}",
+        plan.check.verdict.as_str()
+    );
+}
+
 #[test]
 fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
     let rel_gap = 1e-4;
@@ -76,19 +107,9 @@ fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
     for (i, spec) in a.mission.specs.iter().enumerate() {
         let name = &spec.name.value;
         let horizon = Some(agreement_horizon(name));
-        let solve = |solver| {
-            let opts = SynthOptions {
-                solver,
-                rel_gap,
-                horizon,
-                time_limit: Some(Duration::from_secs(300)),
-                ..SynthOptions::default()
-            };
-            plan_once(&a, SpecId::from_index(i), &opts)
-                .unwrap_or_else(|d| panic!("{file} `{name}`: {d:?}"))
-        };
-        let built_in = solve(SolverKind::Bnb);
-        let reference = solve(SolverKind::Highs);
+        let spec = SpecId::from_index(i);
+        let built_in = plan(&a, spec, SolverKind::Bnb, rel_gap, horizon, 300);
+        let reference = plan(&a, spec, SolverKind::Highs, rel_gap, horizon, 300);
         assert_eq!(
             built_in.solve.status, "optimal",
             "{file} `{name}` (built-in)"
@@ -101,12 +122,7 @@ fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
             (ours - theirs).abs() <= slack,
             "{file} `{name}`: built-in {ours} vs HiGHS {theirs}"
         );
-        let plan = built_in.plan.expect("an optimal solve has a plan");
-        assert!(
-            plan.check.verdict.weak(),
-            "{file} `{name}`: the built-in plan is not weakly satisfying: {}",
-            plan.check.verdict.as_str()
-        );
+        assert_weakly_satisfying(built_in, &format!("{file} `{name}`"));
     }
 }
 
@@ -116,19 +132,11 @@ fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
 fn built_in_bound_and_plan_bracket_the_highs_optimum() {
     for file in ["specs/reach_avoid.mtl", "specs/patrol.mtl"] {
         let a = analysed(file);
-        let solve = |solver, rel_gap, secs| {
-            let opts = SynthOptions {
-                solver,
-                rel_gap,
-                time_limit: Some(Duration::from_secs(secs)),
-                ..SynthOptions::default()
-            };
-            plan_once(&a, SpecId::from_index(0), &opts).unwrap_or_else(|d| panic!("{file}: {d:?}"))
-        };
-        let reference = solve(SolverKind::Highs, 1e-6, 300);
+        let spec = SpecId::from_index(0);
+        let reference = plan(&a, spec, SolverKind::Highs, 1e-6, None, 300);
         assert_eq!(reference.solve.status, "optimal", "{file} (HiGHS)");
         let optimum = reference.solve.objective.expect("an optimum has a value");
-        let built_in = solve(SolverKind::Bnb, 1e-4, 10);
+        let built_in = plan(&a, spec, SolverKind::Bnb, 1e-4, None, 10);
         let objective = built_in
             .solve
             .objective
@@ -142,12 +150,7 @@ fn built_in_bound_and_plan_bracket_the_highs_optimum() {
             bound <= optimum + tol && optimum <= objective + tol,
             "{file}: HiGHS optimum {optimum} outside the built-in [{bound}, {objective}]"
         );
-        let plan = built_in.plan.expect("a plan was found");
-        assert!(
-            plan.check.verdict.weak(),
-            "{file}: {}",
-            plan.check.verdict.as_str()
-        );
+        assert_weakly_satisfying(built_in, file);
     }
 }
 
