@@ -7,8 +7,10 @@
 //!
 //! Stages: validation → [`presolve`] (propagation, fixing and substitution of binaries,
 //! redundant rows, big-M tightening) → [`clarabel::ClarabelRelaxation`] built once → start
-//! check and polish ([`heuristics`]) → [`bnb::search`] → a final polish solve at tight
-//! tolerance with the incumbent's binaries fixed.
+//! check and polish ([`heuristics`]) → [`bnb::search`] (root dive; relax-and-fix when the dive
+//! finds nothing and the neighbourhood search once the tree stalls, both in [`lns`] and both
+//! re-entering [`solve`] on sub-models) → a final polish solve at tight tolerance with the
+//! incumbent's binaries fixed. [`complete`] turns a partial point into a start.
 
 pub mod bnb;
 pub mod clarabel;
