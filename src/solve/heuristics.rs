@@ -150,6 +150,20 @@ struct Decision {
     hint: Vec<f64>,
 }
 
+impl Decision {
+    /// The decision `value` for `order[k]` with the dive's state before it.
+    fn before(k: usize, value: f64, flipped: bool, lo: &[f64], hi: &[f64], hint: &[f64]) -> Self {
+        Self {
+            k,
+            value,
+            flipped,
+            lo: lo.to_vec(),
+            hi: hi.to_vec(),
+            hint: hint.to_vec(),
+        }
+    }
+}
+
 /// The value a dive tries first for a binary whose relaxed value is `v`: 1 unless `v` is
 /// below `up_from` (a 1 commits a visit and propagation fixes its neighbours).
 fn preferred(v: f64, up_from: f64) -> f64 {
@@ -223,14 +237,7 @@ pub fn fix_and_propagate<R: Relaxation>(
                 return (None, solves);
             }
             let value = preferred(x[j], budget.up_from);
-            stack.push(Decision {
-                k,
-                value,
-                flipped: false,
-                lo: lo.clone(),
-                hi: hi.clone(),
-                hint: x.clone(),
-            });
+            stack.push(Decision::before(k, value, false, &lo, &hi, &x));
             dirty = true;
             last_time = Some(t);
             if apply(j, value, &mut lo, &mut hi, &mut props) {
@@ -250,14 +257,7 @@ pub fn fix_and_propagate<R: Relaxation>(
             }
             let (j, t) = order[k];
             let value = 1.0 - d.value;
-            stack.push(Decision {
-                k,
-                value,
-                flipped: true,
-                lo: lo.clone(),
-                hi: hi.clone(),
-                hint: x.clone(),
-            });
+            stack.push(Decision::before(k, value, true, &lo, &hi, &x));
             dirty = true;
             last_time = Some(t);
             if apply(j, value, &mut lo, &mut hi, &mut props) {
