@@ -414,7 +414,9 @@ fn model(name: &str, states: &[&str], inputs: &[&str], outputs: &[&str]) -> mtlc
         outputs: list(outputs),
         a,
         b,
+        d: DMatrix::zeros(outputs.len(), inputs.len()),
         c,
+        time: mtlc::ir::Time::Continuous,
         span: mtlc::diag::Span::new(0, 0),
     }
 }

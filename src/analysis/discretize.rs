@@ -1,5 +1,8 @@
 //! Exact zero-order-hold discretisation of the relay and explorer models.
 //!
+//! A relay declared with `time = discrete;` is already discrete: its (Ā, B̄) are the declared
+//! (A, B), and it needs no `Ts` (nor a matrix logarithm: delays and singular A are allowed).
+//!
 //! Consumes: the relay model (A₀, B₀), every explorer model (A, B), the sampling period T_s and,
 //! when available, the explorers' closed loops A − BBᵀP from [`super::riccati`]. Produces: a
 //! [`DiscretizationTable`] with (Ā, B̄) = (e^{A T_s}, ∫₀^{T_s} e^{As} ds B) for each model, read
@@ -20,6 +23,8 @@ use crate::ir::{self, LinearModel, ModelId};
 pub struct DiscreteModel {
     /// Declared model name.
     pub name: String,
+    /// The declared time domain: for [`ir::Time::Discrete`] (Ā, B̄) are the declared (A, B).
+    pub time: ir::Time,
     /// Ā = e^{A T_s}.
     #[serde(serialize_with = "linalg::ser_rows")]
     pub a_bar: DMatrix<f64>,
@@ -34,8 +39,9 @@ pub struct DiscreteModel {
 /// The discretised relay and explorer models.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DiscretizationTable {
-    /// The sampling period T_s in seconds.
-    pub ts: f64,
+    /// The sampling period T_s in seconds (`None` only for a discrete-time relay without
+    /// explorer models and without `Ts`).
+    pub ts: Option<f64>,
     /// The relay, when declared.
     pub relay: Option<DiscreteModel>,
     /// The explorer models, indexed like [`ir::Mission::models`].
@@ -72,31 +78,57 @@ pub fn closed_loop_step(acl: &DMatrix<f64>, ts: f64) -> Option<DMatrix<f64>> {
     linalg::expm(&(acl * ts))
 }
 
-/// The discretisation pass.
+/// The discretisation pass. `Ts` is needed unless the mission's only model is a discrete-time
+/// relay.
 pub fn discretize(
     mission: &ir::Mission,
     riccati: Option<&RiccatiTable>,
 ) -> Result<DiscretizationTable, Diagnostics> {
-    let ts = params::positive(
-        mission.params.ts.as_ref(),
-        "Ts",
-        "the discretisation",
-        false,
-    )
-    .map_err(Diagnostics::from)?;
+    let discrete_relay_only = mission.models.is_empty()
+        && mission
+            .relay
+            .as_ref()
+            .is_some_and(|r| r.model.time == ir::Time::Discrete);
+    let ts = if discrete_relay_only && mission.params.ts.is_none() {
+        None
+    } else {
+        Some(
+            params::positive(
+                mission.params.ts.as_ref(),
+                "Ts",
+                "the discretisation",
+                false,
+            )
+            .map_err(Diagnostics::from)?,
+        )
+    };
     let mut errors = Diagnostics::new();
     let mut one = |model: &LinearModel, acl: Option<&DMatrix<f64>>| {
+        let name = model.name.value.clone();
+        let time = model.time;
+        if time == ir::Time::Discrete {
+            return Some(DiscreteModel {
+                name,
+                time,
+                a_bar: model.a.clone(),
+                b_bar: model.b.clone(),
+                phi: None,
+            });
+        }
+        let ts = ts?;
         let ab = zoh(&model.a, &model.b, ts);
         let phi = acl.map(|acl| closed_loop_step(acl, ts));
         match (ab, phi) {
             (Some((a_bar, b_bar)), None) => Some(DiscreteModel {
-                name: model.name.value.clone(),
+                name,
+                time,
                 a_bar,
                 b_bar,
                 phi: None,
             }),
             (Some((a_bar, b_bar)), Some(Some(phi))) => Some(DiscreteModel {
-                name: model.name.value.clone(),
+                name,
+                time,
                 a_bar,
                 b_bar,
                 phi: Some(phi),
@@ -105,10 +137,7 @@ pub fn discretize(
                 errors.push(
                     Diagnostic::error(
                         codes::E0300_BAD_MODEL,
-                        format!(
-                            "model `{}` cannot be discretised with ts = {ts}",
-                            model.name.value
-                        ),
+                        format!("model `{name}` cannot be discretised with ts = {ts}"),
                     )
                     .with_label(model.span, "this model")
                     .with_help(

@@ -152,8 +152,13 @@ pub fn analyse(mut mission: ir::Mission) -> Result<Analysed, Diagnostics> {
             report.riccati = keep(riccati::riccati(&mission), &mut errors);
         }
     }
+    let discrete_relay_only = mission.models.is_empty()
+        && mission
+            .relay
+            .as_ref()
+            .is_some_and(|r| r.model.time == ir::Time::Discrete);
     if mission.relay.is_some() || !mission.models.is_empty() {
-        if p.ts.is_none() {
+        if p.ts.is_none() && !discrete_relay_only {
             report.notes.push(skipped("discretisation", &["Ts"]));
         } else {
             let ric = report.riccati.as_ref();
@@ -288,6 +293,7 @@ fn check_model(m: &LinearModel) -> Option<Diagnostic> {
         ("A", m.a.shape(), (n, n)),
         ("B", m.b.shape(), (n, m.n_inputs())),
         ("C", m.c.shape(), (m.n_outputs(), n)),
+        ("D", m.d.shape(), (m.n_outputs(), m.n_inputs())),
     ];
     if let Some((name, got, want)) = shapes.iter().find(|(_, got, want)| got != want) {
         return Some(bug(format!(
@@ -295,7 +301,7 @@ fn check_model(m: &LinearModel) -> Option<Diagnostic> {
             m.name.value, got.0, got.1, want.0, want.1
         )));
     }
-    let bad = [("A", &m.a), ("B", &m.b), ("C", &m.c)]
+    let bad = [("A", &m.a), ("B", &m.b), ("C", &m.c), ("D", &m.d)]
         .into_iter()
         .find(|(_, mat)| !linalg::all_finite(mat));
     bad.map(|(name, _)| {

@@ -83,17 +83,32 @@ fn riccati(out: &mut String, r: &Report) {
 
 fn discretization(out: &mut String, r: &Report) {
     let Some(t) = &r.discretization else { return };
-    let _ = writeln!(
-        out,
-        "\nzero-order-hold discretisation (ts = {} s)",
-        fmt_num(t.ts)
-    );
+    match t.ts {
+        Some(ts) => {
+            let _ = writeln!(
+                out,
+                "\nzero-order-hold discretisation (ts = {} s)",
+                fmt_num(ts)
+            );
+        }
+        None => {
+            let _ = writeln!(out, "\ndiscrete-time models (no ts)");
+        }
+    }
     let models = t
         .relay
         .iter()
         .map(|m| ("relay", m))
         .chain(t.models.iter().map(|m| ("model", m)));
     for (what, m) in models {
+        if m.time == crate::ir::Time::Discrete {
+            let _ = writeln!(out, "  {what} `{}` (discrete time, as declared)", m.name);
+            let _ = writeln!(out, "    A_bar = A =");
+            out.push_str(&fmt_matrix(&m.a_bar, INDENT));
+            let _ = writeln!(out, "    B_bar = B =");
+            out.push_str(&fmt_matrix(&m.b_bar, INDENT));
+            continue;
+        }
         let _ = writeln!(out, "  {what} `{}`", m.name);
         let _ = writeln!(out, "    A_bar = e^(A ts) =");
         out.push_str(&fmt_matrix(&m.a_bar, INDENT));

@@ -47,7 +47,9 @@ pub(crate) fn explorer_model() -> LinearModel {
         outputs: names("y", 3, 130),
         a,
         b,
+        d: DMatrix::zeros(3, 2),
         c,
+        time: crate::ir::Time::Continuous,
         span: Span::new(100, 199),
     }
 }
@@ -62,6 +64,8 @@ pub(crate) fn relay() -> Relay {
         a: DMatrix::zeros(3, 3),
         b: DMatrix::identity(3, 3),
         c: DMatrix::identity(3, 3),
+        d: DMatrix::zeros(3, 3),
+        time: crate::ir::Time::Continuous,
         span: Span::new(200, 299),
     };
     Relay {

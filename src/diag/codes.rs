@@ -387,6 +387,12 @@ pub const E0675_WRITE_FAILED: Code = Code::new("E0675", "writing an output file 
 /// The history given to `mtlc emit --at` is too short or inconsistent.
 pub const E0676_BAD_HISTORY: Code = Code::new("E0676", "the history does not reach the step");
 
+/// The closed loop was asked to simulate a relay with output feedthrough.
+pub const E0677_FEEDTHROUGH_LOOP: Code = Code::new(
+    "E0677",
+    "the closed loop does not simulate output feedthrough",
+);
+
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[
     E0601_SOLVER_SETUP,
@@ -410,6 +416,7 @@ pub const SOLVE: &[Code] = &[
     E0674_NO_HIGHS,
     E0675_WRITE_FAILED,
     E0676_BAD_HISTORY,
+    E0677_FEEDTHROUGH_LOOP,
 ];
 
 /// Every declared code, section by section.

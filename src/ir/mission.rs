@@ -45,7 +45,17 @@ pub struct Params {
     pub max_steps: Option<Spanned<u32>>,
 }
 
-/// A continuous-time linear model ẋ = Ax + Bu, y = Cx with named components.
+/// Whether a model's `A`, `B` describe continuous or discrete time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Time {
+    /// ẋ = Ax + Bu, discretised by zero-order hold with `Ts` (the default).
+    Continuous,
+    /// x⁺ = Ax + Bu, one step per sample (`time = discrete;`, relay only).
+    Discrete,
+}
+
+/// A linear model ẋ = Ax + Bu (or x⁺ = Ax + Bu), y = Cx + Du with named components.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearModel {
     /// Declared name.
@@ -62,6 +72,10 @@ pub struct LinearModel {
     pub b: DMatrix<f64>,
     /// Output matrix, outputs × states.
     pub c: DMatrix<f64>,
+    /// Feedthrough matrix, outputs × inputs (zero unless `D` was declared; relay only).
+    pub d: DMatrix<f64>,
+    /// Continuous or discrete time.
+    pub time: Time,
     /// Span of the whole declaration.
     pub span: Span,
 }
@@ -85,6 +99,11 @@ impl LinearModel {
     /// Index of the output named `name`.
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.outputs.iter().position(|o| o.value == name)
+    }
+
+    /// Whether some output reads an input directly (D ≠ 0).
+    pub fn has_feedthrough(&self) -> bool {
+        self.d.iter().any(|v| *v != 0.0)
     }
 }
 

@@ -114,7 +114,14 @@ fn model_body(out: &mut String, model: &LinearModel) {
     line(out, 1, &format!("states {}", join(&model.states)));
     line(out, 1, &format!("inputs {}", join(&model.inputs)));
     line(out, 1, &format!("outputs {}", join(&model.outputs)));
-    for (name, mat) in [("A", &model.a), ("B", &model.b), ("C", &model.c)] {
+    if model.time == super::Time::Discrete {
+        line(out, 1, "time discrete");
+    }
+    let mut mats = vec![("A", &model.a), ("B", &model.b), ("C", &model.c)];
+    if model.has_feedthrough() {
+        mats.push(("D", &model.d));
+    }
+    for (name, mat) in mats {
         line(out, 1, &format!("{name} ({}×{})", mat.nrows(), mat.ncols()));
         for i in 0..mat.nrows() {
             let row: Vec<String> = (0..mat.ncols())

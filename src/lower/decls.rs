@@ -333,7 +333,9 @@ fn item_span(item: &Item) -> Span {
 
 fn collect_items<'a>(cx: &mut Ctx, items: &'a [Item], kind: BlockKind) -> Items<'a> {
     let allowed: &[&str] = match kind {
-        BlockKind::Relay => &["states", "inputs", "outputs", "A", "B", "C", "x0"],
+        BlockKind::Relay => &[
+            "states", "inputs", "outputs", "A", "B", "C", "D", "time", "x0",
+        ],
         BlockKind::Model => &["states", "inputs", "outputs", "A", "B", "C"],
         BlockKind::Explorer => &["model", "x0", "dbar", "plant"],
     };
@@ -364,7 +366,27 @@ fn collect_items<'a>(cx: &mut Ctx, items: &'a [Item], kind: BlockKind) -> Items<
             continue;
         };
         let k = key.name.as_str();
-        if matches!(k, "A" | "B" | "C") && matches!(item, Item::Value { .. }) {
+        if kind == BlockKind::Model && matches!(k, "D" | "time") {
+            out.had_unknown = true;
+            let what = if k == "D" {
+                "an output feedthrough `D`"
+            } else {
+                "a `time` item"
+            };
+            cx.error(
+                Diagnostic::error(
+                    codes::E0218_UNKNOWN_ITEM,
+                    format!("an explorer model cannot have {what}"),
+                )
+                .with_label(key.span, "relay only")
+                .with_help(
+                    "explorer models are continuous-time with y = Cx: the dwell-time analysis \
+                     (Riccati, observer) is stated for ẋ = Ax + Bu",
+                ),
+            );
+            continue;
+        }
+        if matches!(k, "A" | "B" | "C" | "D") && matches!(item, Item::Value { .. }) {
             cx.error(
                 Diagnostic::error(
                     codes::E0204_SHAPE,
@@ -480,6 +502,12 @@ fn linear_model(
     let a = matrix_of(cx, items, name, "A", (n, n), "states × states");
     let b = matrix_of(cx, items, name, "B", (n, m), "states × inputs");
     let c = matrix_of(cx, items, name, "C", (p, n), "outputs × states");
+    let d = if items.by_key.contains_key("D") {
+        matrix_of(cx, items, name, "D", (p, m), "outputs × inputs")
+    } else {
+        Some(DMatrix::zeros(p, m))
+    };
+    let time = time_of(cx, items);
     Some(ir::LinearModel {
         name: spanned(name),
         states: states.iter().map(spanned).collect(),
@@ -488,8 +516,45 @@ fn linear_model(
         a: a?,
         b: b?,
         c: c?,
+        d: d?,
+        time: time?,
         span,
     })
+}
+
+/// `time = continuous;` (the default) or `time = discrete;`.
+fn time_of(cx: &mut Ctx, items: &Items<'_>) -> Option<ir::Time> {
+    let Some(item) = items.by_key.get("time") else {
+        return Some(ir::Time::Continuous);
+    };
+    if let Item::Value {
+        value:
+            Value::Expr(ast::Expr {
+                kind: ExprKind::Name(t),
+                ..
+            }),
+        ..
+    } = item
+    {
+        match t.name.as_str() {
+            "continuous" => return Some(ir::Time::Continuous),
+            "discrete" => return Some(ir::Time::Discrete),
+            _ => {}
+        }
+    }
+    let span = match item {
+        Item::Value { value, .. } => value.span(),
+        other => item_span(other),
+    };
+    cx.error(
+        Diagnostic::error(codes::E0219_BAD_VALUE, "unknown time domain")
+            .with_label(span, "expected `continuous` or `discrete`")
+            .with_help(
+                "write `time = discrete;` when `A` and `B` give x⁺ = Ax + Bu, one step per \
+                 sample; without it they give ẋ = Ax + Bu",
+            ),
+    );
+    None
 }
 
 fn state_vector(cx: &mut Ctx, items: &Items<'_>, block: &Ident, n: usize) -> Option<DVector<f64>> {

@@ -16,7 +16,6 @@ pub const KEYWORDS: &[&str] = &[
     "explorer",
     "signal",
     "region",
-    "goal",
     "let",
     "spec",
     "true",

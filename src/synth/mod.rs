@@ -89,7 +89,7 @@ impl Default for SynthOptions {
 /// An open-loop plan: the relay's inputs, states and outputs over the horizon.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannedTrajectory {
-    /// Inputs u^q, q = 0..N−1.
+    /// Inputs u^q, q = 0..N−1 (q = 0..=N with output feedthrough).
     pub inputs: Vec<DVector<f64>>,
     /// Outputs y^q, q = 0..=N, simulated from x₀ with the inputs through (Ā₀, B̄₀).
     pub outputs: Vec<DVector<f64>>,
@@ -203,6 +203,15 @@ pub fn closed_loop_setup(
 ) -> Result<sim::SimSetup, Diagnostics> {
     let m = &analysed.mission;
     let (a_d, b_d) = relay_discrete(analysed)?;
+    if let Some(r) = m.relay.as_ref().filter(|r| r.model.has_feedthrough()) {
+        return Err(Diagnostic::error(
+            codes::E0677_FEEDTHROUGH_LOOP,
+            "the closed loop does not simulate output feedthrough (`D`) yet",
+        )
+        .with_label(r.model.span, "this relay has D ≠ 0")
+        .with_help("plan open loop (`mtlc synth` without `--simulate`), or drop `D`")
+        .into());
+    }
     let mut p = Vec::with_capacity(m.models.len());
     for i in 0..m.models.len() {
         let care = analysed
@@ -362,20 +371,32 @@ pub fn extract_inputs(enc: &Encoded, x: &[f64]) -> Vec<DVector<f64>> {
         .collect()
 }
 
-/// Relay outputs y^0..y^N from x₀ under `inputs` through (Ā₀, B̄₀) and C₀.
+/// Relay outputs y^0..y^N from x₀ under `inputs` through (Ā₀, B̄₀), C₀ and D₀: y^q = C x^q +
+/// D u^q, with u^q = 0 past the last input (so without feedthrough N inputs give N + 1
+/// outputs; with it the plan carries N + 1 inputs, the last one only shaping y^N).
 pub fn simulate_relay(
     a_d: &DMatrix<f64>,
     b_d: &DMatrix<f64>,
-    c: &DMatrix<f64>,
+    model: &crate::ir::LinearModel,
     x0: &DVector<f64>,
     inputs: &[DVector<f64>],
 ) -> Vec<DVector<f64>> {
+    let (c, d) = (&model.c, &model.d);
+    let steps = if model.has_feedthrough() {
+        inputs.len().saturating_sub(1)
+    } else {
+        inputs.len()
+    };
+    let out = |x: &DVector<f64>, q: usize| match inputs.get(q) {
+        Some(u) if model.has_feedthrough() => c * x + d * u,
+        _ => c * x,
+    };
     let mut x = x0.clone();
-    let mut ys = Vec::with_capacity(inputs.len() + 1);
-    ys.push(c * &x);
-    for u in inputs {
+    let mut ys = Vec::with_capacity(steps + 1);
+    ys.push(out(&x, 0));
+    for (q, u) in inputs.iter().take(steps).enumerate() {
         x = a_d * &x + b_d * u;
-        ys.push(c * &x);
+        ys.push(out(&x, q + 1));
     }
     ys
 }
@@ -450,7 +471,7 @@ fn trajectory(
         .as_ref()
         .ok_or_else(|| Diagnostics::from(bug("the relay vanished after encoding".into())))?;
     let inputs = extract_inputs(enc, x);
-    let outputs = simulate_relay(a_d, b_d, &relay.model.c, &at.x0, &inputs);
+    let outputs = simulate_relay(a_d, b_d, &relay.model, &at.x0, &inputs);
     let ts = m.params.ts.as_ref().map_or(1.0, |t| t.value);
     let est: Vec<Vec<DVector<f64>>> = (0..=n)
         .map(|q| {

@@ -40,7 +40,9 @@ pub fn double_integrator(dim: usize, ts: f64) -> (LinearModel, DMatrix<f64>, DMa
         outputs: names("p", dim),
         a,
         b,
+        d: DMatrix::zeros(dim, dim),
         c,
+        time: mtlc::ir::Time::Continuous,
         span: Span::default(),
     };
     (model, ad, bd)

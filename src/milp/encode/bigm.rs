@@ -1,8 +1,8 @@
 //! Interval reachability of the relay's outputs, the source of every big-M.
 //!
-//! Consumes: Ā₀, B̄₀, C₀, x₀^ℓ, the input and state bounds and N. Produces: for q = 1..=N a box
-//! containing every output y^{ℓ+q} the dynamics can reach — X_{q+1} = (Ā X_q ⊕ B̄ U) ∩ X_bounds,
-//! Y_q = C X_q in interval arithmetic — and, per half-space or ball over such a box, the tightest
+//! Consumes: Ā₀, B̄₀, C₀, D₀, x₀^ℓ, the input and state bounds and N. Produces: for q = 1..=N
+//! (q = 0..=N with feedthrough) a box containing every output y^{ℓ+q} the dynamics can reach —
+//! X_{q+1} = (Ā X_q ⊕ B̄ U) ∩ X_bounds, Y_q = C X_q ⊕ D U in interval arithmetic — and, per half-space or ball over such a box, the tightest
 //! constant M with `a·y − b ≤ M` on the box.
 
 use nalgebra::{DMatrix, DVector};
@@ -35,31 +35,53 @@ fn component(boxy: &[Range], k: usize) -> Range {
     boxy.get(k).copied().unwrap_or(Range::FREE)
 }
 
-/// The output boxes Y_1..Y_N (entry q−1).
-pub(crate) fn reach(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    x0: &DVector<f64>,
-    inputs: &[Range],
-    states: &[Range],
-    n: usize,
-) -> Vec<Vec<Range>> {
+/// The relay's matrices and bounds that reachability reads.
+pub(crate) struct Reach<'a> {
+    pub(crate) a: &'a DMatrix<f64>,
+    pub(crate) b: &'a DMatrix<f64>,
+    pub(crate) c: &'a DMatrix<f64>,
+    /// The feedthrough D, when the outputs read the inputs.
+    pub(crate) d: Option<&'a DMatrix<f64>>,
+    pub(crate) inputs: &'a [Range],
+    pub(crate) states: &'a [Range],
+}
+
+/// The output boxes Y_1..Y_N (entry q−1), or with feedthrough Y_0..Y_N (entry q), where
+/// Y_q = C X_q ⊕ D U.
+pub(crate) fn reach(r: &Reach<'_>, x0: &DVector<f64>, n: usize) -> Vec<Vec<Range>> {
     let mut x: Vec<Range> = x0.iter().map(|v| Range { lo: *v, hi: *v }).collect();
-    let bu = image(b, inputs);
-    let mut out = Vec::with_capacity(n);
+    let bu = image(r.b, r.inputs);
+    let du = r.d.map(|d| image(d, r.inputs));
+    let output = |x: &[Range]| {
+        let cx = image(r.c, x);
+        match &du {
+            Some(du) => cx
+                .iter()
+                .zip(du)
+                .map(|(p, q)| Range {
+                    lo: p.lo + q.lo,
+                    hi: p.hi + q.hi,
+                })
+                .collect(),
+            None => cx,
+        }
+    };
+    let mut out = Vec::with_capacity(n + 1);
+    if du.is_some() {
+        out.push(output(&x));
+    }
     for _ in 0..n {
-        let ax = image(a, &x);
+        let ax = image(r.a, &x);
         x = ax
             .iter()
             .zip(&bu)
-            .zip(states)
+            .zip(r.states)
             .map(|((p, q), s)| Range {
                 lo: (p.lo + q.lo).max(s.lo),
                 hi: (p.hi + q.hi).min(s.hi),
             })
             .collect();
-        out.push(image(c, &x));
+        out.push(output(&x));
     }
     out
 }
@@ -114,7 +136,15 @@ mod tests {
         let (a, b, c) = di();
         let x0 = DVector::zeros(2);
         let u = [Range { lo: -1.0, hi: 1.0 }];
-        let boxes = reach(&a, &b, &c, &x0, &u, &[Range::FREE; 2], 5);
+        let r = Reach {
+            a: &a,
+            b: &b,
+            c: &c,
+            d: None,
+            inputs: &u,
+            states: &[Range::FREE; 2],
+        };
+        let boxes = reach(&r, &x0, 5);
         for (i, bx) in boxes.iter().enumerate() {
             let q = (i + 1) as f64;
             assert!((bx[0].hi - q * q / 2.0).abs() < 1e-12, "{q}: {:?}", bx[0]);
@@ -128,11 +158,58 @@ mod tests {
         let x0 = DVector::zeros(2);
         let u = [Range { lo: -1.0, hi: 1.0 }];
         let v = [Range::FREE, Range { lo: -0.5, hi: 0.5 }];
-        let boxes = reach(&a, &b, &c, &x0, &u, &v, 4);
+        let boxes = reach(
+            &Reach {
+                a: &a,
+                b: &b,
+                c: &c,
+                d: None,
+                inputs: &u,
+                states: &v,
+            },
+            &x0,
+            4,
+        );
         // p₁ ∈ ±0.5 and each later step adds at most 0.5 (velocity) + 0.5 (input)
         assert!((boxes[3][0].hi - 3.5).abs() < 1e-12, "{:?}", boxes[3][0]);
-        let free = reach(&a, &b, &c, &x0, &[Range::FREE], &[Range::FREE; 2], 2);
+        let free = reach(
+            &Reach {
+                a: &a,
+                b: &b,
+                c: &c,
+                d: None,
+                inputs: &[Range::FREE],
+                states: &[Range::FREE; 2],
+            },
+            &x0,
+            2,
+        );
         assert!(free[1][0].hi.is_infinite() && free[1][0].lo.is_infinite());
+    }
+
+    #[test]
+    fn feedthrough_adds_the_input_box_from_index_zero() {
+        let (a, b, c) = di();
+        let d = DMatrix::from_row_slice(1, 1, &[2.0]);
+        let u = [Range { lo: -1.0, hi: 1.0 }];
+        let r = Reach {
+            a: &a,
+            b: &b,
+            c: &c,
+            d: Some(&d),
+            inputs: &u,
+            states: &[Range::FREE; 2],
+        };
+        let boxes = reach(&r, &DVector::zeros(2), 3);
+        assert_eq!(boxes.len(), 4, "Y_0..Y_3");
+        for (q, bx) in boxes.iter().enumerate() {
+            let q = q as f64;
+            assert!(
+                (bx[0].hi - (q * q / 2.0 + 2.0)).abs() < 1e-12,
+                "{q}: {:?}",
+                bx[0]
+            );
+        }
     }
 
     #[test]

@@ -1,9 +1,10 @@
 //! The relay's dynamics over the horizon and the objective.
 //!
-//! Consumes: Ā₀, B̄₀, C₀, x₀^ℓ, the bounds and the objective option. Produces: the variables
+//! Consumes: Ā₀, B̄₀, C₀, D₀, x₀^ℓ, the bounds and the objective option. Produces: the variables
 //! u^j (j = ℓ..ℓ+N−1, bounded by the input bounds), x^j and y^j (j = ℓ+1..ℓ+N, x bounded by the
 //! state bounds), the rows `dyn_x{j}[k]`: x^j = Ā x^{j−1} + B̄ u^{j−1} (x^ℓ a constant) and
-//! `out_y{j}[k]`: y^j = C x^j, and the objective with its epigraph rows and cones.
+//! `out_y{j}[k]`: y^j = C x^j + D u^j, and the objective with its epigraph rows and cones. With
+//! feedthrough (D ≠ 0) the inputs run to j = ℓ+N and y^ℓ = C x^ℓ + D u^ℓ is planned too.
 
 use super::formula::Enc;
 use super::{Norm, ObjectiveKind, bug, time};
@@ -24,7 +25,7 @@ impl Enc<'_> {
         let (ell, n) = (self.setup.ell, self.setup.n);
         let relay = self.setup.relay;
         let (a, b, c) = (self.input.a_d, self.input.b_d, &relay.model.c);
-        for q in 0..n {
+        for q in 0..self.setup.input_steps() {
             let j = ell + q;
             let u: Vec<VarId> = relay
                 .input_bounds
@@ -36,6 +37,11 @@ impl Enc<'_> {
                 })
                 .collect();
             self.u.push(u);
+        }
+        if self.setup.feedthrough() {
+            let cx0 = c * self.input.x0;
+            let y = self.output_vars(ell, &[], &cx0);
+            self.y.push(y);
         }
         for q in 1..=n {
             let j = ell + q;
@@ -68,32 +74,48 @@ impl Enc<'_> {
                     rhs,
                 );
             }
-            let y: Vec<VarId> = (0..c.nrows())
-                .map(|k| {
-                    self.model.add_var(
-                        format!("y{j}({k})"),
-                        VarKind::Continuous,
-                        f64::NEG_INFINITY,
-                        f64::INFINITY,
-                    )
-                })
-                .collect();
-            for (k, yk) in y.iter().enumerate() {
-                let mut e = LinExpr::term(*yk, 1.0);
-                for (m, xm) in x.iter().enumerate() {
-                    e.add_term(*xm, -c[(k, m)]);
-                }
-                self.model.add_row(
-                    format!("out_y{j}({k})"),
-                    origin(Role::Dynamics, j),
-                    e,
-                    Sense::Eq,
-                    0.0,
-                );
-            }
+            let zero = nalgebra::DVector::zeros(c.nrows());
+            let y = self.output_vars(j, &x, &zero);
             self.x.push(x);
             self.y.push(y);
         }
+    }
+
+    /// The output variables y^j with rows y^j − C x^j − D u^j = `known` (C x^ℓ at j = ℓ, where
+    /// the state is a constant and `x` is empty).
+    fn output_vars(&mut self, j: usize, x: &[VarId], known: &nalgebra::DVector<f64>) -> Vec<VarId> {
+        let relay = self.setup.relay;
+        let (c, d) = (&relay.model.c, &relay.model.d);
+        let u = self.u.get(j - self.setup.ell).cloned().unwrap_or_default();
+        let y: Vec<VarId> = (0..c.nrows())
+            .map(|k| {
+                self.model.add_var(
+                    format!("y{j}({k})"),
+                    VarKind::Continuous,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                )
+            })
+            .collect();
+        for (k, yk) in y.iter().enumerate() {
+            let mut e = LinExpr::term(*yk, 1.0);
+            for (m, xm) in x.iter().enumerate() {
+                e.add_term(*xm, -c[(k, m)]);
+            }
+            if self.setup.feedthrough() {
+                for (m, um) in u.iter().enumerate() {
+                    e.add_term(*um, -d[(k, m)]);
+                }
+            }
+            self.model.add_row(
+                format!("out_y{j}({k})"),
+                origin(Role::Dynamics, j),
+                e,
+                Sense::Eq,
+                known[k],
+            );
+        }
+        y
     }
 
     /// The objective and its epigraph rows.

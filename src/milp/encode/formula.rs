@@ -32,7 +32,7 @@ pub(crate) struct Enc<'a> {
     pub(crate) u: Vec<Vec<VarId>>,
     pub(crate) x: Vec<Vec<VarId>>,
     pub(crate) y: Vec<Vec<VarId>>,
-    /// Output boxes of the indices ℓ+1..=ℓ+N (entry q−1), reachability only.
+    /// Output boxes of the planned indices (entry j − first), reachability only.
     reach: Vec<Vec<Range>>,
     /// The same intersected with the required regions.
     boxes: Vec<Vec<Range>>,
@@ -65,12 +65,15 @@ impl<'a> Enc<'a> {
         let root = nnf.build(&input.mission.formulas, setup.spec.root, false)?;
         let relay = setup.relay;
         let boxes = bigm::reach(
-            input.a_d,
-            input.b_d,
-            &relay.model.c,
+            &bigm::Reach {
+                a: input.a_d,
+                b: input.b_d,
+                c: &relay.model.c,
+                d: setup.feedthrough().then_some(&relay.model.d),
+                inputs: &relay.input_bounds,
+                states: &relay.state_bounds,
+            },
             input.x0,
-            &relay.input_bounds,
-            &relay.state_bounds,
             setup.n,
         );
         let mut enc = Enc {
@@ -174,7 +177,7 @@ impl<'a> Enc<'a> {
     /// literals are required, so every feasible point has y^j ∈ D and big-Ms need only cover
     /// the intersection.
     fn intersect_required_regions(&mut self) {
-        let ell = self.setup.ell;
+        let first = self.setup.first;
         for c in self.top_conjuncts() {
             let NKind::Al { iv, body } = &self.nnf.nodes[c].kind else {
                 continue;
@@ -199,12 +202,11 @@ impl<'a> Enc<'a> {
                 continue;
             };
             self.tight_atoms.insert(atom.index());
-            for q in 1..=self.setup.n {
-                let j = ell + q;
+            for j in first..=self.h {
                 if !in_window(iv, 0, j) {
                     continue;
                 }
-                let bx = &mut self.boxes[q - 1];
+                let bx = &mut self.boxes[j - first];
                 let cut: Vec<Range> = bx
                     .iter()
                     .enumerate()
@@ -464,7 +466,7 @@ impl<'a> Enc<'a> {
         req: bool,
     ) -> Result<Lit, Diagnostic> {
         let ell = self.setup.ell;
-        if j <= ell {
+        if j < self.setup.first {
             self.stats.const_literals += 1;
             let v = self
                 .input
@@ -522,7 +524,7 @@ impl<'a> Enc<'a> {
             &self.boxes
         };
         boxes
-            .get(j - self.setup.ell - 1)
+            .get(j - self.setup.first)
             .map(Vec::as_slice)
             .ok_or_else(|| bug(format!("no output box at {j}")))
     }
@@ -549,7 +551,7 @@ impl<'a> Enc<'a> {
     }
 
     fn y_expr(&self, j: usize, terms: &[(usize, f64)]) -> LinExpr {
-        let y = &self.y[j - self.setup.ell - 1];
+        let y = &self.y[j - self.setup.first];
         LinExpr::from_terms(
             terms
                 .iter()

@@ -167,11 +167,12 @@ pub struct EncodeStats {
 pub struct Encoded {
     /// The model.
     pub model: Model,
-    /// Inputs u^{ℓ+q}, q = 0..N−1, one variable per input component.
+    /// Inputs u^{ℓ+q}, q = 0..N−1 (q = 0..=N with output feedthrough D ≠ 0), one variable per
+    /// input component.
     pub u: Vec<Vec<VarId>>,
     /// States x^{ℓ+q}, q = 1..=N (entry q−1).
     pub x: Vec<Vec<VarId>>,
-    /// Outputs y^{ℓ+q}, q = 1..=N (entry q−1).
+    /// Outputs y^{ℓ+q}, q = 1..=N (entry q−1); with feedthrough q = 0..=N (entry q).
     pub y: Vec<Vec<VarId>>,
     /// The spec's literal at index 0 (forced true in the model, or `Const(true)`).
     pub root: Lit,
@@ -199,6 +200,22 @@ pub(crate) struct Setup<'a> {
     pub(crate) spec: &'a ir::Spec,
     pub(crate) n: usize,
     pub(crate) ell: usize,
+    /// The first planned index: ℓ + 1, or ℓ when the relay's outputs read its inputs (D ≠ 0),
+    /// since y^ℓ = C x^ℓ + D u^ℓ depends on the input chosen now.
+    pub(crate) first: usize,
+}
+
+impl Setup<'_> {
+    /// Whether the relay has output feedthrough: then u^ℓ..u^{ℓ+N} are planned (N + 1 inputs,
+    /// the last one shaping y^{ℓ+N} only) and y^ℓ is planned, not history.
+    pub(crate) fn feedthrough(&self) -> bool {
+        self.first == self.ell
+    }
+
+    /// The number of planned inputs.
+    pub(crate) fn input_steps(&self) -> usize {
+        self.n + usize::from(self.feedthrough())
+    }
 }
 
 impl<'a> Setup<'a> {
@@ -231,11 +248,17 @@ impl<'a> Setup<'a> {
         let (Some(spec), Some(relay), Some(n)) = (spec, relay, n) else {
             return Err(errs);
         };
+        let ell = input.step as usize;
         let setup = Setup {
             relay,
             spec,
             n: n as usize,
-            ell: input.step as usize,
+            ell,
+            first: if relay.model.has_feedthrough() {
+                ell
+            } else {
+                ell + 1
+            },
         };
         setup.check_shapes(input, opts, &mut errs);
         if errs.has_errors() {
@@ -268,6 +291,10 @@ impl<'a> Setup<'a> {
         shape(
             model.c.nrows() == no && model.c.ncols() == ns,
             "the relay's output matrix".into(),
+        );
+        shape(
+            model.d.nrows() == no && model.d.ncols() == ni,
+            "the relay's feedthrough matrix".into(),
         );
         shape(input.x0.len() == ns, "the relay's current state".into());
         shape(
