@@ -156,3 +156,43 @@ model m { states a; inputs u; outputs y; time = discrete; A = [1]; B = [1]; C = 
     assert_eq!(exit, Exit::Invalid);
     assert!(err.contains("E0218") && err.contains("relay only"), "{err}");
 }
+
+#[test]
+fn outside_is_the_closed_complement_and_not_the_open_one() {
+    let mission = double_integrator("time = discrete;", A_DISC, B_DISC, "").replace(
+        "spec reach = F[0, 4] (relay in goal) & G !(relay in obstacle);",
+        "spec closed = G (relay outside obstacle);\nspec open = G !(relay in obstacle);",
+    );
+    let dir = std::env::temp_dir().join(format!("mtlc-language-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    let trace = dir.join("boundary.csv");
+    // (3, 5) lies on the obstacle's left face.
+    std::fs::write(&trace, "time,relay.px,relay.py\n0,1,2\n1,3,5\n2,2,5\n")
+        .expect("the trace is written");
+    let trace = trace.to_str().expect("a UTF-8 path");
+    let (exit, out, err) = mtlc_on("boundary", &mission, &["check", "--trace", trace]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    assert!(
+        out.contains("spec `closed`: undetermined (weakly satisfied only), robustness strong -inf weak 0, fixed at index 0"),
+        "{out}"
+    );
+    assert!(
+        out.contains(
+            "spec `open`: strongly violated, robustness strong -inf weak 0, fixed at index 1"
+        ),
+        "{out}"
+    );
+    // Encoded closed: a plan may touch the face, and `outside` emits the same rows as `!in`.
+    let (e1, closed, _) = mtlc_on(
+        "boundary",
+        &mission,
+        &["emit", "-N", "3", "--spec", "closed", "--format", "lp"],
+    );
+    let (e2, open, _) = mtlc_on(
+        "boundary",
+        &mission,
+        &["emit", "-N", "3", "--spec", "open", "--format", "lp"],
+    );
+    assert_eq!((e1, e2), (Exit::Valid, Exit::Valid));
+    assert_eq!(closed, open.replace("a1n_", "a0_"), "only the atom's name differs");
+}

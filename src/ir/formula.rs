@@ -176,6 +176,14 @@ pub enum AtomKind {
         /// The region (same dimension as the point's output space).
         region: RegionId,
     },
+    /// `p outside R`: the point lies in the closed complement of the region (the closure of
+    /// its outside; `!(p in R)` is the open complement). On R's boundary both hold.
+    Outside {
+        /// The point.
+        pos: PosRef,
+        /// The region (same dimension as the point's output space).
+        region: RegionId,
+    },
     /// ‖(a − b) restricted to `axes`‖₂ ⋈ bound.
     Dist {
         /// First point.

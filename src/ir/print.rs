@@ -278,6 +278,13 @@ pub fn atom(m: &Mission, kind: &AtomKind) -> String {
                 .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
             format!("{} in {name}", pos(m, *p))
         }
+        AtomKind::Outside { pos: p, region } => {
+            let name = m
+                .regions
+                .get(region.index())
+                .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
+            format!("{} outside {name}", pos(m, *p))
+        }
         AtomKind::Dist {
             a,
             b,

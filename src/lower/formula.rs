@@ -139,7 +139,11 @@ impl Ctx {
                 let (interval, body) = (i?, b?);
                 Some(self.node(K::Always { interval, body }, sp, Origin::Direct))
             }
-            FormulaKind::InRegion { point, region } => {
+            FormulaKind::InRegion {
+                point,
+                region,
+                outside,
+            } => {
                 let p = self.point(point).map(|(p, m)| (p, m.n_outputs()));
                 let r = match self.regions.get(&region.name) {
                     Some(r) => Ok(*r),
@@ -174,13 +178,18 @@ impl Ctx {
                     );
                     return None;
                 }
-                Some(self.atom(
+                let kind = if *outside {
+                    AtomKind::Outside {
+                        pos,
+                        region: region_id,
+                    }
+                } else {
                     AtomKind::InRegion {
                         pos,
                         region: region_id,
-                    },
-                    sp,
-                ))
+                    }
+                };
+                Some(self.atom(kind, sp))
             }
             FormulaKind::Dist {
                 axes,

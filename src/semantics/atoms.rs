@@ -95,7 +95,7 @@ pub fn component(pos: PosRef, k: usize) -> SignalRef {
 pub fn signals_of(kind: &AtomKind, regions: &[Region]) -> Vec<SignalRef> {
     let mut out: Vec<SignalRef> = match kind {
         AtomKind::Linear { terms, .. } => terms.iter().map(|(s, _)| *s).collect(),
-        AtomKind::InRegion { pos, region } => {
+        AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
             let dim = regions.get(region.index()).map_or(0, Region::dim);
             (0..dim).map(|k| component(*pos, k)).collect()
         }
@@ -134,7 +134,8 @@ fn margin(lhs: f64, cmp: Cmp, rhs: f64) -> f64 {
 enum Measure {
     /// `value ⋈ rhs`.
     Compare(Vec<f64>, Cmp, f64),
-    /// Signed distance to the closed set (≥ 0 inside), true iff ≥ 0.
+    /// Signed distance to the closed set (≥ 0 inside), true iff ≥ 0; for `outside` the negated
+    /// distance to the region.
     Inside(Vec<f64>),
 }
 
@@ -170,12 +171,18 @@ fn measure(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Measure, 
             let d = sq.into_iter().map(f64::sqrt).collect();
             Ok(Measure::Compare(d, *cmp, *bound))
         }
-        AtomKind::InRegion { pos, region } => {
+        AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
             let r = regions
                 .get(region.index())
                 .ok_or_else(|| bug(format!("region {region:?} out of range")))?;
             let p = s.point(*pos, 0..r.dim())?;
-            Ok(Measure::Inside(signed_distance(&r.kind, &p, n)))
+            let mut d = signed_distance(&r.kind, &p, n);
+            if matches!(kind, AtomKind::Outside { .. }) {
+                // Outside the closed complement's measure is the negated signed distance: ≥ 0
+                // exactly off the interior, so the boundary belongs to both.
+                d.iter_mut().for_each(|v| *v = -*v);
+            }
+            Ok(Measure::Inside(d))
         }
     }
 }
@@ -341,6 +348,25 @@ mod tests {
             truth(&inside(2), &regions, &s).unwrap(),
             [true, true, false]
         );
+        // `outside` is the closed complement: the boundary (index 1) is in both, its
+        // robustness is the negated signed distance.
+        for r in 0..3 {
+            let outside = AtomKind::Outside {
+                pos: PosRef::Relay,
+                region: crate::ir::RegionId(r),
+            };
+            assert_eq!(
+                truth(&outside, &regions, &s).unwrap(),
+                [false, true, true],
+                "region {r}"
+            );
+            let neg: Vec<f64> = robustness(&inside(r), &regions, &s)
+                .unwrap()
+                .iter()
+                .map(|v| -v)
+                .collect();
+            assert_eq!(robustness(&outside, &regions, &s).unwrap(), neg);
+        }
     }
 
     #[test]

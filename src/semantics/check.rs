@@ -257,7 +257,10 @@ fn witness(
 }
 
 fn num(x: f64) -> String {
-    if x.is_finite() {
+    if x == 0.0 {
+        // Also −0 (a negated tie), which `{x}` would print with its sign.
+        "0".to_string()
+    } else if x.is_finite() {
         format!("{x}")
     } else if x > 0.0 {
         "inf".to_string()

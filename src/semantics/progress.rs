@@ -686,6 +686,13 @@ pub fn atom_text(m: &Mission, id: AtomId) -> String {
                 .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
             format!("{} in {r}", pos_name(m, *pos))
         }
+        AtomKind::Outside { pos, region } => {
+            let r = m
+                .regions
+                .get(region.index())
+                .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
+            format!("{} outside {r}", pos_name(m, *pos))
+        }
         AtomKind::Dist {
             a,
             b,

@@ -236,12 +236,14 @@ pub enum FormulaKind {
     Service,
     /// `service_paper`
     ServicePaper,
-    /// `p in R`
+    /// `p in R`, or `p outside R` (the closed complement) when `outside`.
     InRegion {
         /// The point.
         point: Point,
         /// The region name.
         region: Ident,
+        /// `outside` instead of `in`.
+        outside: bool,
     },
     /// `dist[axes](a, b) ⋈ bound`
     Dist {

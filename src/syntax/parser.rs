@@ -512,9 +512,14 @@ fn atomic(p: Pair<'_, Rule>) -> Res<Formula> {
         Rule::in_region => {
             let mut it = inner(p);
             let point = point(next(&mut it, sp, "point")?)?;
-            let _in = next(&mut it, sp, "in")?;
+            let kw = next(&mut it, sp, "in")?;
+            let outside = kw.as_rule() == Rule::outside_kw;
             let region = ident(next(&mut it, sp, "region")?);
-            FormulaKind::InRegion { point, region }
+            FormulaKind::InRegion {
+                point,
+                region,
+                outside,
+            }
         }
         Rule::dist => {
             let mut parts: Vec<Pair<'_, Rule>> = inner(p).collect();

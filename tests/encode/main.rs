@@ -63,6 +63,10 @@ fn atom_at(m: &Mission, kind: &AtomKind, y: &[f64]) -> bool {
             RegionKind::Box { lo, hi } => (0..lo.len()).all(|k| lo[k] <= y[k] && y[k] <= hi[k]),
             _ => false,
         },
+        AtomKind::Outside { region, .. } => match &m.regions[region.index()].kind {
+            RegionKind::Box { lo, hi } => (0..lo.len()).any(|k| y[k] <= lo[k] || hi[k] <= y[k]),
+            _ => false,
+        },
         AtomKind::Dist { .. } => false,
     }
 }

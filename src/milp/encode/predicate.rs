@@ -120,14 +120,24 @@ pub(crate) fn classify(
                 rhs: sign * (rhs - known),
             }]))
         }
-        AtomKind::InRegion { pos, region } => {
+        AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
             let reg = m
                 .regions
                 .get(region.index())
                 .ok_or_else(|| super::bug(format!("region {} out of range", region.0)))?;
+            // `outside R` is the closed complement; `!(p in R)` the open one. Both are encoded
+            // closed (a boundary point satisfies an atom and its complement), so `outside` is
+            // encoded exactly as a negated `in`.
+            let outside = matches!(atom.kind, AtomKind::Outside { .. });
             match point(atom, *pos, est, q)? {
-                Some(p) => Ok(Pred::Const(in_region(&reg.kind, p) != neg)),
-                None => Ok(region_pred(&reg.kind, neg, distance)),
+                Some(p) => Ok(Pred::Const(
+                    (if outside {
+                        off_interior(&reg.kind, p)
+                    } else {
+                        in_region(&reg.kind, p)
+                    }) != neg,
+                )),
+                None => Ok(region_pred(&reg.kind, neg != outside, distance)),
             }
         }
         AtomKind::Dist {
@@ -181,6 +191,26 @@ fn in_region(kind: &RegionKind, p: &DVector<f64>) -> bool {
                 .map(|k| h[(i, k)] * p.get(k).copied().unwrap_or(0.0))
                 .sum();
             v <= *b
+        }),
+    }
+}
+
+/// Whether the point lies in the closed complement of the region (off its interior).
+fn off_interior(kind: &RegionKind, p: &DVector<f64>) -> bool {
+    let v = |k: usize| p.get(k).copied().unwrap_or(0.0);
+    match kind {
+        RegionKind::Box { lo, hi } => lo
+            .iter()
+            .zip(hi.iter())
+            .enumerate()
+            .any(|(k, (l, h))| v(k) <= *l || v(k) >= *h),
+        RegionKind::Ball { center, radius } => {
+            let d: f64 = (0..center.len()).map(|k| (v(k) - center[k]).powi(2)).sum();
+            d.sqrt() >= *radius
+        }
+        RegionKind::Polytope { h, rhs } => rhs.iter().enumerate().take(h.nrows()).any(|(i, b)| {
+            let hy: f64 = (0..h.ncols()).map(|k| h[(i, k)] * v(k)).sum();
+            hy >= *b
         }),
     }
 }
