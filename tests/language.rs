@@ -194,5 +194,9 @@ fn outside_is_the_closed_complement_and_not_the_open_one() {
         &["emit", "-N", "3", "--spec", "open", "--format", "lp"],
     );
     assert_eq!((e1, e2), (Exit::Valid, Exit::Valid));
-    assert_eq!(closed, open.replace("a1n_", "a0_"), "only the atom's name differs");
+    assert_eq!(
+        closed,
+        open.replace("a1n_", "a0_"),
+        "only the atom's name differs"
+    );
 }
