@@ -100,7 +100,6 @@ fn setup(relay_x0: [f64; 2], explorers: Vec<ExplorerSetup>) -> SimSetup {
         on_failure: FailurePolicy::Stop,
         rk4_substeps: mtlc::sim::DEFAULT_RK4_SUBSTEPS,
         unicycle_v_min: mtlc::sim::DEFAULT_V_MIN,
-        progress: false,
     }
 }
 

@@ -7,7 +7,11 @@
 mod check;
 mod debug;
 mod emit;
+mod interrupt;
+mod progress;
 pub mod render;
+mod seeds;
+mod summarize;
 mod synth;
 
 use std::ffi::OsString;
@@ -36,6 +40,8 @@ pub enum Exit {
     Infeasible,
     /// 5: the solver stopped without a plan (limits, numerical trouble).
     SolverFailure,
+    /// 130: the closed loop was interrupted (SIGINT, SIGTERM); its results so far were written.
+    Interrupted,
 }
 
 impl Exit {
@@ -48,6 +54,7 @@ impl Exit {
             Exit::Internal => 3,
             Exit::Infeasible => 4,
             Exit::SolverFailure => 5,
+            Exit::Interrupted => 130,
         }
     }
 }
@@ -81,7 +88,7 @@ pub enum Color {
     version,
     about,
     after_help = "Exit codes: 0 valid, 1 invalid input, 2 usage error, 3 internal error, \
-                  4 infeasible (no plan), 5 solver failure."
+                  4 infeasible (no plan), 5 solver failure, 130 interrupted."
 )]
 pub struct Cli {
     /// How diagnostics are rendered.
@@ -113,6 +120,8 @@ pub enum Command {
     Emit(emit::EmitArgs),
     /// Plan the relay open loop, or run the closed loop with `--simulate`.
     Synth(synth::SynthArgs),
+    /// One table of closed-loop runs from their `--out` folders.
+    Summarize(summarize::SummarizeArgs),
 }
 
 /// Runs `mtlc` with `args` (including the program name), writing to `out` and `err`.
@@ -140,6 +149,7 @@ where
         Command::Debug(d) => debug::run(d, &renderer, out, err),
         Command::Emit(a) => emit::run(a, &renderer, out, err),
         Command::Synth(a) => synth::run(a, &renderer, out, err),
+        Command::Summarize(a) => summarize::run(a, &renderer, out, err),
     };
     result.unwrap_or(Exit::Internal)
 }

@@ -7,7 +7,7 @@
 //! `verdicts.json` and four SVG figures. Exit 4: no plan exists (infeasible); exit 5: the solver
 //! stopped without a plan (limits, numerical trouble, HiGHS unavailable).
 
-use std::io::{self, Write};
+use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::time::Duration;
@@ -16,8 +16,10 @@ use clap::{Args, ValueEnum};
 
 use super::check::ReportFormat;
 use super::emit::{Loaded, ModelArgs, load, report};
-use super::{Exit, Renderer};
-use crate::diag::{Diagnostic, codes};
+use super::interrupt::Interrupt;
+use super::progress::{Mode, Progress};
+use super::{Exit, Renderer, seeds};
+use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
@@ -110,6 +112,48 @@ pub struct SynthArgs {
     /// What the closed loop does when a solve fails.
     #[arg(long, value_enum, default_value = "stop", requires = "simulate")]
     pub on_failure: OnFailureArg,
+    /// Disturbance seed of the closed loop (default: the mission's `seed`, else 0).
+    #[arg(long, requires = "simulate", conflicts_with = "seeds")]
+    pub seed: Option<u64>,
+    /// One closed loop per seed of the inclusive range `A..B`, in parallel, each written into
+    /// `--out DIR/seed-S/`, with one summary table of all of them.
+    #[arg(long, value_name = "A..B", requires_all = ["simulate", "out"])]
+    pub seeds: Option<SeedRange>,
+    /// Closed loops run at once with `--seeds` (default: the number of cores).
+    #[arg(long, requires = "seeds", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Progress as one line per solve, also on a terminal.
+    #[arg(short, long)]
+    pub verbose: bool,
+    /// No progress display and no warnings (errors are still shown).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// An inclusive range of seeds, `A..B` with A ≤ B.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SeedRange {
+    /// First seed.
+    pub first: u64,
+    /// Last seed (inclusive).
+    pub last: u64,
+}
+
+impl FromStr for SeedRange {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("expected `A..B` with seeds A ≤ B (both included), got `{s}`");
+        let (a, b) = s.split_once("..").ok_or_else(bad)?;
+        let (first, last) = (
+            a.parse::<u64>().map_err(|_| bad())?,
+            b.parse::<u64>().map_err(|_| bad())?,
+        );
+        if first > last {
+            return Err(bad());
+        }
+        Ok(Self { first, last })
+    }
 }
 
 fn usage(err: &mut dyn Write, what: &str) -> io::Result<Exit> {
@@ -144,9 +188,19 @@ pub(super) fn run(
             &format!("`--margin {}` is not a non-negative number", a.margin),
         );
     }
-    let loaded = match load(&a.file, a.model.spec.as_deref(), r, err)? {
+    // `-q` drops the loader's warnings and notes, but not its errors.
+    let mut held = Vec::new();
+    let loaded = if a.quiet {
+        load(&a.file, a.model.spec.as_deref(), r, &mut held)?
+    } else {
+        load(&a.file, a.model.spec.as_deref(), r, err)?
+    };
+    let loaded = match loaded {
         Ok(l) => l,
-        Err(e) => return Ok(e),
+        Err(e) => {
+            err.write_all(&held)?;
+            return Ok(e);
+        }
     };
     let opts = SynthOptions {
         encode: EncodeOptions {
@@ -171,24 +225,57 @@ pub(super) fn run(
     }
 }
 
-fn write_file(path: &Path, text: &str) -> Result<(), Diagnostic> {
-    std::fs::write(path, text).map_err(|e| {
-        Diagnostic::error(
-            codes::E0675_WRITE_FAILED,
-            format!("cannot write `{}`: {e}", path.display()),
+/// Checks `--out DIR` before any work: creates it if missing, and fails (E0675) when it is a
+/// file or not writable.
+pub(super) fn prepare_out(dir: &Path) -> Result<(), Diagnostic> {
+    let fail = |what: String, help: &str| {
+        Diagnostic::error(codes::E0675_WRITE_FAILED, what).with_help(help.to_owned())
+    };
+    if dir.exists() && !dir.is_dir() {
+        return Err(fail(
+            format!("`--out {}` is a file, not a directory", dir.display()),
+            "choose a directory (it is created if missing)",
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        fail(
+            format!("cannot create `{}`: {e}", dir.display()),
+            "choose a writable `--out` directory",
         )
-        .with_help("check that the directory exists and is writable")
-    })
+    })?;
+    let probe = dir.join(format!(".mtlc-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| {
+            fail(
+                format!("cannot write into `{}`: {e}", dir.display()),
+                "choose a writable `--out` directory",
+            )
+        })
 }
 
-fn create_dir(dir: &Path) -> Result<(), Diagnostic> {
-    std::fs::create_dir_all(dir).map_err(|e| {
-        Diagnostic::error(
-            codes::E0675_WRITE_FAILED,
-            format!("cannot create `{}`: {e}", dir.display()),
-        )
-        .with_help("choose a writable `--out` directory")
-    })
+/// Writes `files` (name, contents) into `dir` (already prepared): every `--out` file goes
+/// through here.
+pub(super) fn write_out(dir: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, Diagnostic> {
+    let mut written = Vec::with_capacity(files.len());
+    for (name, text) in files {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| {
+            Diagnostic::error(
+                codes::E0675_WRITE_FAILED,
+                format!("cannot write `{}`: {e}", path.display()),
+            )
+            .with_help("check that the directory exists and is writable")
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Renders an `--out` problem and returns the usage-error status.
+fn out_error(d: Diagnostic, l: &Loaded, r: &Renderer, err: &mut dyn Write) -> io::Result<Exit> {
+    err.write_all(r.render(&d.into(), &l.src.name, &l.src.text).as_bytes())?;
+    Ok(Exit::Usage)
 }
 
 fn open_loop(
@@ -199,6 +286,11 @@ fn open_loop(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> io::Result<Exit> {
+    if let Some(dir) = &a.out {
+        if let Err(d) = prepare_out(dir) {
+            return out_error(d, l, r, err);
+        }
+    }
     let rep = match synth::plan_once(&l.analysed, l.spec, opts) {
         Ok(x) => x,
         Err(d) => return report(&d, &l.src, r, err),
@@ -221,12 +313,12 @@ fn open_loop(
         });
     };
     if let Some(dir) = &a.out {
-        let written = create_dir(dir).and_then(|()| {
-            let path = dir.join("plan.csv");
-            write_file(&path, &plan.trace.to_csv()).map(|()| path)
-        });
-        match written {
-            Ok(path) => writeln!(err, "wrote `{}`", path.display())?,
+        match write_out(dir, &[("plan.csv", plan.trace.to_csv())]) {
+            Ok(paths) => {
+                for p in paths {
+                    writeln!(err, "wrote `{}`", p.display())?;
+                }
+            }
             Err(d) => return report(&d.into(), &l.src, r, err),
         }
     }
@@ -241,6 +333,69 @@ fn open_loop(
     Ok(Exit::Valid)
 }
 
+/// The closed loop's setup for the command line's options.
+fn loop_setup(
+    a: &SynthArgs,
+    l: &Loaded,
+    opts: &SynthOptions,
+) -> Result<sim::SimSetup, Diagnostics> {
+    let mut setup = synth::closed_loop_setup(&l.analysed, opts)?;
+    if let Some(s) = a.steps {
+        setup.max_steps = s;
+    }
+    if let Some(s) = a.seed {
+        setup.seed = s;
+    }
+    setup.termination = a.termination.0;
+    setup.on_failure = match a.on_failure {
+        OnFailureArg::Stop => FailurePolicy::Stop,
+        OnFailureArg::Keep => FailurePolicy::KeepPreviousPlan,
+    };
+    Ok(setup)
+}
+
+/// A finished (or interrupted) run: its verdicts and every `--out` file.
+pub(super) struct RunOutput {
+    pub(super) result: sim::SimResult,
+    pub(super) verdicts: SimulationReport,
+    pub(super) files: Vec<(&'static str, String)>,
+}
+
+pub(super) fn run_output(
+    l: &Loaded,
+    setup: &sim::SimSetup,
+    result: sim::SimResult,
+) -> Result<RunOutput, Diagnostics> {
+    let verdicts = SimulationReport::new(&l.analysed, l.spec, &result)?;
+    let regions = sim::plot_regions(&l.analysed.mission, setup.plane_axes);
+    let mut files = result.files(&regions);
+    files.push(("verdicts.json", verdicts.to_json()));
+    Ok(RunOutput {
+        result,
+        verdicts,
+        files,
+    })
+}
+
+/// The exit status of a run: 130 when interrupted, 4 or 5 when it ended in a planner failure.
+pub(super) fn run_exit(result: &sim::SimResult) -> Exit {
+    match result.stop {
+        StopReason::Interrupted { .. } => Exit::Interrupted,
+        StopReason::PlannerFailure { .. } => {
+            let infeasible = result
+                .solves
+                .last()
+                .is_some_and(|s| s.status == "infeasible" || s.status == "violated");
+            if infeasible {
+                Exit::Infeasible
+            } else {
+                Exit::SolverFailure
+            }
+        }
+        _ => Exit::Valid,
+    }
+}
+
 fn closed_loop(
     a: &SynthArgs,
     l: &Loaded,
@@ -249,71 +404,61 @@ fn closed_loop(
     out: &mut dyn Write,
     err: &mut dyn Write,
 ) -> io::Result<Exit> {
-    let an = &l.analysed;
-    let m = &an.mission;
-    let mut setup = match synth::closed_loop_setup(an, &opts) {
+    if let Some(dir) = &a.out {
+        if let Err(d) = prepare_out(dir) {
+            return out_error(d, l, r, err);
+        }
+    }
+    let setup = match loop_setup(a, l, &opts) {
         Ok(s) => s,
         Err(d) => return report(&d, &l.src, r, err),
     };
-    if let Some(s) = a.steps {
-        setup.max_steps = s;
+    let interrupt = Interrupt::install()?;
+    if let Some(range) = a.seeds {
+        return seeds::run(a, l, &opts, &setup, range, &interrupt, r, out, err);
     }
-    setup.termination = a.termination.0;
-    setup.on_failure = match a.on_failure {
-        OnFailureArg::Stop => FailurePolicy::Stop,
-        OnFailureArg::Keep => FailurePolicy::KeepPreviousPlan,
+    let mode = Mode::choose(a.quiet, a.verbose, io::stderr().is_terminal());
+    let run = {
+        let mut progress = Progress::new(mode, err, Some(&interrupt), String::new());
+        let mut planner = MissionPlanner::new(&l.analysed, l.spec, opts);
+        let run = sim::run_observed(&setup, &mut planner, &mut progress);
+        progress.finish();
+        run
     };
-    setup.progress = true;
-    let mut planner = MissionPlanner::new(an, l.spec, opts);
-    let result = match sim::run(&setup, &mut planner) {
+    let result = match run {
         Ok(x) => x,
         Err(d) => return report(&d.into_iter().collect(), &l.src, r, err),
     };
-    let verdicts = match SimulationReport::new(an, l.spec, &result) {
-        Ok(v) => v,
+    let output = match run_output(l, &setup, result) {
+        Ok(o) => o,
         Err(d) => return report(&d, &l.src, r, err),
     };
-    err.write_all(
-        r.render(
-            &result.diagnostics().into_iter().collect(),
-            &l.src.name,
-            &l.src.text,
-        )
-        .as_bytes(),
-    )?;
+    if !a.quiet {
+        err.write_all(
+            r.render(
+                &output.result.diagnostics().into_iter().collect(),
+                &l.src.name,
+                &l.src.text,
+            )
+            .as_bytes(),
+        )?;
+    }
     match a.format {
         ReportFormat::Text => {
-            out.write_all(result.summary_text().as_bytes())?;
-            out.write_all(verdicts.render_text().as_bytes())?;
+            out.write_all(output.result.summary_text().as_bytes())?;
+            out.write_all(output.verdicts.render_text().as_bytes())?;
         }
-        ReportFormat::Json => out.write_all(verdicts.to_json().as_bytes())?,
+        ReportFormat::Json => out.write_all(output.verdicts.to_json().as_bytes())?,
     }
     if let Some(dir) = &a.out {
-        let regions = sim::plot_regions(m, setup.plane_axes);
-        let written = create_dir(dir)
-            .and_then(|()| result.write_all(dir, &regions))
-            .and_then(|mut files| {
-                let path = dir.join("verdicts.json");
-                write_file(&path, &verdicts.to_json()).map(|()| {
-                    files.push(path);
-                    files
-                })
-            });
-        match written {
-            Ok(files) => writeln!(err, "wrote {} files into `{}`", files.len(), dir.display())?,
+        match write_out(dir, &output.files) {
+            Ok(files) => {
+                if !a.quiet {
+                    writeln!(err, "wrote {} files into `{}`", files.len(), dir.display())?;
+                }
+            }
             Err(d) => return report(&d.into(), &l.src, r, err),
         }
     }
-    if let StopReason::PlannerFailure { .. } = result.stop {
-        let infeasible = result
-            .solves
-            .last()
-            .is_some_and(|s| s.status == "infeasible" || s.status == "violated");
-        return Ok(if infeasible {
-            Exit::Infeasible
-        } else {
-            Exit::SolverFailure
-        });
-    }
-    Ok(Exit::Valid)
+    Ok(run_exit(&output.result))
 }

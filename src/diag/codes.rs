@@ -392,6 +392,11 @@ pub const E0677_FEEDTHROUGH_LOOP: Code = Code::new(
     "E0677",
     "the closed loop does not simulate output feedthrough",
 );
+/// `mtlc summarize` found no closed-loop run in a folder.
+pub const E0678_NO_RUNS: Code = Code::new("E0678", "no closed-loop run in the folder");
+/// A closed-loop run folder's files cannot be read.
+pub const E0679_BAD_RUN_FOLDER: Code =
+    Code::new("E0679", "a closed-loop run folder cannot be read");
 
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[
@@ -417,6 +422,8 @@ pub const SOLVE: &[Code] = &[
     E0675_WRITE_FAILED,
     E0676_BAD_HISTORY,
     E0677_FEEDTHROUGH_LOOP,
+    E0678_NO_RUNS,
+    E0679_BAD_RUN_FOLDER,
 ];
 
 /// Every declared code, section by section.

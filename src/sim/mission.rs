@@ -189,7 +189,6 @@ pub fn setup_from_mission(
         on_failure: FailurePolicy::Stop,
         rk4_substeps: DEFAULT_RK4_SUBSTEPS,
         unicycle_v_min: DEFAULT_V_MIN,
-        progress: false,
     };
     setup.validate()?;
     Ok(setup)

@@ -9,11 +9,13 @@
 //!
 //! The stages: [`setup`] (types and validation), [`rng`] (seeded disturbance streams),
 //! [`explorer`] (plant, observer with resets, controller), [`mission`] (setup from a lowered
-//! mission), [`planner`] (the MILP-sol interface), [`run`] (the loop), [`trace`], [`result`]
+//! mission), [`planner`] (the MILP-sol interface), [`observer`] (progress and interruption),
+//! [`run`] (the loop), [`trace`], [`result`]
 //! and [`svg`] (outputs). See `docs/simulation.md`.
 
 pub mod explorer;
 pub mod mission;
+pub mod observer;
 pub mod planner;
 pub mod result;
 pub mod rng;
@@ -24,9 +26,10 @@ pub mod trace;
 
 pub use explorer::{Explorer, LinearStep};
 pub use mission::{DEFAULT_MAX_STEPS, plot_regions, setup_from_mission};
+pub use observer::{NoObserver, Observer, StepView};
 pub use planner::{FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, ZeroPlanner};
 pub use result::{ExplorerStats, RunMeta, SimResult, SolveReason, SolveRecord, StopReason};
-pub use run::run;
+pub use run::{run, run_observed};
 pub use setup::{
     DEFAULT_RK4_SUBSTEPS, DEFAULT_V_MIN, ExplorerSetup, FailurePolicy, RelaySetup, SimSetup,
     Termination,

@@ -8,6 +8,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use nalgebra::DVector;
+
 use super::planner::{PlanFailure, SolveStats};
 use super::setup::SimSetup;
 use super::svg::{self, PlotRegion};
@@ -111,6 +113,11 @@ pub enum StopReason {
         /// The step whose state is non-finite.
         step: usize,
     },
+    /// The observer asked the run to stop (Ctrl-C, SIGTERM); `step` is the last recorded step.
+    Interrupted {
+        /// Last step.
+        step: usize,
+    },
 }
 
 impl StopReason {
@@ -121,7 +128,8 @@ impl StopReason {
             | Self::Settled { step, .. }
             | Self::StepLimit { step }
             | Self::PlannerFailure { step }
-            | Self::Diverged { step } => step,
+            | Self::Diverged { step }
+            | Self::Interrupted { step } => step,
         }
     }
 
@@ -133,6 +141,7 @@ impl StopReason {
             Self::StepLimit { .. } => "step_limit",
             Self::PlannerFailure { .. } => "planner_failure",
             Self::Diverged { .. } => "diverged",
+            Self::Interrupted { .. } => "interrupted",
         }
     }
 }
@@ -224,7 +233,9 @@ pub struct SimResult {
     pub explorers: Vec<ExplorerStats>,
     /// N̄: the first step at which every explorer was within R_f.
     pub n_bar: Option<usize>,
-    /// Σ_{j=0}^{N̄} ‖u₀^j‖₂ (over every recorded step when N̄ is not reached).
+    /// Σ_{j=0}^{N̄} ‖u₀^j‖₂ (over every recorded step when N̄ is not reached), with u₀^{N̄}
+    /// the input the plan held at N̄ before any re-solve there: the effort of the paper's run,
+    /// which stops at N̄, whatever the termination rule.
     pub effort_l2: f64,
     /// Σ_{j=0}^{N̄} ‖u₀^j‖₁ (same range).
     pub effort_l1: f64,
@@ -237,6 +248,7 @@ pub struct SimResult {
 #[derive(serde::Serialize)]
 struct SummaryJson<'a> {
     termination: &'a StopReason,
+    interrupted: bool,
     last_step: usize,
     n_bar: Option<usize>,
     effort_l2: f64,
@@ -262,7 +274,7 @@ impl SimResult {
         trace: Trace,
         solves: Vec<SolveRecord>,
         explorers: Vec<ExplorerStats>,
-        n_bar: Option<usize>,
+        (n_bar, paper_input): (Option<usize>, Option<DVector<f64>>),
         stop: StopReason,
     ) -> Self {
         let u_cols: Vec<usize> = setup
@@ -273,9 +285,13 @@ impl SimResult {
             .collect();
         let last = n_bar.map_or(trace.len(), |n| (n + 1).min(trace.len()));
         let (mut l2, mut l1) = (0.0, 0.0);
-        for row in &trace.rows()[..last] {
-            l2 += u_cols.iter().map(|&j| row[j] * row[j]).sum::<f64>().sqrt();
-            l1 += u_cols.iter().map(|&j| row[j].abs()).sum::<f64>();
+        for (j, row) in trace.rows()[..last].iter().enumerate() {
+            let u: Vec<f64> = match &paper_input {
+                Some(p) if Some(j) == n_bar => p.iter().copied().collect(),
+                _ => u_cols.iter().map(|&c| row[c]).collect(),
+            };
+            l2 += u.iter().map(|v| v * v).sum::<f64>().sqrt();
+            l1 += u.iter().map(|v| v.abs()).sum::<f64>();
         }
         let [ax, ay] = setup.plane_axes;
         let goal_plane = setup
@@ -362,6 +378,7 @@ impl SimResult {
     pub fn summary_json(&self) -> String {
         let s = SummaryJson {
             termination: &self.stop,
+            interrupted: matches!(self.stop, StopReason::Interrupted { .. }),
             last_step: self.stop.step(),
             n_bar: self.n_bar,
             effort_l2: self.effort_l2,
@@ -461,14 +478,10 @@ impl SimResult {
         svg::norm_figure(self, "e2", "‖e₂‖", None)
     }
 
-    /// Writes `trace.csv`, `solves.csv`, `summary.json`, `summary.txt` and `fig_inputs.svg`,
-    /// `fig_plan.svg`, `fig_e1.svg`, `fig_e2.svg` into `dir`; returns the paths written.
-    pub fn write_all(
-        &self,
-        dir: &Path,
-        regions: &[PlotRegion],
-    ) -> Result<Vec<PathBuf>, Diagnostic> {
-        let files = [
+    /// The files of a run, by name: `trace.csv`, `solves.csv`, `summary.json`, `summary.txt`
+    /// and the figures `fig_inputs.svg`, `fig_plan.svg`, `fig_e1.svg`, `fig_e2.svg`.
+    pub fn files(&self, regions: &[PlotRegion]) -> Vec<(&'static str, String)> {
+        vec![
             ("trace.csv", self.trace.to_csv()),
             ("solves.csv", self.solves_csv()),
             ("summary.json", self.summary_json()),
@@ -477,7 +490,16 @@ impl SimResult {
             ("fig_plan.svg", self.svg_plan(regions)),
             ("fig_e1.svg", self.svg_e1()),
             ("fig_e2.svg", self.svg_e2()),
-        ];
+        ]
+    }
+
+    /// Writes [`SimResult::files`] into the existing directory `dir`; returns the paths written.
+    pub fn write_all(
+        &self,
+        dir: &Path,
+        regions: &[PlotRegion],
+    ) -> Result<Vec<PathBuf>, Diagnostic> {
+        let files = self.files(regions);
         let mut written = Vec::with_capacity(files.len());
         for (name, text) in files {
             let path = dir.join(name);

@@ -16,52 +16,23 @@
 //! 6. the input u₀^ℓ of the current plan (zero when none is left) is applied, the relay moves
 //!    by x₀^{ℓ+1} = Ā₀x₀^ℓ + B̄₀u₀^ℓ and every explorer by one exact (or RK4) sample.
 //!
+//! An [`Observer`] sees every step and solve (the CLI draws its progress display from it) and
+//! can ask the run to stop at the start of a step: the interrupted run keeps every recorded
+//! row and solve, as a run that reached its step limit there.
+//!
 //! A planner failure is logged; under [`FailurePolicy::Stop`] the run ends at that step, under
 //! [`FailurePolicy::KeepPreviousPlan`] the previous plan's remaining inputs are applied, then
 //! zero input, and the planner is asked again at the next step.
 
-use std::io::{IsTerminal, Write};
-
 use nalgebra::DVector;
 
 use super::explorer::Explorer;
+use super::observer::{NoObserver, Observer, StepView};
 use super::planner::{Plan, PlanFailure, PlanRequest, Planner};
 use super::result::{ExplorerStats, SimResult, SolveReason, SolveRecord, StopReason};
 use super::setup::{FailurePolicy, SimSetup, Termination};
 use super::trace::Trace;
 use crate::diag::Diagnostic;
-
-struct Progress {
-    on: bool,
-    total: usize,
-}
-
-impl Progress {
-    fn new(enabled: bool, total: usize) -> Self {
-        Self {
-            on: enabled && std::io::stderr().is_terminal(),
-            total: total.max(1),
-        }
-    }
-
-    fn show(&self, step: usize) {
-        if !self.on {
-            return;
-        }
-        let width = 40;
-        let done = (step * width / self.total).min(width);
-        let mut err = std::io::stderr().lock();
-        let bar = format!("{}{}", "#".repeat(done), ".".repeat(width - done));
-        let _ = write!(err, "\rsimulating [{bar}] {step}/{}", self.total);
-        let _ = err.flush();
-    }
-
-    fn finish(&self) {
-        if self.on {
-            let _ = writeln!(std::io::stderr().lock());
-        }
-    }
-}
 
 fn axes_distance(a: &DVector<f64>, b: &DVector<f64>, axes: &[usize]) -> f64 {
     axes.iter()
@@ -123,6 +94,17 @@ fn check_plan(plan: &Plan, horizon: usize, width: usize) -> Result<(), PlanFailu
 
 /// Runs Algorithm 1 on a setup with a planner.
 pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec<Diagnostic>> {
+    run_observed(setup, planner, &mut NoObserver)
+}
+
+/// [`run`], reporting every step and solve to `observer` and stopping at the start of the
+/// first step at which [`Observer::stop_requested`] is true (the run then ends as at the step
+/// limit, with [`StopReason::Interrupted`]).
+pub fn run_observed(
+    setup: &SimSetup,
+    planner: &mut dyn Planner,
+    observer: &mut dyn Observer,
+) -> Result<SimResult, Vec<Diagnostic>> {
     setup.validate()?;
     let mut explorers = setup
         .explorers
@@ -156,15 +138,22 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
         .map(|e| ExplorerStats::new(e.name()))
         .collect();
     let mut n_bar: Option<usize> = None;
+    let mut paper_input: Option<DVector<f64>> = None;
     let mut settled = 0u32;
-    let progress = Progress::new(setup.progress, setup.max_steps);
     let mut step = 0usize;
     let stop = loop {
-        progress.show(step);
         let inside: Vec<bool> = explorers
             .iter()
             .map(|e| e.goal_distance() <= setup.goal_radius)
             .collect();
+        observer.step(&StepView {
+            step,
+            max_steps: setup.max_steps,
+            within_goal: inside.iter().filter(|&&b| b).count(),
+            explorers: inside.len(),
+            solves: solves.len(),
+        });
+        let interrupted = observer.stop_requested();
         let all_inside = inside.iter().all(|&b| b);
         if all_inside && n_bar.is_none() {
             n_bar = Some(step);
@@ -173,6 +162,7 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
         let mut stop = match setup.termination {
             Termination::Paper if all_inside => Some(StopReason::GoalReached { step }),
             Termination::Settled { k } if settled >= k => Some(StopReason::Settled { step, k }),
+            _ if interrupted => Some(StopReason::Interrupted { step }),
             _ if step >= setup.max_steps => Some(StopReason::StepLimit { step }),
             _ => None,
         };
@@ -210,6 +200,15 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
         }
         let offset = step - plan_start;
         let used_up = offset >= plan.len();
+        if n_bar == Some(step) {
+            // The paper's effort ends with the input its loop would apply at N̄, where it stops
+            // before any re-solve.
+            paper_input = Some(
+                plan.get(offset)
+                    .cloned()
+                    .unwrap_or_else(|| DVector::zeros(n_in)),
+            );
+        }
         if stop.is_none() {
             let reason = if step == 0 {
                 Some(SolveReason::Initial)
@@ -241,6 +240,7 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
                     serviced: &serviced,
                     warm_start: warm,
                 };
+                observer.solve_started(step, reason);
                 let outcome = planner
                     .plan(&req)
                     .and_then(|p| check_plan(&p, setup.horizon, n_in).map(|()| p));
@@ -264,10 +264,12 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
                         plan_start = step;
                         last_failed = false;
                         solves.push(SolveRecord::solved(step, reason, p.stats, clamped));
+                        observer.solve_finished(&solves[solves.len() - 1]);
                     }
                     Err(f) => {
                         last_failed = true;
                         solves.push(SolveRecord::failed(step, reason, f));
+                        observer.solve_finished(&solves[solves.len() - 1]);
                         if setup.on_failure == FailurePolicy::Stop {
                             stop = Some(StopReason::PlannerFailure { step });
                         }
@@ -295,11 +297,17 @@ pub fn run(setup: &SimSetup, planner: &mut dyn Planner) -> Result<SimResult, Vec
             break StopReason::Diverged { step };
         }
     };
-    progress.finish();
     for (s, e) in stats.iter_mut().zip(&explorers) {
         s.final_error = e.error().norm();
         s.final_goal_distance = e.goal_distance();
         s.finish(stop.step());
     }
-    Ok(SimResult::new(setup, trace, solves, stats, n_bar, stop))
+    Ok(SimResult::new(
+        setup,
+        trace,
+        solves,
+        stats,
+        (n_bar, paper_input),
+        stop,
+    ))
 }

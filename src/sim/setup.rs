@@ -123,8 +123,6 @@ pub struct SimSetup {
     pub rk4_substeps: usize,
     /// Speed floor v_min of the unicycle's feedback linearisation (> 0).
     pub unicycle_v_min: f64,
-    /// Draw a progress bar on stderr (only when stderr is a terminal).
-    pub progress: bool,
 }
 
 /// Number of RK4 substeps per sample used when none is chosen.

@@ -1,0 +1,230 @@
+//! The closed loop's progress display on standard error.
+//!
+//! Consumes: the steps and solves a running closed loop reports ([`sim::Observer`]) and the
+//! interrupt flag. Produces: on a terminal, one status line redrawn in place — step ℓ,
+//! explorers within R_f, solves so far, the last solve's time and status, elapsed time;
+//! otherwise (or with `-v`) one line per solve; nothing with `-q`. It also turns the interrupt
+//! flag into [`sim::Observer::stop_requested`], announcing the interrupt once.
+
+use std::io::Write;
+use std::time::Instant;
+
+use super::interrupt::Interrupt;
+use crate::sim::{self, SolveReason, SolveRecord, StepView};
+
+/// How progress is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Mode {
+    /// Nothing (`-q`).
+    Quiet,
+    /// One line per solve (no terminal, or `-v`).
+    Lines,
+    /// One status line redrawn in place (a terminal).
+    Status,
+}
+
+impl Mode {
+    /// `-q` wins over `-v`; a terminal gets the status line unless `-v` asks for lines.
+    pub(super) fn choose(quiet: bool, verbose: bool, terminal: bool) -> Self {
+        if quiet {
+            Self::Quiet
+        } else if terminal && !verbose {
+            Self::Status
+        } else {
+            Self::Lines
+        }
+    }
+}
+
+fn reason_name(r: SolveReason) -> &'static str {
+    match r {
+        SolveReason::Initial => "initial",
+        SolveReason::Service => "service",
+        SolveReason::GoalReset => "goal reset",
+        SolveReason::PlanUsedUp => "plan used up",
+        SolveReason::Retry => "retry",
+    }
+}
+
+/// The progress observer of one run; `label` prefixes every line (e.g. `seed 3`).
+pub(super) struct Progress<'a> {
+    mode: Mode,
+    err: &'a mut dyn Write,
+    interrupt: Option<&'a Interrupt>,
+    label: String,
+    started: Instant,
+    view: Option<StepView>,
+    last: Option<String>,
+    announced: bool,
+}
+
+impl<'a> Progress<'a> {
+    pub(super) fn new(
+        mode: Mode,
+        err: &'a mut dyn Write,
+        interrupt: Option<&'a Interrupt>,
+        label: String,
+    ) -> Self {
+        Self {
+            mode,
+            err,
+            interrupt,
+            label,
+            started: Instant::now(),
+            view: None,
+            last: None,
+            announced: false,
+        }
+    }
+
+    fn prefix(&self) -> String {
+        if self.label.is_empty() {
+            String::new()
+        } else {
+            format!("{}: ", self.label)
+        }
+    }
+
+    fn status(&mut self, doing: &str) {
+        let Some(v) = self.view else { return };
+        let last = self
+            .last
+            .as_ref()
+            .map_or_else(String::new, |l| format!(" · last solve {l}"));
+        let line = format!(
+            "{}step {} · {}/{} within R_f · {} solves{last} · {doing}{:.1} s",
+            self.prefix(),
+            v.step,
+            v.within_goal,
+            v.explorers,
+            v.solves,
+            self.started.elapsed().as_secs_f64()
+        );
+        let _ = write!(self.err, "\r\x1b[2K{line}");
+        let _ = self.err.flush();
+    }
+
+    /// Ends the status line (call once the run is over).
+    pub(super) fn finish(&mut self) {
+        if self.mode == Mode::Status && self.view.is_some() {
+            let _ = writeln!(self.err);
+        }
+    }
+}
+
+impl sim::Observer for Progress<'_> {
+    fn step(&mut self, view: &StepView) {
+        self.view = Some(*view);
+        if self.mode == Mode::Status {
+            self.status("");
+        }
+        if !self.announced && self.interrupt.is_some_and(Interrupt::requested) {
+            self.announced = true;
+            if self.mode != Mode::Quiet {
+                if self.mode == Mode::Status {
+                    let _ = writeln!(self.err);
+                }
+                let _ = writeln!(
+                    self.err,
+                    "{}interrupted at step {}: writing the results so far (interrupt again to exit at once)",
+                    self.prefix(),
+                    view.step
+                );
+            }
+        }
+    }
+
+    fn solve_started(&mut self, step: usize, reason: SolveReason) {
+        if self.mode == Mode::Status {
+            self.status(&format!(
+                "solving at step {step} ({}) · ",
+                reason_name(reason)
+            ));
+        }
+    }
+
+    fn solve_finished(&mut self, r: &SolveRecord) {
+        let last = format!("{:.2} s {}", r.seconds, r.status);
+        match self.mode {
+            Mode::Quiet => {}
+            Mode::Status => {
+                self.last = Some(last);
+                if let Some(v) = &mut self.view {
+                    v.solves += 1;
+                }
+                self.status("");
+            }
+            Mode::Lines => {
+                let (within, of) = self.view.map_or((0, 0), |v| (v.within_goal, v.explorers));
+                let objective = r
+                    .objective
+                    .map_or_else(String::new, |o| format!(", objective {o:.2}"));
+                let _ = writeln!(
+                    self.err,
+                    "{}solve at step {} ({}): {}{objective}, {:.2} s; {within}/{of} within R_f; {:.1} s elapsed",
+                    self.prefix(),
+                    r.step,
+                    reason_name(r.reason),
+                    r.status,
+                    r.seconds,
+                    self.started.elapsed().as_secs_f64()
+                );
+                self.last = Some(last);
+            }
+        }
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.interrupt.is_some_and(Interrupt::requested)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Observer;
+
+    #[test]
+    fn quiet_wins_and_a_terminal_gets_the_status_line() {
+        assert_eq!(Mode::choose(true, true, true), Mode::Quiet);
+        assert_eq!(Mode::choose(false, false, true), Mode::Status);
+        assert_eq!(Mode::choose(false, true, true), Mode::Lines);
+        assert_eq!(Mode::choose(false, false, false), Mode::Lines);
+    }
+
+    #[test]
+    fn lines_mode_writes_one_line_per_solve() {
+        let mut buf = Vec::new();
+        {
+            let mut p = Progress::new(Mode::Lines, &mut buf, None, "seed 2".into());
+            p.step(&StepView {
+                step: 4,
+                max_steps: 100,
+                within_goal: 1,
+                explorers: 3,
+                solves: 2,
+            });
+            p.solve_started(4, SolveReason::Service);
+            p.solve_finished(&SolveRecord {
+                step: 4,
+                reason: SolveReason::Service,
+                status: "optimal".into(),
+                objective: Some(12.5),
+                nodes: 3,
+                seconds: 0.25,
+                clamped: 0,
+                failure: None,
+            });
+            assert!(!p.stop_requested());
+            p.finish();
+        }
+        let text = String::from_utf8(buf).unwrap_or_default();
+        assert_eq!(text.lines().count(), 1, "{text}");
+        assert!(
+            text.starts_with(
+                "seed 2: solve at step 4 (service): optimal, objective 12.50, 0.25 s; 1/3 within R_f;"
+            ),
+            "{text}"
+        );
+    }
+}

@@ -1,0 +1,177 @@
+//! `mtlc synth --simulate --seeds A..B --out DIR`: one closed loop per disturbance seed, run in
+//! parallel, each written into `DIR/seed-S/`, then one summary table of all of them.
+//!
+//! Consumes: the loaded mission, the closed loop's setup and options, the seed range and the
+//! interrupt flag. Produces: per seed the files of a single run (through the same
+//! [`write_out`]), one progress line per finished seed on standard error (with `-v` also one
+//! per solve), and the summary of [`super::summarize`] on standard output and in
+//! `DIR/runs.md` and `DIR/runs.json`. An interrupt stops every running seed at its next step
+//! (each writes its partial folder) and starts no new one.
+
+use std::io::{self, Write};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+
+use super::check::ReportFormat;
+use super::emit::{Loaded, report};
+use super::interrupt::Interrupt;
+use super::progress::{Mode, Progress};
+use super::summarize;
+use super::synth::{SeedRange, SynthArgs, prepare_out, run_exit, run_output, write_out};
+use super::{Exit, Renderer};
+use crate::diag::Diagnostics;
+use crate::sim::{self, SimSetup};
+use crate::synth::{MissionPlanner, SynthOptions};
+
+/// A writer that sends every completed line to the main thread.
+struct LineSender {
+    tx: mpsc::Sender<String>,
+    buf: Vec<u8>,
+}
+
+impl Write for LineSender {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        self.buf.extend_from_slice(bytes);
+        while let Some(i) = self.buf.iter().position(|&b| b == b'\n') {
+            let line: Vec<u8> = self.buf.drain(..=i).collect();
+            let _ = self.tx.send(String::from_utf8_lossy(&line).into_owned());
+        }
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// What one seed produced: its exit status, or the diagnostics that stopped it.
+type SeedResult = (u64, Result<Exit, Diagnostics>);
+
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the single-run path's arguments plus the seed range"
+)]
+pub(super) fn run(
+    a: &SynthArgs,
+    l: &Loaded,
+    opts: &SynthOptions,
+    setup: &SimSetup,
+    range: SeedRange,
+    interrupt: &Interrupt,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    let Some(dir) = &a.out else {
+        writeln!(
+            err,
+            "error: `--seeds` needs `--out DIR` for the per-seed folders"
+        )?;
+        return Ok(Exit::Usage);
+    };
+    let seeds: Vec<u64> = (range.first..=range.last).collect();
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let jobs = a.jobs.map_or(cores, |j| j as usize).min(seeds.len()).max(1);
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<SeedResult>> = Mutex::new(Vec::new());
+    let (tx, rx) = mpsc::channel::<String>();
+    let per_solve = a.verbose && !a.quiet;
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let (next, results, seeds) = (&next, &results, &seeds);
+            scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    if interrupt.requested() {
+                        break;
+                    }
+                    let outcome = one_seed(l, opts, setup, seed, dir, interrupt, per_solve, &tx);
+                    if let Ok(m) = results.lock().as_mut() {
+                        m.push((seed, outcome));
+                    }
+                }
+            });
+        }
+        drop(tx);
+        for line in rx {
+            if !a.quiet {
+                let _ = err.write_all(line.as_bytes());
+            }
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_default();
+    results.sort_by_key(|(s, _)| *s);
+    let mut exit = Exit::Valid;
+    for (_, outcome) in &results {
+        let e = match outcome {
+            Ok(e) => *e,
+            Err(d) => report(d, &l.src, r, err)?,
+        };
+        if exit == Exit::Valid || e == Exit::Interrupted {
+            exit = e;
+        }
+    }
+    if results.len() < seeds.len() && exit == Exit::Valid {
+        exit = Exit::Interrupted;
+    }
+    let (runs, _) = summarize::collect(std::slice::from_ref(dir));
+    let table = summarize::render(&runs, ReportFormat::Text);
+    out.write_all(table.as_bytes())?;
+    let files = [
+        ("runs.md", table),
+        ("runs.json", summarize::render(&runs, ReportFormat::Json)),
+    ];
+    if let Err(d) = write_out(dir, &files) {
+        return report(&d.into(), &l.src, r, err);
+    }
+    Ok(exit)
+}
+
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one call site; the shared state of the worker threads"
+)]
+fn one_seed(
+    l: &Loaded,
+    opts: &SynthOptions,
+    setup: &SimSetup,
+    seed: u64,
+    dir: &std::path::Path,
+    interrupt: &Interrupt,
+    per_solve: bool,
+    tx: &mpsc::Sender<String>,
+) -> Result<Exit, Diagnostics> {
+    let sub = dir.join(format!("seed-{seed}"));
+    prepare_out(&sub)?;
+    let mut setup = setup.clone();
+    setup.seed = seed;
+    let mut sink = LineSender {
+        tx: tx.clone(),
+        buf: Vec::new(),
+    };
+    let mode = if per_solve { Mode::Lines } else { Mode::Quiet };
+    let started = std::time::Instant::now();
+    let result = {
+        let mut progress = Progress::new(mode, &mut sink, Some(interrupt), format!("seed {seed}"));
+        let mut planner = MissionPlanner::new(&l.analysed, l.spec, opts.clone());
+        sim::run_observed(&setup, &mut planner, &mut progress)
+            .map_err(|d| d.into_iter().collect::<Diagnostics>())?
+    };
+    let output = run_output(l, &setup, result)?;
+    write_out(&sub, &output.files)?;
+    let v = &output.verdicts;
+    let line = format!(
+        "seed {seed}: {} at step {}, φ weakly satisfied: {}, {} solves ({} failed), {:.1} s\n",
+        v.termination,
+        v.last_step,
+        if v.weakly_satisfied { "yes" } else { "no" },
+        v.solves,
+        v.failed_solves,
+        started.elapsed().as_secs_f64()
+    );
+    let _ = tx.send(line);
+    Ok(run_exit(&output.result))
+}

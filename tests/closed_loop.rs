@@ -1,0 +1,222 @@
+//! The closed loop as a person runs it: Ctrl-C leaves a consistent partial `--out`, `--out` is
+//! checked before the first solve, `--seeds` runs the same unit of work as `--seed`, and the
+//! paper's stop rule gives a prefix of the settled run (what `summarize` reports at N̄).
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use mtlc::cli::{self, Exit};
+
+#[cfg(test)]
+fn fixture() -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/synth/two_explorers.mtl")
+        .to_str()
+        .unwrap()
+        .to_owned()
+}
+
+#[cfg(test)]
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mtlc-loop-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[cfg(test)]
+fn mtlc(args: &[&str]) -> (Exit, String, String) {
+    let mut full = vec!["mtlc", "--color", "never", "--error-format", "plain"];
+    full.extend_from_slice(args);
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let exit = cli::run(full, &mut out, &mut err);
+    (
+        exit,
+        String::from_utf8_lossy(&out).into_owned(),
+        String::from_utf8_lossy(&err).into_owned(),
+    )
+}
+
+#[cfg(test)]
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[cfg(test)]
+fn rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+#[test]
+fn sigint_leaves_a_consistent_partial_out() {
+    let dir = temp_dir("sigint");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mtlc"))
+        .args(["synth", &fixture(), "--simulate", "--steps", "100000"])
+        .args(["--termination", "settled:100000", "-v", "--out"])
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    // Wait for two solves: the run is then past its first step.
+    let mut solves = 0;
+    while solves < 2 {
+        let line = lines
+            .next()
+            .expect("stderr ended before two solves")
+            .unwrap();
+        solves += usize::from(line.starts_with("solve at step"));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let drain = std::thread::spawn(move || lines.map_while(Result::ok).collect::<Vec<_>>());
+    let started = Instant::now();
+    let code = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s.code();
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no exit after SIGINT"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let err = drain.join().unwrap().join("\n");
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("interrupted at step"), "{err}");
+    let summary = json(&dir.join("summary.json"));
+    assert_eq!(summary["interrupted"], true, "{summary}");
+    assert_eq!(summary["termination"]["rule"], "interrupted", "{summary}");
+    let last = summary["last_step"].as_u64().unwrap() as usize;
+    assert_eq!(rows(&dir.join("trace.csv")), last + 1);
+    let solves = summary["solves"].as_u64().unwrap() as usize;
+    assert!(solves >= 2, "{summary}");
+    assert_eq!(rows(&dir.join("solves.csv")), solves);
+    assert_eq!(json(&dir.join("verdicts.json"))["last_step"], last as u64);
+    for f in ["fig_inputs.svg", "fig_plan.svg", "fig_e1.svg", "fig_e2.svg"] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn out_is_checked_before_the_first_solve() {
+    let dir = temp_dir("outfile");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let (exit, out, err) = mtlc(&[
+        "synth",
+        &fixture(),
+        "--simulate",
+        "-v",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    assert!(err.contains("E0675") && err.contains("is a file"), "{err}");
+    assert!(
+        !err.contains("solve at step") && out.is_empty(),
+        "{out}{err}"
+    );
+}
+
+#[test]
+fn seeds_run_the_unit_of_work_of_seed_and_summarize_merges_them() {
+    let dir = temp_dir("seeds");
+    let d = dir.to_str().unwrap();
+    let (exit, out, err) = mtlc(&[
+        "synth",
+        &fixture(),
+        "--simulate",
+        "--seeds",
+        "1..2",
+        "--jobs",
+        "2",
+        "-q",
+        "--out",
+        d,
+    ]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    assert_eq!(
+        out.lines().filter(|l| l.contains("/seed-")).count(),
+        2,
+        "{out}"
+    );
+    assert!(out.contains("2 runs: φ weakly satisfied in 2"), "{out}");
+    let single = temp_dir("seed2");
+    let (exit, _, err) = mtlc(&[
+        "synth",
+        &fixture(),
+        "--simulate",
+        "--seed",
+        "2",
+        "-q",
+        "--out",
+        single.to_str().unwrap(),
+    ]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    let read = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    assert_eq!(
+        read(single.join("trace.csv")),
+        read(dir.join("seed-2/trace.csv"))
+    );
+    assert_ne!(
+        read(dir.join("seed-1/trace.csv")),
+        read(dir.join("seed-2/trace.csv"))
+    );
+    let (exit, table, err) = mtlc(&["summarize", d]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    assert_eq!(table, read(dir.join("runs.md")));
+    let (exit, _, err) = mtlc(&["summarize", single.join("trace.csv").to_str().unwrap()]);
+    assert_eq!(exit, Exit::Usage, "{err}");
+    assert!(err.contains("E0678"), "{err}");
+}
+
+#[test]
+fn the_paper_rule_run_is_the_settled_run_up_to_n_bar() {
+    let paper = temp_dir("paper");
+    let settled = temp_dir("settled");
+    for (dir, rule) in [(&paper, "paper"), (&settled, "settled:5")] {
+        let (exit, _, err) = mtlc(&[
+            "synth",
+            &fixture(),
+            "--simulate",
+            "-q",
+            "--termination",
+            rule,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_eq!(exit, Exit::Valid, "{err}");
+    }
+    let p = std::fs::read_to_string(paper.join("trace.csv")).unwrap();
+    let s = std::fs::read_to_string(settled.join("trace.csv")).unwrap();
+    let n_bar = json(&paper.join("summary.json"))["n_bar"].as_u64().unwrap() as usize;
+    assert_eq!(p.lines().count(), n_bar + 2);
+    assert!(s.lines().count() > p.lines().count());
+    // Rows 0..N̄−1 agree; row N̄'s input may not (the settled run may re-solve at N̄), which is
+    // why the effort to N̄ takes the input the plan held there before any re-solve.
+    let head = |t: &str| {
+        t.lines()
+            .take(n_bar + 1)
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(head(&p), head(&s));
+    let (_, out, _) = mtlc(&[
+        "summarize",
+        "--format",
+        "json",
+        paper.to_str().unwrap(),
+        settled.to_str().unwrap(),
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs[0]["effort_at_n_bar"], runs[1]["effort_at_n_bar"]);
+    assert_eq!(runs[0]["solves"], runs[1]["solves_at_n_bar"], "{doc}");
+}
