@@ -10,7 +10,7 @@ use std::collections::BTreeSet;
 use std::fmt;
 
 use crate::diag::{Diagnostic, codes};
-use crate::ir::FormulaId;
+use crate::ir::{AtomId, FormulaId};
 
 /// A variable of a [`Model`], handed out in creation order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -44,6 +44,87 @@ pub struct Var {
     pub lo: f64,
     /// Upper bound (may be +∞).
     pub hi: f64,
+    /// What the variable stands for, when the model came from the encoder. Solvers and
+    /// planners read this field (time step, predicate) rather than parsing [`Var::name`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub origin: Option<VarOrigin>,
+}
+
+/// The literal of an atom (or of one facet of a disjunctive atom) that a variable encodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct AtomLiteral {
+    /// The atom.
+    pub atom: AtomId,
+    /// Whether the literal is the atom's negation.
+    pub negated: bool,
+    /// 0 for the whole atom, f + 1 for facet f of a disjunctive (non-convex) atom.
+    pub facet: u32,
+}
+
+/// What a variable of an encoded model stands for (see [`VarOrigin`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stands {
+    /// A relay input; [`VarOrigin::part`] is its index.
+    Input,
+    /// A relay state; [`VarOrigin::part`] is its index.
+    State,
+    /// A relay output; [`VarOrigin::part`] is its index.
+    Output,
+    /// The literal of a formula node or one of its auxiliaries (until prefixes and terms,
+    /// selector weights).
+    Node(FormulaId),
+    /// A selector bit of a compact disjunction of the node; [`VarOrigin::part`] is the bit.
+    Selector(FormulaId),
+    /// The literal of an atom.
+    Atom(AtomLiteral),
+    /// An epigraph variable of the effort objective; [`VarOrigin::part`] is the input index.
+    Effort,
+    /// The robustness variable.
+    Robustness,
+    /// An auxiliary of the encoding that belongs to no formula node.
+    Auxiliary,
+}
+
+/// What a variable of an encoded model stands for and when.
+///
+/// Binaries of models encoded at different steps ℓ with equal origins stand for the same
+/// decision (times are absolute), which is what the closed loop's warm start relies on; the
+/// continuous auxiliaries of a node need not have unique origins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct VarOrigin {
+    /// What the variable stands for.
+    pub stands: Stands,
+    /// The absolute time step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<u32>,
+    /// The component (see [`Stands`]); 0 where there is none.
+    pub part: u32,
+}
+
+impl VarOrigin {
+    /// The origin of `stands` at `time`, component 0.
+    pub fn at(stands: Stands, time: Option<u32>) -> Self {
+        Self {
+            stands,
+            time,
+            part: 0,
+        }
+    }
+
+    /// The same origin with component `part`.
+    pub fn part(self, part: usize) -> Self {
+        Self {
+            part: u32::try_from(part).unwrap_or(u32::MAX),
+            ..self
+        }
+    }
+
+    /// The same origin without its time step: the variables of one predicate (or node, input,
+    /// state) over the horizon share it.
+    pub fn group(self) -> Self {
+        Self { time: None, ..self }
+    }
 }
 
 /// An affine expression Σ cᵢ vᵢ + constant, terms sorted by variable and merged.
@@ -249,8 +330,22 @@ impl Model {
             kind,
             lo,
             hi,
+            origin: None,
         });
         VarId(u32::try_from(self.vars.len() - 1).unwrap_or(u32::MAX))
+    }
+
+    /// Adds a variable with its origin and returns its id.
+    pub fn add_var_from(
+        &mut self,
+        name: impl Into<String>,
+        kind: VarKind,
+        (lo, hi): (f64, f64),
+        origin: VarOrigin,
+    ) -> VarId {
+        let v = self.add_var(name, kind, lo, hi);
+        self.vars[v.index()].origin = Some(origin);
+        v
     }
 
     /// Adds a row.

@@ -11,6 +11,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
 
+use crate::solve::Progress;
 use crate::solve::heuristics::{DiveBudget, Incumbent, fix_and_propagate, polish};
 use crate::solve::presolve::Propagator;
 use crate::solve::relaxation::{RelaxStatus, Relaxation};
@@ -84,6 +85,10 @@ pub struct SearchOutcome {
     pub inaccurate_solves: u64,
     /// Relaxations the solver gave up on.
     pub failed_solves: u64,
+    /// Relaxation-solver iterations of the tree's node solves.
+    pub lp_iterations: u64,
+    /// When the incumbent or the bound improved.
+    pub progress: Vec<Progress>,
 }
 
 impl SearchOutcome {
@@ -99,6 +104,8 @@ impl SearchOutcome {
             time_to_first_incumbent: None,
             inaccurate_solves: inaccurate,
             failed_solves: failed,
+            lp_iterations: 0,
+            progress: Vec::new(),
         }
     }
 }
@@ -228,9 +235,32 @@ struct Search<'s> {
     incumbent: Option<Incumbent>,
     time_to_first_incumbent: Option<Duration>,
     next_id: u64,
+    nodes: u64,
+    bound: f64,
+    progress: Vec<Progress>,
 }
 
 impl Search<'_> {
+    fn record(&mut self) {
+        self.progress.push(Progress {
+            seconds: self.started.elapsed().as_secs_f64(),
+            nodes: self.nodes,
+            objective: self
+                .incumbent
+                .as_ref()
+                .map_or(f64::INFINITY, |i| i.objective),
+            bound: self.bound,
+        });
+    }
+
+    /// Raises the recorded global bound (never lowers it).
+    fn raise_bound(&mut self, bound: f64) {
+        if bound > self.bound {
+            self.bound = bound;
+            self.record();
+        }
+    }
+
     fn offer(&mut self, candidate: Incumbent) {
         if self
             .incumbent
@@ -248,6 +278,7 @@ impl Search<'_> {
                 self.time_to_first_incumbent = Some(self.started.elapsed());
             }
             self.incumbent = Some(candidate);
+            self.record();
         }
     }
 
@@ -291,6 +322,9 @@ pub fn search<R: Relaxation>(
         incumbent: None,
         time_to_first_incumbent: None,
         next_id: 0,
+        nodes: 0,
+        bound: f64::NEG_INFINITY,
+        progress: Vec::new(),
     };
     if let Some(inc) = start {
         s.offer(inc);
@@ -309,6 +343,7 @@ pub fn search<R: Relaxation>(
     let mut heuristic_solves = 0u64;
     let mut inaccurate = 0u64;
     let mut failed = 0u64;
+    let mut lp_iterations = 0u64;
     let mut root_done = false;
     let mut improved = false;
     let mut limit: Option<Status> = None;
@@ -321,6 +356,9 @@ pub fn search<R: Relaxation>(
             .peek()
             .map_or(node.bound, |n| n.bound.min(node.bound))
             .min(lost_bound);
+        if global.is_finite() {
+            s.raise_bound(global);
+        }
         if let Some(inc) = &s.incumbent {
             if inc.objective - global <= gap_tolerance(settings, inc.objective) {
                 open.push(node);
@@ -373,16 +411,21 @@ pub fn search<R: Relaxation>(
 
         let out = relax.solve(&lo, &hi);
         nodes += 1;
+        s.nodes = nodes;
+        lp_iterations += out.iterations;
         inaccurate += u64::from(out.inaccurate);
         let is_root = !root_done;
         root_done = true;
         match out.status {
             RelaxStatus::Infeasible => continue,
             RelaxStatus::Unbounded => {
-                return SearchOutcome::unproven(
-                    Status::Unbounded,
-                    [nodes, heuristic_solves, inaccurate, failed],
-                );
+                return SearchOutcome {
+                    lp_iterations,
+                    ..SearchOutcome::unproven(
+                        Status::Unbounded,
+                        [nodes, heuristic_solves, inaccurate, failed],
+                    )
+                };
             }
             RelaxStatus::Failed(what) => {
                 failed += 1;
@@ -396,10 +439,13 @@ pub fn search<R: Relaxation>(
                         open.push(up);
                     }
                     None if is_root && s.incumbent.is_none() => {
-                        return SearchOutcome::unproven(
-                            Status::NumericalTrouble { what },
-                            [nodes, heuristic_solves, inaccurate, failed],
-                        );
+                        return SearchOutcome {
+                            lp_iterations,
+                            ..SearchOutcome::unproven(
+                                Status::NumericalTrouble { what },
+                                [nodes, heuristic_solves, inaccurate, failed],
+                            )
+                        };
                     }
                     None => lost_bound = lost_bound.min(node.bound),
                 }
@@ -497,9 +543,10 @@ pub fn search<R: Relaxation>(
     }
 
     let open_bound = open.peek().map_or(f64::INFINITY, |n| n.bound);
-    let incumbent = s.incumbent;
-    let inc_obj = incumbent.as_ref().map_or(f64::INFINITY, |i| i.objective);
+    let inc_obj = s.incumbent.as_ref().map_or(f64::INFINITY, |i| i.objective);
     let bound = open_bound.min(lost_bound).min(inc_obj);
+    s.raise_bound(bound);
+    let incumbent = s.incumbent;
     let status = match limit {
         Some(l) => l,
         None => match &incumbent {
@@ -525,6 +572,8 @@ pub fn search<R: Relaxation>(
         time_to_first_incumbent: s.time_to_first_incumbent,
         inaccurate_solves: inaccurate,
         failed_solves: failed,
+        lp_iterations,
+        progress: s.progress,
     }
 }
 
@@ -568,6 +617,7 @@ mod tests {
                 x,
                 objective,
                 inaccurate: false,
+                iterations: 0,
             }
         }
     }

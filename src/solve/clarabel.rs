@@ -219,9 +219,11 @@ impl Relaxation for ClarabelRelaxation {
                 (RelaxStatus::Failed("terminated by callback".into()), false)
             }
         };
+        let iterations = u64::from(sol.iterations);
         if status != RelaxStatus::Optimal {
             let mut out = RelaxOutcome::without_point(status, n);
             out.inaccurate = inaccurate;
+            out.iterations = iterations;
             return out;
         }
         RelaxOutcome {
@@ -229,6 +231,7 @@ impl Relaxation for ClarabelRelaxation {
             x: sol.x.clone(),
             objective: sol.obj_val + self.objective_constant,
             inaccurate,
+            iterations,
         }
     }
 }

@@ -95,35 +95,16 @@ pub fn is_feasible(model: &Model, x: &[f64], tol: f64) -> bool {
     bounds && rows && cones
 }
 
-/// Splits the time segment off an encoder name: `z_a3n_t5` → (`z_a3n`, 5), `w_a1_t4_0` →
-/// (`w_a1_0`, 4). The segment is the last `_t<digits>` followed by the end or `_`; `None` for
-/// names without one.
-pub fn split_time(name: &str) -> Option<(String, u32)> {
-    name.rmatch_indices("_t").find_map(|(at, _)| {
-        let tail = &name[at + 2..];
-        let digits = tail.len() - tail.trim_start_matches(|c: char| c.is_ascii_digit()).len();
-        let rest = &tail[digits..];
-        if digits == 0 || !(rest.is_empty() || rest.starts_with('_')) {
-            return None;
-        }
-        let t = tail[..digits].parse().ok()?;
-        Some((format!("{}{rest}", &name[..at]), t))
-    })
-}
-
-fn time_of(name: &str) -> Option<u32> {
-    split_time(name).map(|(_, t)| t)
-}
-
 /// The binaries of `model` as (index, time) sorted by time, then index: the order in which
-/// [`fix_and_propagate`] decides them. Binaries without a time index in their name come last.
+/// [`fix_and_propagate`] decides them. Binaries without a time step in their
+/// [`crate::milp::VarOrigin`] come last.
 pub fn time_order(model: &Model) -> Vec<(usize, u32)> {
     let mut order: Vec<(usize, u32)> = model
         .vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.kind == VarKind::Binary)
-        .map(|(j, v)| (j, time_of(&v.name).unwrap_or(u32::MAX)))
+        .map(|(j, v)| (j, v.origin.and_then(|o| o.time).unwrap_or(u32::MAX)))
         .collect();
     order.sort_by_key(|&(j, t)| (t, j));
     order
@@ -269,16 +250,18 @@ pub fn fix_and_propagate<R: Relaxation>(
 
 #[cfg(test)]
 mod tests {
-    use super::{split_time, time_of};
+    use super::time_order;
+    use crate::milp::{Model, Stands, VarKind, VarOrigin};
 
     #[test]
-    fn time_index_is_the_last_t_segment() {
-        assert_eq!(split_time("w_a1_t4_0"), Some(("w_a1_0".to_owned(), 4)));
-        assert_eq!(split_time("z_t3_tx"), Some(("z_tx".to_owned(), 3)));
-        assert_eq!(time_of("z_a3n_t5"), Some(5));
-        assert_eq!(time_of("z_a12_t17"), Some(17));
-        assert_eq!(time_of("w_a1_t4_0"), Some(4));
-        assert_eq!(time_of("b_tx"), None);
-        assert_eq!(time_of("plain"), None);
+    fn time_order_reads_the_origin_not_the_name() {
+        let mut m = Model::new();
+        let at = |t| VarOrigin::at(Stands::Auxiliary, Some(t));
+        m.add_var_from("z_t0", VarKind::Binary, (0.0, 1.0), at(7));
+        m.add_var("x", VarKind::Continuous, 0.0, 1.0);
+        m.add_var_from("z_t9", VarKind::Binary, (0.0, 1.0), at(2));
+        m.add_var("b_t1", VarKind::Binary, 0.0, 1.0);
+        m.add_var_from("w", VarKind::Binary, (0.0, 1.0), at(2));
+        assert_eq!(time_order(&m), vec![(2, 2), (4, 2), (0, 7), (3, u32::MAX)]);
     }
 }

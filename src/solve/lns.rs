@@ -26,8 +26,8 @@
 
 use std::time::{Duration, Instant};
 
-use crate::milp::{Model, VarKind};
-use crate::solve::heuristics::{Incumbent, objective_value, split_time};
+use crate::milp::{Model, VarKind, VarOrigin};
+use crate::solve::heuristics::{Incumbent, objective_value};
 use crate::solve::{Outcome, Settings};
 
 /// Shape and work limits of the neighbourhoods.
@@ -91,21 +91,21 @@ fn sub_solve(
     super::solve(sub, &sub_settings, start)
 }
 
-/// The binaries of `model` grouped by predicate: the name without its time segment
-/// (`z_a3n_t5` → `z_a3n`), groups in order of first appearance.
+/// The binaries of `model` grouped by predicate: equal origins up to the time step
+/// ([`crate::milp::VarOrigin::group`]); binaries without an origin are a group each. Groups
+/// in order of first appearance.
 fn predicate_groups(model: &Model, order: &[(usize, u32)]) -> Vec<Vec<usize>> {
-    let mut stems: Vec<(String, Vec<usize>)> = Vec::new();
+    let mut groups: Vec<(Option<VarOrigin>, Vec<usize>)> = Vec::new();
     let mut sorted: Vec<usize> = order.iter().map(|&(j, _)| j).collect();
     sorted.sort_unstable();
     for j in sorted {
-        let name = &model.vars[j].name;
-        let stem = split_time(name).map_or_else(|| name.clone(), |(stem, _)| stem);
-        match stems.iter_mut().find(|(s, _)| *s == stem) {
+        let key = model.vars[j].origin.map(VarOrigin::group);
+        match groups.iter_mut().find(|(k, _)| key.is_some() && *k == key) {
             Some((_, g)) => g.push(j),
-            None => stems.push((stem, vec![j])),
+            None => groups.push((key, vec![j])),
         }
     }
-    stems.into_iter().map(|(_, g)| g).collect()
+    groups.into_iter().map(|(_, g)| g).collect()
 }
 
 /// The free sets of one sweep: windows of `hood.window` steps every `hood.stride` steps, then
@@ -261,7 +261,8 @@ pub fn relax_and_fix(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::milp::{LinExpr, Role, RowOrigin, Sense, VarId, VarKind};
+    use crate::ir::AtomId;
+    use crate::milp::{AtomLiteral, LinExpr, Role, RowOrigin, Sense, Stands, VarId, VarKind};
     use crate::solve::heuristics::{is_feasible, time_order};
 
     const STEPS: usize = 6;
@@ -281,7 +282,15 @@ mod tests {
         let z: Vec<Vec<VarId>> = (0..2)
             .map(|p| {
                 (0..STEPS)
-                    .map(|t| m.add_var(format!("z_a{p}_t{t}"), VarKind::Binary, 0.0, 1.0))
+                    .map(|t| {
+                        let lit = AtomLiteral {
+                            atom: AtomId::from_index(p),
+                            negated: false,
+                            facet: 0,
+                        };
+                        let origin = VarOrigin::at(Stands::Atom(lit), Some(t as u32));
+                        m.add_var_from(format!("z{p}_{t}"), VarKind::Binary, (0.0, 1.0), origin)
+                    })
                     .collect()
             })
             .collect();

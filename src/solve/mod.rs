@@ -64,6 +64,23 @@ pub struct Outcome {
     pub inaccurate_solves: u64,
     /// Relaxations the interior-point solver gave up on.
     pub failed_solves: u64,
+    /// Iterations of the relaxation solver summed over the tree's node solves.
+    pub lp_iterations: u64,
+    /// How the incumbent and the bound moved: one entry each time either improved, in order.
+    pub progress: Vec<Progress>,
+}
+
+/// A moment of the search at which the incumbent or the proven bound improved.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Progress {
+    /// Seconds since the solve started.
+    pub seconds: f64,
+    /// Tree nodes solved so far.
+    pub nodes: u64,
+    /// Incumbent objective (+∞ before the first).
+    pub objective: f64,
+    /// Proven lower bound (−∞ before the root is solved).
+    pub bound: f64,
 }
 
 impl Outcome {
@@ -81,6 +98,8 @@ impl Outcome {
             presolve: PresolveStats::default(),
             inaccurate_solves: 0,
             failed_solves: 0,
+            lp_iterations: 0,
+            progress: Vec::new(),
         }
     }
 
@@ -326,6 +345,8 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
         presolve: pre.stats,
         inaccurate_solves: out.inaccurate_solves,
         failed_solves: out.failed_solves,
+        lp_iterations: out.lp_iterations,
+        progress: out.progress,
     }
 }
 

@@ -263,7 +263,8 @@ pub fn presolve(model: &Model, propagate: bool) -> Result<Presolved, String> {
             }
         } else {
             map[j] = Some(reduced.vars.len());
-            reduced.add_var(var.name.clone(), var.kind, lo[j], hi[j]);
+            let v = reduced.add_var(var.name.clone(), var.kind, lo[j], hi[j]);
+            reduced.vars[v.index()].origin = var.origin;
         }
     }
     let rlo: Vec<f64> = reduced.vars.iter().map(|v| v.lo).collect();

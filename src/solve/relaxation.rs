@@ -28,6 +28,8 @@ pub struct RelaxOutcome {
     pub objective: f64,
     /// The solver reached only its reduced accuracy (Clarabel's `Almost*` statuses).
     pub inaccurate: bool,
+    /// Iterations the solver took.
+    pub iterations: u64,
 }
 
 impl RelaxOutcome {
@@ -38,6 +40,7 @@ impl RelaxOutcome {
             x: vec![0.0; n],
             objective: f64::INFINITY,
             inaccurate: false,
+            iterations: 0,
         }
     }
 }

@@ -5,8 +5,8 @@
 //! `[φ]^ℓ₀` with the solve's statistics — or [`PlanFailure`]s naming the solver status and, when
 //! the encoder finds one, the conjunct of φ that the history already violates.
 //!
-//! Warm start (built-in solver): the previous plan's schedule — its binaries, matched by name,
-//! since the encoder names every literal by its absolute step — is held and
+//! Warm start (built-in solver): the previous plan's schedule — its binaries, matched by
+//! [`crate::milp::VarOrigin`], which carries every literal's absolute step — is held and
 //! [`crate::solve::complete`] re-optimises the inputs and finds the binaries of the steps new
 //! to the horizon; when that fails, the request's shifted inputs are held instead. The point
 //! seeds the solve's incumbent (the fix-and-propagate dive is then skipped). Holding the
@@ -25,7 +25,7 @@ use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
 use crate::milp::encode::Encoded;
-use crate::milp::{VarId, VarKind};
+use crate::milp::{VarId, VarKind, VarOrigin};
 use crate::semantics::progress::formula_text;
 use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
 use crate::solve::{self, Settings};
@@ -35,10 +35,10 @@ pub struct MissionPlanner<'a> {
     analysed: &'a Analysed,
     spec: SpecId,
     opts: SynthOptions,
-    /// The last plan's binaries by name. The encoder names a literal by its absolute step
-    /// (`z_a10_t25`: atom 10 at ℓ + q = 25), so a name denotes the same decision in every
-    /// later model: the shifted schedule.
-    schedule: BTreeMap<String, f64>,
+    /// The last plan's binaries by origin. The encoder's origins carry absolute steps (atom 10
+    /// at ℓ + q = 25), so an origin denotes the same decision in every later model: the
+    /// shifted schedule. Origins shared by several binaries of one model are left out.
+    schedule: BTreeMap<VarOrigin, f64>,
 }
 
 impl<'a> MissionPlanner<'a> {
@@ -66,7 +66,7 @@ impl<'a> MissionPlanner<'a> {
             .enumerate()
             .filter(|(_, v)| v.kind == VarKind::Binary)
             .filter_map(|(j, v)| {
-                let value = *self.schedule.get(&v.name)?;
+                let value = *self.schedule.get(&v.origin?)?;
                 Some((VarId(u32::try_from(j).ok()?), value))
             })
             .collect();
@@ -84,15 +84,20 @@ impl<'a> MissionPlanner<'a> {
         solve::complete(&enc.model, &inputs, &settings)
     }
 
-    /// Remembers the binaries of a solved plan.
+    /// Remembers the binaries of a solved plan, by origin.
     fn remember(&mut self, enc: &Encoded, x: &[f64]) {
-        self.schedule = enc
-            .model
-            .vars
-            .iter()
-            .zip(x)
-            .filter(|(v, _)| v.kind == VarKind::Binary)
-            .map(|(v, value)| (v.name.clone(), value.round()))
+        let mut schedule: BTreeMap<VarOrigin, Option<f64>> = BTreeMap::new();
+        for (v, value) in enc.model.vars.iter().zip(x) {
+            if let (VarKind::Binary, Some(origin)) = (v.kind, v.origin) {
+                schedule
+                    .entry(origin)
+                    .and_modify(|seen| *seen = None)
+                    .or_insert(Some(value.round()));
+            }
+        }
+        self.schedule = schedule
+            .into_iter()
+            .filter_map(|(origin, value)| Some((origin, value?)))
             .collect();
     }
 }

@@ -9,7 +9,7 @@
 use super::formula::Enc;
 use super::{Norm, ObjectiveKind, bug, time};
 use crate::diag::Diagnostic;
-use crate::milp::{LinExpr, Role, RowOrigin, Sense, VarId, VarKind};
+use crate::milp::{LinExpr, Role, RowOrigin, Sense, Stands, VarId, VarKind, VarOrigin};
 
 fn origin(role: Role, j: usize) -> RowOrigin {
     RowOrigin {
@@ -32,8 +32,9 @@ impl Enc<'_> {
                 .iter()
                 .enumerate()
                 .map(|(k, r)| {
-                    self.model
-                        .add_var(format!("u{j}({k})"), VarKind::Continuous, r.lo, r.hi)
+                    let origin = VarOrigin::at(Stands::Input, time(j)).part(k);
+                    let name = format!("u{j}({k})");
+                    (self.model).add_var_from(name, VarKind::Continuous, (r.lo, r.hi), origin)
                 })
                 .collect();
             self.u.push(u);
@@ -50,8 +51,9 @@ impl Enc<'_> {
                 .iter()
                 .enumerate()
                 .map(|(k, r)| {
-                    self.model
-                        .add_var(format!("x{j}({k})"), VarKind::Continuous, r.lo, r.hi)
+                    let origin = VarOrigin::at(Stands::State, time(j)).part(k);
+                    let name = format!("x{j}({k})");
+                    (self.model).add_var_from(name, VarKind::Continuous, (r.lo, r.hi), origin)
                 })
                 .collect();
             for (i, xi) in x.iter().enumerate() {
@@ -89,11 +91,11 @@ impl Enc<'_> {
         let u = self.u.get(j - self.setup.ell).cloned().unwrap_or_default();
         let y: Vec<VarId> = (0..c.nrows())
             .map(|k| {
-                self.model.add_var(
+                self.model.add_var_from(
                     format!("y{j}({k})"),
                     VarKind::Continuous,
-                    f64::NEG_INFINITY,
-                    f64::INFINITY,
+                    (f64::NEG_INFINITY, f64::INFINITY),
+                    VarOrigin::at(Stands::Output, time(j)).part(k),
                 )
             })
             .collect();
@@ -137,22 +139,22 @@ impl Enc<'_> {
                     match norm {
                         Norm::L1 => {
                             for (k, uk) in u.iter().enumerate() {
-                                let s = self.model.add_var(
+                                let s = self.model.add_var_from(
                                     format!("s{j}({k})"),
                                     VarKind::Continuous,
-                                    0.0,
-                                    f64::INFINITY,
+                                    (0.0, f64::INFINITY),
+                                    VarOrigin::at(Stands::Effort, time(j)).part(k),
                                 );
                                 self.abs_rows(&format!("obj_u{j}({k})"), &o, *uk, s);
                                 obj.add_term(s, 1.0);
                             }
                         }
                         Norm::LInf => {
-                            let t = self.model.add_var(
+                            let t = self.model.add_var_from(
                                 format!("s{j}"),
                                 VarKind::Continuous,
-                                0.0,
-                                f64::INFINITY,
+                                (0.0, f64::INFINITY),
+                                VarOrigin::at(Stands::Effort, time(j)),
                             );
                             for (k, uk) in u.iter().enumerate() {
                                 self.abs_rows(&format!("obj_u{j}({k})"), &o, *uk, t);
@@ -160,11 +162,11 @@ impl Enc<'_> {
                             obj.add_term(t, 1.0);
                         }
                         Norm::L2 => {
-                            let t = self.model.add_var(
+                            let t = self.model.add_var_from(
                                 format!("s{j}"),
                                 VarKind::Continuous,
-                                0.0,
-                                f64::INFINITY,
+                                (0.0, f64::INFINITY),
+                                VarOrigin::at(Stands::Effort, time(j)),
                             );
                             let xs = u.iter().map(|uk| LinExpr::term(*uk, 1.0)).collect();
                             self.model

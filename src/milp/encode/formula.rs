@@ -13,11 +13,13 @@ use super::nnf::{NKind, Nnf};
 use super::predicate::{self, Half, Pred};
 use super::{
     EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, Memo, ObjectiveKind, Setup,
-    bug, lit_var, time,
+    bug, lit_var, node_var, time,
 };
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind};
-use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
+use crate::milp::{
+    AtomLiteral, LinExpr, Model, Role, RowOrigin, Sense, Stands, VarId, VarKind, VarOrigin,
+};
 
 /// The encoder's state.
 pub(crate) struct Enc<'a> {
@@ -100,10 +102,12 @@ impl<'a> Enc<'a> {
         enc.intersect_required_regions();
         enc.add_dynamics();
         if opts.objective == ObjectiveKind::Robustness {
-            enc.rob = Some(
-                enc.model
-                    .add_var("r", VarKind::Continuous, 0.0, f64::INFINITY),
-            );
+            enc.rob = Some(enc.model.add_var_from(
+                "r",
+                VarKind::Continuous,
+                (0.0, f64::INFINITY),
+                VarOrigin::at(Stands::Robustness, None),
+            ));
         }
         Ok(enc)
     }
@@ -364,7 +368,12 @@ impl<'a> Enc<'a> {
             [] => Lit::Const(true),
             [v] => Lit::Var(*v),
             _ => {
-                let z = lit_var(&mut self.model, format!("z_{base}"), VarKind::Continuous);
+                let z = lit_var(
+                    &mut self.model,
+                    format!("z_{base}"),
+                    VarKind::Continuous,
+                    node_var(&o, 0),
+                );
                 for (k, v) in vars.iter().enumerate() {
                     self.model.add_row(
                         format!("and_{base}_{k}"),
@@ -397,18 +406,38 @@ impl<'a> Enc<'a> {
             }
             _ => {}
         }
-        let z = (!req).then(|| lit_var(&mut self.model, format!("z_{base}"), VarKind::Continuous));
+        let z = (!req).then(|| {
+            let origin = node_var(&o, 0);
+            lit_var(
+                &mut self.model,
+                format!("z_{base}"),
+                VarKind::Continuous,
+                origin,
+            )
+        });
         let mut e = LinExpr::new();
         if self.opts.encoding == Encoding::Compact {
             let bits = usize::BITS - (vars.len() - 1).leading_zeros();
             let w: Vec<VarId> = (0..bits)
-                .map(|i| lit_var(&mut self.model, format!("w_{base}_{i}"), VarKind::Binary))
+                .map(|i| {
+                    let origin = VarOrigin {
+                        stands: o.node.map_or(Stands::Auxiliary, Stands::Selector),
+                        ..node_var(&o, i as usize)
+                    };
+                    lit_var(
+                        &mut self.model,
+                        format!("w_{base}_{i}"),
+                        VarKind::Binary,
+                        origin,
+                    )
+                })
                 .collect();
             for (k, v) in vars.iter().enumerate() {
                 let lam = lit_var(
                     &mut self.model,
                     format!("sel_{base}_{k}"),
                     VarKind::Continuous,
+                    node_var(&o, k + 1),
                 );
                 e.add_term(lam, -1.0);
                 self.model.add_row(
@@ -487,12 +516,17 @@ impl<'a> Enc<'a> {
             predicate::classify(m, a, neg, self.input.estimates, j - ell, self.opts.distance)?;
         let base = format!("a{}{}_t{j}", atom.0, if neg { "n" } else { "" });
         let o = origin(Role::Predicate, src, j);
+        let whole = AtomLiteral {
+            atom,
+            negated: neg,
+            facet: 0,
+        };
         let l = match pred {
             Pred::Const(b) => {
                 self.stats.const_literals += 1;
                 Lit::Const(b)
             }
-            Pred::Conj(halves) => self.halves(atom, j, &base, &halves, o, req)?,
+            Pred::Conj(halves) => self.halves(whole, j, &base, &halves, o, req)?,
             Pred::Disj(halves) => {
                 let mut ls = Vec::with_capacity(halves.len());
                 for (f, h) in halves.iter().enumerate() {
@@ -501,7 +535,12 @@ impl<'a> Enc<'a> {
                     let l = match self.memo.atoms.get(&fkey) {
                         Some(&l) => l,
                         None => {
-                            self.halves(atom, j, &name, std::slice::from_ref(h), o.clone(), false)?
+                            let facet = AtomLiteral {
+                                facet: u32::try_from(f + 1).unwrap_or(u32::MAX),
+                                ..whole
+                            };
+                            let one = std::slice::from_ref(h);
+                            self.halves(facet, j, &name, one, o.clone(), false)?
                         }
                     };
                     self.memo.atoms.insert(fkey, l);
@@ -509,7 +548,7 @@ impl<'a> Enc<'a> {
                 }
                 self.or(ls, &base, o, req)
             }
-            Pred::Ball { center, radius } => self.ball(atom, j, &base, &center, radius, o, req)?,
+            Pred::Ball { center, radius } => self.ball(whole, j, &base, &center, radius, o, req)?,
         };
         self.memo.atoms.insert(key, l);
         Ok(l)
@@ -564,13 +603,14 @@ impl<'a> Enc<'a> {
     /// M = max over the output box of a·y − b; half-spaces true on the whole box are dropped.
     fn halves(
         &mut self,
-        atom: AtomId,
+        lit: AtomLiteral,
         j: usize,
         base: &str,
         halves: &[Half],
         o: RowOrigin,
         req: bool,
     ) -> Result<Lit, Diagnostic> {
+        let atom = lit.atom;
         let boxy = self.boxy(atom, j)?;
         let mut live = Vec::new();
         for (f, h) in halves.iter().enumerate() {
@@ -595,7 +635,8 @@ impl<'a> Enc<'a> {
                 return Err(self.unbounded(atom, j));
             }
             let kind = self.literal_kind();
-            Some(lit_var(&mut self.model, format!("z_{base}"), kind))
+            let origin = VarOrigin::at(Stands::Atom(lit), time(j));
+            Some(lit_var(&mut self.model, format!("z_{base}"), kind, origin))
         };
         for (f, h, big_m, margin) in live {
             let mut e = self.y_expr(j, &h.terms);
@@ -626,7 +667,7 @@ impl<'a> Enc<'a> {
     )]
     fn ball(
         &mut self,
-        atom: AtomId,
+        lit: AtomLiteral,
         j: usize,
         base: &str,
         center: &[(usize, f64)],
@@ -634,6 +675,7 @@ impl<'a> Enc<'a> {
         o: RowOrigin,
         req: bool,
     ) -> Result<Lit, Diagnostic> {
+        let atom = lit.atom;
         let d = bigm::distance_range(center, self.boxy(atom, j)?);
         if d.lo > radius {
             self.stats.const_literals += 1;
@@ -652,7 +694,8 @@ impl<'a> Enc<'a> {
                 return Err(self.unbounded(atom, j));
             }
             let kind = self.literal_kind();
-            let z = lit_var(&mut self.model, format!("z_{base}"), kind);
+            let origin = VarOrigin::at(Stands::Atom(lit), time(j));
+            let z = lit_var(&mut self.model, format!("z_{base}"), kind, origin);
             t.add_constant(big_m);
             t.add_term(z, -big_m);
             Some(z)

@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{self, SpecId};
-use crate::milp::{Model, VarId, VarKind};
+use crate::milp::{Model, RowOrigin, Stands, VarId, VarKind, VarOrigin};
 
 pub use check::{Violation, check_point};
 
@@ -367,6 +367,12 @@ pub(crate) struct Memo {
 }
 
 /// Adds a literal variable of the given kind in [0, 1].
-pub(crate) fn lit_var(model: &mut Model, name: String, kind: VarKind) -> VarId {
-    model.add_var(name, kind, 0.0, 1.0)
+pub(crate) fn lit_var(model: &mut Model, name: String, kind: VarKind, origin: VarOrigin) -> VarId {
+    model.add_var_from(name, kind, (0.0, 1.0), origin)
+}
+
+/// The origin of a node's literal (or auxiliary) with the row origin `o`, component `part`.
+pub(crate) fn node_var(o: &RowOrigin, part: usize) -> VarOrigin {
+    let stands = o.node.map_or(Stands::Auxiliary, Stands::Node);
+    VarOrigin::at(stands, o.time).part(part)
 }
