@@ -3,10 +3,16 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let code = mtlc::cli::run(
-        std::env::args_os(),
-        &mut std::io::stdout().lock(),
-        &mut std::io::stderr().lock(),
+    let mut err = std::io::stderr().lock();
+    let code = mtlc::cli::guarded(
+        || {
+            mtlc::cli::run(
+                std::env::args_os(),
+                &mut std::io::stdout().lock(),
+                &mut std::io::stderr(),
+            )
+        },
+        &mut err,
     );
     ExitCode::from(code.code())
 }

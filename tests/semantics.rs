@@ -324,16 +324,28 @@ proptest! {
 }
 
 #[test]
-fn progression_of_a_bounded_window_lists_future_literals() {
+fn progression_of_a_bounded_window_anchors_its_future_part() {
     let mut f = Formulas::new();
     let root = build(&mut f, &T::G(0, Some(4), Box::new(T::Atom(0, Cmp::Gt, 0))));
     let s = samples(&[(1, 0), (1, 0)]);
     let r = progress(&f, &[], &s, root).unwrap();
-    let at: Vec<usize> = r.literals().into_iter().map(|(_, j)| j).collect();
-    assert_eq!(at, [2, 3, 4]);
-    let s = samples(&[(1, 0), (0, 0)]);
+    assert!(r.literals().is_empty());
     assert_eq!(
-        progress(&f, &[], &s, root).unwrap(),
-        mtlc::semantics::Residual::False
+        r.root(),
+        &mtlc::semantics::RNode::Always {
+            body: root_body(&f, root),
+            from: 2,
+            to: Some(4)
+        },
+        "the future part of the window is one anchored node"
     );
+    let s = samples(&[(1, 0), (0, 0)]);
+    assert!(progress(&f, &[], &s, root).unwrap().is_false());
+}
+
+fn root_body(f: &Formulas, root: mtlc::ir::FormulaId) -> mtlc::ir::FormulaId {
+    match f.kind(root) {
+        mtlc::ir::FormulaKind::Always { body, .. } => *body,
+        other => panic!("expected G, found {other:?}"),
+    }
 }

@@ -9,6 +9,7 @@
 //! unexpanded `service` (which stands for `G …`), make the length unbounded. Sums saturate at
 //! `u32::MAX` steps.
 
+use crate::ir::walk::{self, Table};
 use crate::ir::{self, Bound, FormulaId, FormulaKind, Formulas};
 
 /// The necessary length of a formula, in steps.
@@ -73,45 +74,19 @@ impl HorizonTable {
 
 /// L(φ) of the formula rooted at `root` (shared sub-formulas are evaluated once).
 pub fn necessary_length(formulas: &Formulas, root: FormulaId) -> Horizon {
-    let n = formulas.nodes().len();
-    let mut memo: Vec<Option<Horizon>> = vec![None; n];
-    let mut entered = vec![false; n];
-    // Iterative post-order so deeply nested formulas cannot overflow the stack; a node is
-    // entered once, so a (malformed) cyclic arena terminates and counts as unbounded.
-    let mut stack = vec![(root, false)];
-    while let Some((id, expanded)) = stack.pop() {
-        if id.index() >= n || memo[id.index()].is_some() {
-            continue;
-        }
-        let children = formulas.children(id);
-        if !expanded {
-            if entered[id.index()] {
-                continue;
-            }
-            entered[id.index()] = true;
-            stack.push((id, true));
-            stack.extend(children.into_iter().map(|c| (c, false)));
-            continue;
-        }
-        let of = |c: FormulaId| memo.get(c.index()).copied().flatten();
-        let max_children = children
-            .iter()
-            .map(|c| of(*c).unwrap_or(Horizon::Unbounded))
-            .fold(Horizon::Finite(0), Horizon::max);
-        let h = match formulas.kind(id) {
+    let mut table = Table::new();
+    walk::fold(formulas, &[root], &mut table, |_, kind, ops| {
+        let max_operands = ops.iter().fold(Horizon::Finite(0), |acc, h| acc.max(**h));
+        match kind {
             FormulaKind::True | FormulaKind::False | FormulaKind::Atom(_) => Horizon::Finite(0),
             FormulaKind::Service(_) => Horizon::Unbounded,
-            FormulaKind::Not(_) | FormulaKind::And(_) | FormulaKind::Or(_) => max_children,
+            FormulaKind::Not(_) | FormulaKind::And(_) | FormulaKind::Or(_) => max_operands,
             FormulaKind::Until { interval, .. }
             | FormulaKind::Eventually { interval, .. }
-            | FormulaKind::Always { interval, .. } => max_children.plus(interval.hi),
-        };
-        memo[id.index()] = Some(h);
-    }
-    memo.get(root.index())
-        .copied()
-        .flatten()
-        .unwrap_or(Horizon::Unbounded)
+            | FormulaKind::Always { interval, .. } => max_operands.plus(interval.hi),
+        }
+    });
+    table.get(root).copied().unwrap_or(Horizon::Unbounded)
 }
 
 /// The necessary length of every spec of the mission.

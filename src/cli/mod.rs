@@ -150,8 +150,70 @@ where
         Command::Emit(a) => emit::run(a, &renderer, out, err),
         Command::Synth(a) => synth::run(a, &renderer, out, err),
         Command::Summarize(a) => summarize::run(a, &renderer, out, err),
-    };
-    result.unwrap_or(Exit::Internal)
+    }
+    .and_then(|exit| out.flush().map(|()| exit));
+    match result {
+        Ok(exit) => exit,
+        Err(e) => {
+            // Standard output (or error) is closed or its disk is full: say so where we still
+            // can, and exit as for any file that cannot be written.
+            let _ = writeln!(err, "error: cannot write the output: {e}");
+            let _ = err.flush();
+            Exit::Usage
+        }
+    }
+}
+
+/// Runs `body` (the whole of `mtlc`) so that a panic — a bug in mtlc — becomes a short report on
+/// `err` and exit status 3, as `docs/cli.md` promises, instead of Rust's default message and
+/// status 101. The panic message is kept from the default hook on this thread for the
+/// duration (other threads keep the previous hook); the report names the panic's message and
+/// place, and asks for the input that caused it.
+pub fn guarded(body: impl FnOnce() -> Exit, err: &mut dyn Write) -> Exit {
+    use std::sync::{Arc, Mutex};
+    let caught = Arc::new(Mutex::new(None::<String>));
+    let record = Arc::clone(&caught);
+    let previous: Arc<dyn Fn(&std::panic::PanicHookInfo<'_>) + Send + Sync> =
+        Arc::from(std::panic::take_hook());
+    let others = Arc::clone(&previous);
+    let me = std::thread::current().id();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() != me {
+            return others(info);
+        }
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        let place = info
+            .location()
+            .map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
+        if let Ok(mut c) = record.lock() {
+            *c = Some(format!("{what}{place}"));
+        }
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(body));
+    std::panic::set_hook(Box::new(move |info| previous(info)));
+    match result {
+        Ok(exit) => exit,
+        Err(_) => {
+            let what = caught
+                .lock()
+                .ok()
+                .and_then(|mut c| c.take())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            let _ = writeln!(
+                err,
+                "error[{}]: internal error (a bug in mtlc): {}\n  = help: please report it with the command line and the input files that caused it",
+                codes::E0000_BUG.as_str(),
+                render::sanitize(&what),
+            );
+            let _ = err.flush();
+            Exit::Internal
+        }
+    }
 }
 
 /// A mission file read from disk.

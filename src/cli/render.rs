@@ -1,11 +1,20 @@
 //! Rendering diagnostics through miette, with the source attached once per file.
+//!
+//! What the input contributes to the output is made safe first: control characters and bidi
+//! overrides in messages, labels, help and file names are written as escapes (`\u{1b}`), and in
+//! source excerpts replaced byte for byte by `?` (so spans stay valid), so a mission or trace
+//! cannot send escape sequences to the terminal. A labelled line longer than
+//! [`EXCERPT_LINE_MAX`] bytes is not echoed: the label's line and column are given instead, so
+//! a 50 MB trace cell costs a few lines of output. JSON is written by `serde_json`, so every
+//! string is valid JSON whatever it contains.
 
+use std::borrow::Cow;
 use std::fmt;
+use std::fmt::Write as _;
 use std::io::IsTerminal;
 
 use miette::{
-    GraphicalReportHandler, GraphicalTheme, JSONReportHandler, NamedSource,
-    NarratableReportHandler, SourceCode,
+    GraphicalReportHandler, GraphicalTheme, NamedSource, NarratableReportHandler, SourceCode,
 };
 
 use super::{Color, ErrorFormat};
@@ -38,12 +47,30 @@ impl Renderer {
 
     /// Renders every diagnostic of `diags` against the source `text` of file `name`.
     pub fn render(&self, diags: &Diagnostics, name: &str, text: &str) -> String {
-        let source = NamedSource::new(name, text.to_string());
         let mut out = String::new();
+        if self.format == ErrorFormat::Json {
+            for d in diags {
+                out.push_str(&json(d, name));
+                out.push('\n');
+            }
+            return out;
+        }
+        let safe_name = sanitize(name);
+        let mut source: Option<NamedSource<String>> = None;
         for d in diags {
+            let (diag, echo) = prepare(d, text);
+            let source = match (&source, echo) {
+                (Some(s), true) => Some(s),
+                (None, true) => {
+                    let safe = sanitize_source(text).into_owned();
+                    source = Some(NamedSource::new(safe_name.as_ref(), safe));
+                    source.as_ref()
+                }
+                (_, false) => None,
+            };
             let with = WithSource {
-                diag: d,
-                source: &source,
+                diag: &diag,
+                source,
             };
             let mut s = String::new();
             let res = match self.format {
@@ -58,15 +85,10 @@ impl Renderer {
                         .with_urls(false)
                         .render_report(&mut s, &with)
                 }
-                ErrorFormat::Plain => NarratableReportHandler::new().render_report(&mut s, &with),
-                ErrorFormat::Json => {
-                    let r = JSONReportHandler::new().render_report(&mut s, &with);
-                    s.push('\n');
-                    r
-                }
+                _ => NarratableReportHandler::new().render_report(&mut s, &with),
             };
             if res.is_err() {
-                s = format!("{}: {}\n", d.code, d.message);
+                s = format!("{}: {}\n", diag.code, diag.message);
             }
             out.push_str(&s);
         }
@@ -74,10 +96,146 @@ impl Renderer {
     }
 }
 
+/// Longest source line echoed under a diagnostic, in bytes.
+pub const EXCERPT_LINE_MAX: usize = 400;
+
+/// Whether `c` must not reach a terminal as it is: control characters other than line breaks
+/// and tabs, and the bidi embedding, override and isolate characters.
+fn unsafe_char(c: char) -> bool {
+    (c.is_control() && !matches!(c, '\n' | '\t' | '\r'))
+        || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+}
+
+/// `s` with every unsafe character written as a `\u{..}` escape.
+pub fn sanitize(s: &str) -> Cow<'_, str> {
+    if !s.chars().any(unsafe_char) {
+        return Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        if unsafe_char(c) {
+            out.push_str(&c.escape_unicode().to_string());
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// `s` with every unsafe character replaced by as many `?` as it has bytes (offsets unchanged).
+fn sanitize_source(s: &str) -> Cow<'_, str> {
+    if !s.chars().any(unsafe_char) {
+        return Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if unsafe_char(c) {
+            out.extend(std::iter::repeat_n('?', c.len_utf8()));
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// The line (1-based), column (1-based, in characters) and byte range of the line holding
+/// byte `at` of `text`.
+fn line_of(text: &str, at: usize) -> (usize, usize, std::ops::Range<usize>) {
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+    let line = text.as_bytes()[..start]
+        .iter()
+        .filter(|b| **b == b'\n')
+        .count()
+        + 1;
+    let column = text
+        .get(start..at)
+        .map_or(at - start, |s| s.chars().count())
+        + 1;
+    (line, column, start..end)
+}
+
+/// A copy of `d` safe to print, and whether its source lines may be echoed (no labelled line
+/// is longer than [`EXCERPT_LINE_MAX`]); when not, the labels' places move into the help.
+fn prepare(d: &Diagnostic, text: &str) -> (Diagnostic, bool) {
+    let mut out = d.clone();
+    out.message = sanitize(&d.message).into_owned();
+    out.help = d.help.as_deref().map(|h| sanitize(h).into_owned());
+    for l in &mut out.labels {
+        l.text = sanitize(&l.text).into_owned();
+    }
+    let places: Vec<(usize, usize, bool)> = d
+        .labels
+        .iter()
+        .filter(|l| l.span.start <= text.len())
+        .map(|l| {
+            let (line, column, range) = line_of(text, l.span.start);
+            (line, column, range.len() > EXCERPT_LINE_MAX)
+        })
+        .collect();
+    if !places.iter().any(|p| p.2) {
+        return (out, true);
+    }
+    let at: Vec<String> = places
+        .iter()
+        .zip(&out.labels)
+        .map(|((line, column, _), l)| format!("line {line}, column {column}: {}", l.text))
+        .collect();
+    let note = format!("at {} (the line is too long to show)", at.join("; "));
+    out.help = Some(match out.help {
+        Some(h) => format!("{h}\n{note}"),
+        None => note,
+    });
+    out.labels.clear();
+    (out, false)
+}
+
+/// One diagnostic as a JSON object, in the layout of miette's JSON handler (`filename` only
+/// when there is a label; a label's text only when not empty), but with every string escaped by
+/// `serde_json`: control characters in a message stay valid JSON.
+fn json(d: &Diagnostic, name: &str) -> String {
+    let q = |s: &str| serde_json::to_string(s).unwrap_or_else(|_| "\"\"".to_string());
+    let severity = match d.severity {
+        crate::diag::Severity::Advice => "advice",
+        crate::diag::Severity::Warning => "warning",
+        crate::diag::Severity::Error => "error",
+    };
+    let mut out = format!(
+        "{{\"message\": {},\"code\": {},\"severity\": \"{severity}\",\"causes\": [],",
+        q(&d.message),
+        q(&format!("mtlc::{}", d.code))
+    );
+    if let Some(h) = &d.help {
+        let _ = write!(out, "\"help\": {},", q(h));
+    }
+    if !d.labels.is_empty() {
+        let _ = write!(out, "\"filename\": {},", q(name));
+    }
+    out.push_str("\"labels\": [");
+    for (i, l) in d.labels.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        out.push('{');
+        if !l.text.is_empty() {
+            let _ = write!(out, "\"label\": {},", q(&l.text));
+        }
+        let _ = write!(
+            out,
+            "\"span\": {{\"offset\": {},\"length\": {}}}}}",
+            l.span.start,
+            l.span.end.saturating_sub(l.span.start)
+        );
+    }
+    out.push_str("],\"related\": []}");
+    out
+}
+
 /// A diagnostic paired with the source it points into.
 struct WithSource<'a> {
     diag: &'a Diagnostic,
-    source: &'a NamedSource<String>,
+    source: Option<&'a NamedSource<String>>,
 }
 
 impl fmt::Debug for WithSource<'_> {
@@ -112,6 +270,9 @@ impl miette::Diagnostic for WithSource<'_> {
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        (!self.diag.labels.is_empty()).then_some(self.source as &dyn SourceCode)
+        if self.diag.labels.is_empty() {
+            return None;
+        }
+        self.source.map(|s| s as &dyn SourceCode)
     }
 }

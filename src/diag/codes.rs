@@ -132,6 +132,8 @@ pub const E0222_UNKNOWN_SPEC: Code = Code::new("E0222", "unknown spec");
 pub const E0223_CONSTANT_COMPARISON: Code = Code::new("E0223", "constant comparison");
 /// An interval in seconds that is not a whole number of steps (it is shrunk).
 pub const W0224_INEXACT_SECONDS: Code = Code::new("W0224", "inexact seconds interval");
+/// A `let` or `spec` formula deeper or larger (with its `let`s expanded) than lowering accepts.
+pub const E0225_FORMULA_TOO_LARGE: Code = Code::new("E0225", "formula too large");
 
 /// The codes of this section.
 pub const NAMES: &[Code] = &[
@@ -159,6 +161,7 @@ pub const NAMES: &[Code] = &[
     E0222_UNKNOWN_SPEC,
     E0223_CONSTANT_COMPARISON,
     W0224_INEXACT_SECONDS,
+    E0225_FORMULA_TOO_LARGE,
 ];
 
 // ---- E03xx: analyses (owned by `analysis`) ----

@@ -8,6 +8,7 @@
 //! expands it; consumers downstream of the analysis never see it.
 
 use super::ids::{AtomId, ExplorerId, FormulaId, RegionId, SignalId};
+use super::walk::Operands;
 use crate::diag::Span;
 
 /// The upper end of a time interval, in steps.
@@ -264,17 +265,12 @@ impl Formulas {
         &self.atoms
     }
 
-    /// The direct children of node `id`, in order.
-    pub fn children(&self, id: FormulaId) -> Vec<FormulaId> {
-        match self.kind(id) {
-            FormulaKind::True
-            | FormulaKind::False
-            | FormulaKind::Atom(_)
-            | FormulaKind::Service(_) => Vec::new(),
-            FormulaKind::Not(c) => vec![*c],
-            FormulaKind::And(cs) | FormulaKind::Or(cs) => cs.clone(),
-            FormulaKind::Until { lhs, rhs, .. } => vec![*lhs, *rhs],
-            FormulaKind::Eventually { body, .. } | FormulaKind::Always { body, .. } => vec![*body],
+    /// The operands of node `id`, in order (none for an id outside the arena). Every traversal
+    /// of [`super::walk`] goes through this list.
+    pub fn children(&self, id: FormulaId) -> Operands<'_> {
+        match self.nodes.get(id.index()) {
+            Some(n) => Operands::of(&n.kind),
+            None => Operands::none(),
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod formula;
 pub mod ids;
 pub mod mission;
 pub mod print;
+pub mod walk;
 
 pub use formula::*;
 pub use ids::*;

@@ -1,17 +1,29 @@
-//! A stable text form of the IR for snapshots and `mtlc debug ir` (owned by the front end).
+//! Text forms of the IR: the mission for snapshots and `mtlc debug ir`, and the one printer of
+//! formulas in the mission language's own syntax (owned by the front end).
 //!
-//! Consumes: an [`ir::Mission`](super::Mission). Produces: indented text — parameters, the relay,
-//! models, explorers, signals, regions, then one formula tree per spec with intervals in steps.
-//! Numbers are printed with four decimals (`-0` as `0`), so the output is byte-identical across
-//! runs. Generated nodes are marked `(desugared)`.
+//! Consumes: an [`ir::Mission`](super::Mission). Produces:
+//!
+//! - [`mission`]: indented text — parameters, the relay, models, explorers, signals, regions, then
+//!   each spec in source syntax ([`spec`]). Matrix and vector entries are printed with four
+//!   decimals (`-0` as `0`), so the output is byte-identical across runs.
+//! - [`formula`]: one formula on one line, in source syntax, shortened with `…` past a length.
+//!   Used by the witness of `check --trace`, by `debug progress` and by the planner's messages.
+//! - [`spec`]: a spec as `let` lines for its shared subformulas (each printed once, so a DAG
+//!   prints in its own size, never in the size of its expansion) and the `spec` line.
+//!
+//! Formulas print with the fewest parentheses the grammar needs, intervals in steps (`[a, b]`;
+//! none for `[0, ∞)`) and numbers as the shortest text that reads back to the same `f64`. The
+//! only form the grammar lacks is an unbounded window with a positive start, `[a, inf)`, which
+//! lowering never produces.
 
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
 
 use nalgebra::{DMatrix, DVector};
 
 use super::{
-    AtomKind, Bound, Cmp, FormulaId, FormulaKind, Interval, LinearModel, Mission, Origin, PosRef,
-    Range, RegionKind, ServiceForm, SignalRef,
+    AtomKind, Bound, Cmp, FormulaId, FormulaKind, Interval, LinearModel, Mission, PosRef, Range,
+    RegionKind, ServiceForm, SignalRef, Spec,
 };
 
 /// The whole mission as text.
@@ -64,8 +76,7 @@ pub fn mission(m: &Mission) -> String {
         line(&mut out, 0, &format!("region {} = {shape}", r.name.value));
     }
     for s in &m.specs {
-        line(&mut out, 0, &format!("spec {}", s.name.value));
-        tree(&mut out, m, s.root, 1);
+        out.push_str(&spec(m, s));
     }
     out
 }
@@ -197,6 +208,22 @@ pub fn interval(i: &Interval) -> String {
     }
 }
 
+/// A number as the shortest text that parses back to the same `f64` (`3`, `0.1`, `1e-7`,
+/// `-2.5`; `-0` as `0`; `inf`, `-inf` and `NaN` as themselves).
+pub fn number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    let s = format!("{v:?}");
+    match s.strip_suffix(".0") {
+        Some(whole) => whole.to_string(),
+        None => s,
+    }
+}
+
 fn cmp(c: Cmp) -> &'static str {
     match c {
         Cmp::Lt => "<",
@@ -249,7 +276,7 @@ fn signal(m: &Mission, s: SignalRef) -> String {
     }
 }
 
-/// The text of atom `kind`, e.g. `relay in G1`, `2.0000*relay.x - relay.y < 3.0000`.
+/// The text of atom `kind` in source syntax, e.g. `relay in G1`, `2*relay.x - relay.y < 3.5`.
 pub fn atom(m: &Mission, kind: &AtomKind) -> String {
     match kind {
         AtomKind::Linear { terms, cmp: c, rhs } => {
@@ -265,11 +292,11 @@ pub fn atom(m: &Mission, kind: &AtomKind) -> String {
                 }
                 let mag = coef.abs();
                 if mag != 1.0 {
-                    let _ = write!(s, "{}*", num(mag));
+                    let _ = write!(s, "{}*", number(mag));
                 }
                 s.push_str(&signal(m, *sig));
             }
-            format!("{s} {} {}", cmp(*c), num(*rhs))
+            format!("{s} {} {}", cmp(*c), number(*rhs))
         }
         AtomKind::InRegion { pos: p, region } => {
             let name = m
@@ -305,34 +332,211 @@ pub fn atom(m: &Mission, kind: &AtomKind) -> String {
                 pos(m, *a),
                 pos(m, *b),
                 cmp(*c),
-                num(*bound)
+                number(*bound)
             )
         }
     }
 }
 
-fn tree(out: &mut String, m: &Mission, id: FormulaId, depth: usize) {
-    let node = m.formulas.node(id);
-    let mut text = match &node.kind {
-        FormulaKind::True => "true".to_string(),
-        FormulaKind::False => "false".to_string(),
-        FormulaKind::Atom(a) => atom(m, &m.formulas.atom(*a).kind),
-        FormulaKind::Not(_) => "not".to_string(),
-        FormulaKind::And(_) => "and".to_string(),
-        FormulaKind::Or(_) => "or".to_string(),
-        FormulaKind::Until { interval: i, .. } => format!("until {}", interval(i)),
-        FormulaKind::Eventually { interval: i, .. } => format!("eventually {}", interval(i)),
-        FormulaKind::Always { interval: i, .. } => format!("always {}", interval(i)),
-        FormulaKind::Service(ServiceForm::Strict) => "service (strict)".to_string(),
-        FormulaKind::Service(ServiceForm::Paper) => "service (paper)".to_string(),
+/// Longest line [`formula`] prints before it shortens the rest to `…`.
+pub const FORMULA_LINE_MAX: usize = 400;
+
+/// Binding strength of a formula's top operator (higher binds tighter): what a position in the
+/// grammar accepts without parentheses.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Or,
+    And,
+    Until,
+    Unary,
+}
+
+fn prec(kind: &FormulaKind) -> Prec {
+    match kind {
+        FormulaKind::Or(_) => Prec::Or,
+        FormulaKind::And(_) => Prec::And,
+        FormulaKind::Until { .. } => Prec::Until,
+        _ => Prec::Unary,
+    }
+}
+
+/// One item of the printer's explicit stack.
+enum Item {
+    /// Print node `id` where the grammar accepts `min` or tighter.
+    Node(FormulaId, Prec),
+    Text(&'static str),
+    Interval(Interval),
+}
+
+/// Writes formulas, naming the nodes in `names` instead of expanding them.
+struct Printer<'m> {
+    m: &'m Mission,
+    names: HashMap<FormulaId, String>,
+}
+
+impl Printer<'_> {
+    /// Appends `id` to `out`; stops after `max` bytes (returns false if it stopped).
+    fn write(&self, out: &mut String, id: FormulaId, max: usize) -> bool {
+        let f = &self.m.formulas;
+        let mut stack = vec![Item::Node(id, Prec::Or)];
+        let mut first = true;
+        while let Some(item) = stack.pop() {
+            if out.len() > max {
+                return false;
+            }
+            let (id, min) = match item {
+                Item::Text(t) => {
+                    out.push_str(t);
+                    continue;
+                }
+                Item::Interval(i) => {
+                    out.push_str(&interval(&i));
+                    continue;
+                }
+                Item::Node(id, min) => (id, min),
+            };
+            let root = std::mem::take(&mut first);
+            if !root && let Some(name) = self.names.get(&id) {
+                out.push_str(name);
+                continue;
+            }
+            let Some(node) = f.nodes().get(id.index()) else {
+                let _ = write!(out, "#{}", id.0);
+                continue;
+            };
+            let kind = &node.kind;
+            let paren = prec(kind) < min;
+            if paren {
+                out.push('(');
+                stack.push(Item::Text(")"));
+            }
+            match kind {
+                FormulaKind::True => out.push_str("true"),
+                FormulaKind::False => out.push_str("false"),
+                FormulaKind::Service(ServiceForm::Strict) => out.push_str("service"),
+                FormulaKind::Service(ServiceForm::Paper) => out.push_str("service_paper"),
+                FormulaKind::Atom(a) => match f.atoms().get(a.index()) {
+                    Some(atom) => out.push_str(&self::atom(self.m, &atom.kind)),
+                    None => {
+                        let _ = write!(out, "#atom{}", a.0);
+                    }
+                },
+                FormulaKind::Not(c) => {
+                    out.push('!');
+                    stack.push(Item::Node(*c, Prec::Unary));
+                }
+                FormulaKind::Eventually { interval: i, body }
+                | FormulaKind::Always { interval: i, body } => {
+                    out.push(if matches!(kind, FormulaKind::Eventually { .. }) {
+                        'F'
+                    } else {
+                        'G'
+                    });
+                    if *i != Interval::unbounded(0) {
+                        out.push_str(&interval(i));
+                    }
+                    out.push(' ');
+                    stack.push(Item::Node(*body, Prec::Unary));
+                }
+                FormulaKind::Until {
+                    lhs,
+                    rhs,
+                    interval: i,
+                } => {
+                    stack.push(Item::Node(*rhs, Prec::Until));
+                    if *i == Interval::unbounded(0) {
+                        stack.push(Item::Text(" U "));
+                    } else {
+                        stack.push(Item::Text(" "));
+                        stack.push(Item::Interval(*i));
+                        stack.push(Item::Text(" U"));
+                    }
+                    stack.push(Item::Node(*lhs, Prec::Unary));
+                }
+                FormulaKind::And(cs) | FormulaKind::Or(cs) => {
+                    let (op, inner) = if matches!(kind, FormulaKind::And(_)) {
+                        (" & ", Prec::Until)
+                    } else {
+                        (" | ", Prec::And)
+                    };
+                    for (k, c) in cs.iter().enumerate().rev() {
+                        stack.push(Item::Node(*c, inner));
+                        if k > 0 {
+                            stack.push(Item::Text(op));
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Formula `id` on one line in source syntax, shortened to about [`FORMULA_LINE_MAX`] bytes
+/// with a trailing `…` (the work is bounded by that length, whatever the formula's size).
+pub fn formula(m: &Mission, id: FormulaId) -> String {
+    let p = Printer {
+        m,
+        names: HashMap::new(),
     };
-    if node.origin == Origin::Indirect {
-        text.push_str(" (desugared)");
+    let mut out = String::new();
+    if !p.write(&mut out, id, FORMULA_LINE_MAX) {
+        let mut cut = FORMULA_LINE_MAX.min(out.len());
+        while !out.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        out.truncate(cut);
+        out.push('…');
     }
-    line(out, depth, &text);
-    for c in m.formulas.children(id) {
-        tree(out, m, c, depth + 1);
+    out
+}
+
+/// Spec `s` in source syntax: one `let _fN = …;` line per subformula used more than once
+/// (N is its node id; a name the mission already uses gets a trailing `_`), operands first,
+/// then `spec NAME = …;`.
+pub fn spec(m: &Mission, s: &Spec) -> String {
+    let f = &m.formulas;
+    let order = f.post_order(&[s.root]);
+    let mut uses: HashMap<FormulaId, usize> = HashMap::new();
+    for id in &order {
+        for c in f.children(*id) {
+            *uses.entry(c).or_default() += 1;
+        }
     }
+    let taken: BTreeSet<&str> = m
+        .signals
+        .iter()
+        .map(|x| x.name.value.as_str())
+        .chain(m.regions.iter().map(|x| x.name.value.as_str()))
+        .chain(m.explorers.iter().map(|x| x.name.value.as_str()))
+        .chain(m.models.iter().map(|x| x.name.value.as_str()))
+        .chain(m.specs.iter().map(|x| x.name.value.as_str()))
+        .collect();
+    let shared: Vec<FormulaId> = order
+        .iter()
+        .copied()
+        .filter(|id| *id != s.root && uses.get(id).copied().unwrap_or(0) > 1)
+        .filter(|id| f.children(*id).len() > 0)
+        .collect();
+    let mut names = HashMap::new();
+    for id in &shared {
+        let mut name = format!("_f{}", id.0);
+        while taken.contains(name.as_str()) {
+            name.push('_');
+        }
+        names.insert(*id, name);
+    }
+    let p = Printer { m, names };
+    let mut out = String::new();
+    for id in &shared {
+        let _ = write!(out, "let {} = ", p.names.get(id).map_or("", String::as_str));
+        p.write(&mut out, *id, usize::MAX);
+        out.push_str(";\n");
+    }
+    let _ = write!(out, "spec {} = ", s.name.value);
+    p.write(&mut out, s.root, usize::MAX);
+    out.push_str(";\n");
+    out
 }
 
 #[cfg(test)]

@@ -3,18 +3,29 @@
 use super::eval::{unknown_component, wrong_kind};
 use super::{Ctx, Kind};
 use crate::diag::{Diagnostic, Span, codes};
-use crate::ir::{self, AtomKind, FormulaId, FormulaKind as K, Origin, ServiceForm};
+use std::collections::BTreeSet;
+
+use crate::ir::{self, AtomKind, FormulaId, FormulaKind as K, Origin, ServiceForm, walk};
 use crate::syntax::ast::{self, Decl, Formula, FormulaKind};
 
 /// Tolerance when deciding whether seconds divide into whole steps.
 const STEP_EPS: f64 = 1e-9;
+
+/// Deepest formula accepted, counted in nodes from the root to an atom through every `let`.
+pub const MAX_FORMULA_DEPTH: u32 = 1_000;
+/// Largest formula accepted, counted as a tree: a `let` counts at each of its uses.
+pub const MAX_FORMULA_SIZE: u64 = 1_000_000;
+/// A `&`/`|` operand that is itself a junction with at most this many operands (e.g. from a
+/// `let`) is spliced into its parent; longer ones stay one operand, so a chain of `let`s that
+/// each add one conjunct costs linear, not quadratic, memory.
+const SPLICE_MAX: usize = 64;
 
 /// Lowers every `let` and `spec`, in source order.
 pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
     for d in &ast.decls {
         match d {
             Decl::Let { name, formula, .. } => match cx.formula(formula) {
-                Some(id) => {
+                Some(id) if cx.within_budget(id, name, "let") => {
                     if cx
                         .names
                         .get(&name.name)
@@ -23,7 +34,7 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
                         cx.lets.insert(name.name.clone(), id);
                     }
                 }
-                None => {
+                _ => {
                     cx.failed.insert(name.name.clone());
                 }
             },
@@ -32,18 +43,18 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
                 formula,
                 span,
             } => {
-                if let Some(root) = cx.formula(formula) {
-                    if cx
+                if let Some(root) = cx.formula(formula)
+                    && cx.within_budget(root, name, "spec")
+                    && cx
                         .names
                         .get(&name.name)
                         .is_some_and(|e| e.span == name.span)
-                    {
-                        cx.mission.specs.push(ir::Spec {
-                            name: ir::Spanned::new(name.name.clone(), name.span),
-                            root,
-                            span: *span,
-                        });
-                    }
+                {
+                    cx.mission.specs.push(ir::Spec {
+                        name: ir::Spanned::new(name.name.clone(), name.span),
+                        root,
+                        span: *span,
+                    });
                 }
             }
             _ => {}
@@ -52,6 +63,44 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
 }
 
 impl Ctx {
+    /// Whether the formula `id` declared as `name` fits [`MAX_FORMULA_DEPTH`] and
+    /// [`MAX_FORMULA_SIZE`]; reports E0225 otherwise. Measured incrementally: each node once.
+    fn within_budget(&mut self, id: FormulaId, name: &ast::Ident, what: &str) -> bool {
+        let m = walk::measure(&self.mission.formulas, id, &mut self.measures);
+        let (over, help) = if m.depth > MAX_FORMULA_DEPTH {
+            (
+                format!(
+                    "formula nested {} deep (the limit is {MAX_FORMULA_DEPTH})",
+                    m.depth
+                ),
+                "a `let` adds its depth to every formula that uses it: combine conditions side by side with `&` or `|` instead of nesting them",
+            )
+        } else if m.size > MAX_FORMULA_SIZE {
+            let size = if m.size == u64::MAX {
+                "more than 2^64".to_string()
+            } else {
+                m.size.to_string()
+            };
+            (
+                format!(
+                    "formula of {size} nodes when its `let`s are expanded (the limit is {MAX_FORMULA_SIZE})"
+                ),
+                "a `let` counts at every use: write the repeated part once, or split the mission into smaller specs",
+            )
+        } else {
+            return true;
+        };
+        self.error(
+            Diagnostic::error(
+                codes::E0225_FORMULA_TOO_LARGE,
+                format!("{what} `{}` is too large: {over}", name.name),
+            )
+            .with_label(name.span, "declared here")
+            .with_help(help),
+        );
+        false
+    }
+
     fn node(&mut self, kind: K, span: Span, origin: Origin) -> FormulaId {
         self.mission.formulas.add(kind, span, origin)
     }
@@ -106,9 +155,7 @@ impl Ctx {
                 flatten(f, is_and, &mut parts);
                 let ids: Vec<Option<FormulaId>> = parts.iter().map(|p| self.formula(p)).collect();
                 let ids: Vec<FormulaId> = ids.into_iter().collect::<Option<_>>()?;
-                let ids = self.splice(ids, is_and);
-                let kind = if is_and { K::And(ids) } else { K::Or(ids) };
-                Some(self.node(kind, sp, Origin::Direct))
+                Some(self.junction(ids, is_and, sp, Origin::Direct))
             }
             FormulaKind::Implies(a, b) => {
                 let na = self.formula(a);
@@ -118,8 +165,8 @@ impl Ctx {
                 let (na, ids) = (na?, ids.into_iter().collect::<Option<Vec<_>>>()?);
                 let not = self.node(K::Not(na), a.span, Origin::Indirect);
                 let mut all = vec![not];
-                all.extend(self.splice(ids, false));
-                Some(self.node(K::Or(all), sp, Origin::Indirect))
+                all.extend(ids);
+                Some(self.junction(all, false, sp, Origin::Indirect))
             }
             FormulaKind::Until { lhs, rhs, interval } => {
                 let i = self.interval(interval.as_ref());
@@ -235,18 +282,46 @@ impl Ctx {
         }
     }
 
-    /// Replaces operands that are themselves `&` (or `|`) nodes, e.g. from a `let`, by their
-    /// operands, so conjunctions and disjunctions are flat.
+    /// Replaces operands that are themselves `&` (or `|`) nodes of at most [`SPLICE_MAX`]
+    /// operands, e.g. from a `let`, by their operands, so conjunctions and disjunctions are flat,
+    /// and drops repeated operands (φ ∧ φ = φ).
     fn splice(&self, ids: Vec<FormulaId>, is_and: bool) -> Vec<FormulaId> {
         let mut out = Vec::with_capacity(ids.len());
+        let mut seen = BTreeSet::new();
         for id in ids {
             match self.mission.formulas.kind(id) {
-                K::And(cs) if is_and => out.extend(cs.iter().copied()),
-                K::Or(cs) if !is_and => out.extend(cs.iter().copied()),
-                _ => out.push(id),
+                K::And(cs) if is_and && cs.len() <= SPLICE_MAX => {
+                    out.extend(cs.iter().copied().filter(|c| seen.insert(*c)));
+                }
+                K::Or(cs) if !is_and && cs.len() <= SPLICE_MAX => {
+                    out.extend(cs.iter().copied().filter(|c| seen.insert(*c)));
+                }
+                _ => {
+                    if seen.insert(id) {
+                        out.push(id);
+                    }
+                }
             }
         }
         out
+    }
+
+    /// φ₁ ∧ … ∧ φₙ (or ∨) after [`Ctx::splice`]; a single operand left is the node itself.
+    fn junction(
+        &mut self,
+        ids: Vec<FormulaId>,
+        is_and: bool,
+        sp: Span,
+        origin: Origin,
+    ) -> FormulaId {
+        let mut ids = self.splice(ids, is_and);
+        if ids.len() == 1
+            && let Some(only) = ids.pop()
+        {
+            return only;
+        }
+        let kind = if is_and { K::And(ids) } else { K::Or(ids) };
+        self.node(kind, sp, origin)
     }
 
     fn dist(

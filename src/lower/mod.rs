@@ -2,7 +2,8 @@
 //!
 //! Consumes: an [`ast::Mission`] from [`crate::syntax::parse`]. Produces: an [`ir::Mission`] with
 //! every name resolved to a typed id, every matrix shape-checked against the declared components,
-//! constants folded, intervals converted to steps, `->` desugared and `&`/`|` flattened — or the
+//! constants folded, intervals converted to steps, `->` desugared, `&`/`|` flattened and every
+//! `let`/`spec` formula within [`MAX_FORMULA_DEPTH`] and [`MAX_FORMULA_SIZE`] (E0225) — or the
 //! E02xx diagnostics of every defect found (errors accumulate: one bad declaration does not hide
 //! the next) and are returned in source order. Warnings (W0224) travel with the result.
 //!
@@ -23,6 +24,7 @@ use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir;
 use crate::syntax::ast;
 
+pub use formula::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE};
 pub use suggest::did_you_mean;
 
 /// A lowered mission and the warnings found on the way.
@@ -90,6 +92,8 @@ struct Ctx {
     failed: BTreeSet<String>,
     /// Whether a `relay` block was written (even if it failed to lower).
     relay_declared: bool,
+    /// Depth and expanded size of every formula node measured so far (the E0225 budget).
+    measures: ir::walk::Table<ir::walk::Measure>,
     mission: ir::Mission,
     diags: Diagnostics,
 }
@@ -123,6 +127,7 @@ pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
         lets: BTreeMap::new(),
         failed: BTreeSet::new(),
         relay_declared: false,
+        measures: ir::walk::Table::new(),
         mission: ir::Mission::default(),
         diags: Diagnostics::new(),
     };

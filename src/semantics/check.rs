@@ -16,10 +16,10 @@ use std::fmt::Write as _;
 
 use super::atoms::Samples;
 use super::eval::{Evaluator, Robustness, Verdict, ser_f64};
-use super::progress::{formula_text, progress};
+use super::progress::progress;
 use super::trace::Trace;
 use crate::diag::{Diagnostic, Diagnostics, codes};
-use crate::ir::{Bound, FormulaId, FormulaKind, Mission, Spec};
+use crate::ir::{Bound, FormulaId, FormulaKind, Mission, Spec, print};
 
 /// The result of checking a trace against a mission's specs.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -250,7 +250,7 @@ fn witness(
     };
     Ok(Witness {
         conjunct,
-        formula: formula_text(mission, f, failing),
+        formula: print::formula(mission, failing),
         index,
         time: time_of(index),
     })
@@ -387,10 +387,10 @@ mod tests {
         assert_eq!(safe.fixed_at, Some(3));
         let w = safe.witness.as_ref().unwrap();
         assert_eq!((w.conjunct, w.index, w.time), (Some(1), 3, Some(1.5)));
-        assert_eq!(w.formula, "G[0,inf) (x > 0)");
+        assert_eq!(w.formula, "G x > 0");
         let text = r.render_text();
         assert!(text.contains("spec `safe`: strongly violated"), "{text}");
-        assert!(text.contains("witness: conjunct 2 `G[0,inf) (x > 0)` fails at index 3"));
+        assert!(text.contains("witness: conjunct 2 `G x > 0` fails at index 3"));
         let json = serde_json::to_string(&r).unwrap();
         assert!(json.contains("\"verdict\":\"violated\""), "{json}");
         assert!(json.contains("\"strong\":\"-inf\""), "{json}");
@@ -417,7 +417,7 @@ mod tests {
         let text = debug_progress(&m, &t, Some("safe"), 0).unwrap();
         assert_eq!(
             text,
-            "history: 1 of 5 samples\nspec `safe`: ({y >= 1}@1 | {y >= 1}@2) & G@1 {x > 0}\n"
+            "history: 1 of 5 samples\nspec `safe`: F@1..2 {y >= 1} & G@1 {x > 0}\n"
         );
         let text = debug_progress(&m, &t, None, 99).unwrap();
         assert!(text.contains("spec `safe`: false"), "{text}");

@@ -729,36 +729,13 @@ impl<'a> Evaluator<'a> {
             .ok_or_else(|| bug("root not evaluated".to_string()))
     }
 
-    /// Nodes reachable from `root`, children before parents, each once.
+    /// Nodes reachable from `root`, children before parents, each once
+    /// ([`Formulas::post_order`]; an operand on a cycle shows as "evaluated out of order").
     fn post_order(&self, root: FormulaId) -> Result<Vec<FormulaId>, Diagnostic> {
-        let count = self.formulas.nodes().len();
-        if root.index() >= count {
+        if root.index() >= self.formulas.nodes().len() {
             return Err(bug(format!("formula {root:?} out of range")));
         }
-        let mut state = vec![0u8; count];
-        let mut order = Vec::new();
-        let mut stack = vec![(root, false)];
-        while let Some((id, done)) = stack.pop() {
-            if done {
-                state[id.index()] = 2;
-                order.push(id);
-                continue;
-            }
-            if state[id.index()] != 0 {
-                continue;
-            }
-            state[id.index()] = 1;
-            stack.push((id, true));
-            for c in self.formulas.children(id).into_iter().rev() {
-                if c.index() >= count || state[c.index()] == 1 {
-                    return Err(bug(format!("formula arena is not acyclic at {c:?}")));
-                }
-                if state[c.index()] == 0 {
-                    stack.push((c, false));
-                }
-            }
-        }
-        Ok(order)
+        Ok(self.formulas.post_order(&[root]))
     }
 }
 

@@ -18,5 +18,5 @@ pub mod trace;
 pub use atoms::Samples;
 pub use check::{SpecReport, TraceReport, check_trace, debug_progress};
 pub use eval::{Evaluator, Robustness, Signal, Verdict};
-pub use progress::{Residual, progress};
+pub use progress::{RId, RNode, Residual, progress};
 pub use trace::Trace;

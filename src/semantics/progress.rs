@@ -4,28 +4,49 @@
 //! [`Residual`]: atoms at indices ≤ ℓ replaced by ⊤/⊥, simplified (constant folding, flattening
 //! of ∧/∨, duplicate removal, double negation), over time-stamped future literals π_j (j > ℓ).
 //!
-//! `F`/`G` windows that reach past ℓ are expanded over the future indices as in the paper; a
-//! subformula whose evaluation index is beyond ℓ is kept whole as `φ@j` (its expansion mentions
-//! no known index, so nothing folds), and the part of an unbounded `F`/`G`/`U` window after ℓ
-//! stays a temporal node anchored at an absolute index (`F@m φ` means ∃ j' ≥ m. φ at j').
+//! A residual is a DAG: its nodes ([`RNode`]) are hash-consed in one arena, so equal subresiduals
+//! are one node, duplicates are found by id, and a formula whose `let`s share subformulas
+//! progresses in the size of its DAG. \[φ\]^ℓ_j is memoised per (node, j) and computed with the
+//! explicit stack of [`walk::demand`], so no formula depth reaches the machine stack.
+//!
+//! `F`/`G` windows are expanded over their known indices (≤ ℓ); their part after ℓ stays one
+//! temporal node anchored at absolute indices (`F@m..b φ`: ∃ j' ∈ [m, b]; `F@m φ` when
+//! unbounded), or the single `φ@m` when it is one index. A subformula whose evaluation index is
+//! beyond ℓ is kept whole as `φ@j` (its expansion mentions no known index, so nothing folds).
 //! Until windows are expanded over their known indices in the linear nested form
 //! V(k) = [φ₂]_k ∨ ([φ₁]_k ∧ V(k+1)); their part after ℓ is the anchored node `φ₁ U@m..b φ₂`
-//! (∃ j' ∈ [m, b]), which keeps the residual's depth independent of the window width.
+//! (∃ j' ∈ [m, b]), and the part of their φ₁-prefix after ℓ an anchored `G@..`. So no work or
+//! size depends on an interval's length beyond the history.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
 
 use super::atoms::{self, Samples, bug};
 use super::eval::{Evaluator, Signal, Verdict};
 use crate::diag::Diagnostic;
+use crate::ir::walk::{self, Step};
 use crate::ir::{
-    AtomId, AtomKind, Bound, Cmp, FormulaId, FormulaKind, Formulas, Interval, Mission, PosRef,
-    Region, SignalRef,
+    AtomId, Bound, FormulaId, FormulaKind, Formulas, Interval, Mission, Region, print,
 };
 
-/// A progressed formula over absolute time indices.
+/// A node of a [`Residual`], in its arena.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RId(u32);
+
+impl RId {
+    /// ⊤ (every arena starts with it).
+    const TRUE: RId = RId(0);
+    /// ⊥ (every arena's second node).
+    const FALSE: RId = RId(1);
+
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// The shape of a residual node over absolute time indices.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Residual {
+pub enum RNode {
     /// ⊤.
     True,
     /// ⊥.
@@ -45,24 +66,28 @@ pub enum Residual {
         at: usize,
     },
     /// ¬r.
-    Not(Box<Residual>),
+    Not(RId),
     /// r₁ ∧ … ∧ rₙ (n ≥ 2, flattened, no duplicates, no constants).
-    And(Vec<Residual>),
+    And(Vec<RId>),
     /// r₁ ∨ … ∨ rₙ (n ≥ 2, flattened, no duplicates, no constants).
-    Or(Vec<Residual>),
-    /// ∃ j' ≥ `from`: `body` at j'.
+    Or(Vec<RId>),
+    /// ∃ j' ∈ [`from`, `to`] (`to = None`: j' ≥ `from`): `body` at j'.
     Eventually {
         /// Operand.
         body: FormulaId,
         /// First absolute index of the window (> ℓ).
         from: usize,
+        /// Last absolute index of the window (> `from`), or unbounded.
+        to: Option<usize>,
     },
-    /// ∀ j' ≥ `from`: `body` at j'.
+    /// ∀ j' ∈ [`from`, `to`] (`to = None`: j' ≥ `from`): `body` at j'.
     Always {
         /// Operand.
         body: FormulaId,
         /// First absolute index of the window (> ℓ).
         from: usize,
+        /// Last absolute index of the window (> `from`), or unbounded.
+        to: Option<usize>,
     },
     /// ∃ j' ∈ [`from`, `to`] (`to = None`: j' ≥ `from`): `rhs` at j' and `lhs` on `[from, j')`.
     Until {
@@ -77,263 +102,383 @@ pub enum Residual {
     },
 }
 
-impl std::ops::Not for Residual {
-    type Output = Residual;
-
-    /// ¬r, simplified (constants swapped, double negation removed).
-    fn not(self) -> Residual {
+impl RNode {
+    fn operands(&self) -> &[RId] {
         match self {
-            Residual::True => Residual::False,
-            Residual::False => Residual::True,
-            Residual::Not(inner) => *inner,
-            other => Residual::Not(Box::new(other)),
+            RNode::Not(r) => std::slice::from_ref(r),
+            RNode::And(rs) | RNode::Or(rs) => rs,
+            _ => &[],
         }
     }
 }
 
-impl Residual {
-    /// r₁ ∧ … ∧ rₙ, simplified.
-    pub fn and(parts: Vec<Residual>) -> Residual {
-        Self::junction(parts, true)
+/// A progressed formula: the root of a DAG of [`RNode`]s.
+#[derive(Clone, Debug)]
+pub struct Residual {
+    arena: Arena,
+    root: RId,
+}
+
+/// Hash-consed residual nodes: equal nodes get equal ids, operands have smaller ids.
+#[derive(Clone, Debug)]
+struct Arena {
+    nodes: Vec<RNode>,
+    ids: HashMap<RNode, RId>,
+}
+
+impl Default for Arena {
+    fn default() -> Self {
+        let mut a = Arena {
+            nodes: Vec::new(),
+            ids: HashMap::new(),
+        };
+        a.intern(RNode::True);
+        a.intern(RNode::False);
+        a
+    }
+}
+
+impl Arena {
+    fn intern(&mut self, n: RNode) -> RId {
+        if let Some(id) = self.ids.get(&n) {
+            return *id;
+        }
+        let id = RId(u32::try_from(self.nodes.len()).unwrap_or(u32::MAX));
+        self.nodes.push(n.clone());
+        self.ids.insert(n, id);
+        id
     }
 
-    /// r₁ ∨ … ∨ rₙ, simplified.
-    pub fn or(parts: Vec<Residual>) -> Residual {
-        Self::junction(parts, false)
+    fn get(&self, id: RId) -> &RNode {
+        self.nodes.get(id.index()).unwrap_or(&RNode::False)
     }
 
-    fn junction(parts: Vec<Residual>, and: bool) -> Residual {
+    /// ¬r, simplified (constants swapped, double negation removed).
+    fn not(&mut self, r: RId) -> RId {
+        match self.get(r) {
+            RNode::True => RId::FALSE,
+            RNode::False => RId::TRUE,
+            RNode::Not(inner) => *inner,
+            _ => self.intern(RNode::Not(r)),
+        }
+    }
+
+    /// r₁ ∧ … ∧ rₙ (or ∨), flattened, deduplicated (first occurrence kept), folded.
+    fn junction(&mut self, parts: &[RId], and: bool) -> RId {
         let (unit, zero) = if and {
-            (Residual::True, Residual::False)
+            (RId::TRUE, RId::FALSE)
         } else {
-            (Residual::False, Residual::True)
+            (RId::FALSE, RId::TRUE)
         };
         let mut flat = Vec::new();
         let mut seen = BTreeSet::new();
-        let mut push = |r: Residual, flat: &mut Vec<Residual>| {
-            if seen.insert(r.clone()) {
-                flat.push(r);
-            }
-        };
         for p in parts {
-            match p {
-                r if r == zero => return zero,
-                r if r == unit => {}
-                Residual::And(inner) if and => inner.into_iter().for_each(|r| push(r, &mut flat)),
-                Residual::Or(inner) if !and => inner.into_iter().for_each(|r| push(r, &mut flat)),
-                r => push(r, &mut flat),
+            if *p == zero {
+                return zero;
+            }
+            if *p == unit {
+                continue;
+            }
+            match self.get(*p) {
+                RNode::And(inner) if and => flat.extend(inner.iter().filter(|r| seen.insert(**r))),
+                RNode::Or(inner) if !and => flat.extend(inner.iter().filter(|r| seen.insert(**r))),
+                _ => {
+                    if seen.insert(*p) {
+                        flat.push(*p);
+                    }
+                }
             }
         }
-        match flat.len() {
-            0 => unit,
-            1 => flat.pop().unwrap_or(unit),
-            _ if and => Residual::And(flat),
-            _ => Residual::Or(flat),
+        match flat.as_slice() {
+            [] => unit,
+            [one] => *one,
+            _ if and => self.intern(RNode::And(flat)),
+            _ => self.intern(RNode::Or(flat)),
         }
+    }
+
+    /// The nodes reachable from `root`, operands first.
+    fn reachable(&self, root: RId) -> Vec<RId> {
+        walk::post_order_by([root], |r, out| {
+            out.extend_from_slice(self.get(r).operands())
+        })
+    }
+}
+
+impl Residual {
+    /// ⊤ or ⊥.
+    pub fn constant(value: bool) -> Residual {
+        Residual {
+            arena: Arena::default(),
+            root: if value { RId::TRUE } else { RId::FALSE },
+        }
+    }
+
+    /// The root node.
+    pub fn root(&self) -> &RNode {
+        self.arena.get(self.root)
+    }
+
+    /// Node `id` of this residual's arena (an operand of [`Residual::root`] or below it).
+    pub fn node(&self, id: RId) -> &RNode {
+        self.arena.get(id)
+    }
+
+    /// Whether the residual is ⊤.
+    pub fn is_true(&self) -> bool {
+        self.root == RId::TRUE
+    }
+
+    /// Whether the residual is ⊥.
+    pub fn is_false(&self) -> bool {
+        self.root == RId::FALSE
+    }
+
+    fn nodes(&self) -> impl Iterator<Item = &RNode> {
+        self.arena
+            .reachable(self.root)
+            .into_iter()
+            .map(|r| self.arena.get(r))
     }
 
     /// The literals π_j left in the residual, as (atom, absolute index), ascending.
     pub fn literals(&self) -> BTreeSet<(AtomId, usize)> {
-        let mut out = BTreeSet::new();
-        self.walk(&mut |r| {
-            if let Residual::Atom { atom, at } = r {
-                out.insert((*atom, *at));
-            }
-        });
-        out
+        self.nodes()
+            .filter_map(|n| match n {
+                RNode::Atom { atom, at } => Some((*atom, *at)),
+                _ => None,
+            })
+            .collect()
     }
 
     /// The whole subformulas left in the residual (`φ@j` nodes), as (formula, absolute index).
     pub fn future_nodes(&self) -> BTreeSet<(FormulaId, usize)> {
-        let mut out = BTreeSet::new();
-        self.walk(&mut |r| {
-            if let Residual::Node { formula, at } = r {
-                out.insert((*formula, *at));
-            }
-        });
-        out
+        self.nodes()
+            .filter_map(|n| match n {
+                RNode::Node { formula, at } => Some((*formula, *at)),
+                _ => None,
+            })
+            .collect()
     }
 
-    /// The anchored temporal nodes left in the residual (unbounded `F`/`G`/`U` and the future
-    /// part of bounded `U`), in order of appearance.
-    pub fn anchored(&self) -> Vec<&Residual> {
-        let mut out = Vec::new();
-        self.walk_ref(&mut |r| {
-            if matches!(
-                r,
-                Residual::Eventually { .. } | Residual::Always { .. } | Residual::Until { .. }
-            ) {
-                out.push(r);
-            }
-        });
-        out
-    }
-
-    fn walk(&self, f: &mut dyn FnMut(&Residual)) {
-        f(self);
-        match self {
-            Residual::Not(r) => r.walk(f),
-            Residual::And(rs) | Residual::Or(rs) => rs.iter().for_each(|r| r.walk(f)),
-            _ => {}
-        }
-    }
-
-    fn walk_ref<'s>(&'s self, f: &mut dyn FnMut(&'s Residual)) {
-        f(self);
-        match self {
-            Residual::Not(r) => r.walk_ref(f),
-            Residual::And(rs) | Residual::Or(rs) => rs.iter().for_each(|r| r.walk_ref(f)),
-            _ => {}
-        }
+    /// The anchored temporal nodes left in the residual (the parts after ℓ of `F`/`G`/`U`
+    /// windows), operands first.
+    pub fn anchored(&self) -> Vec<&RNode> {
+        self.nodes()
+            .filter(|n| {
+                matches!(
+                    n,
+                    RNode::Eventually { .. } | RNode::Always { .. } | RNode::Until { .. }
+                )
+            })
+            .collect()
     }
 
     /// The verdict of the residual over a trace y⁰…y^H that extends the history (its first ℓ+1
     /// samples are the history and are not read again except through `φ@j` nodes, which only
-    /// look at indices ≥ j > ℓ). Literals at j > H are strongly false and weakly true.
+    /// look at indices ≥ j > ℓ). Literals at j > H are strongly false and weakly true. Each
+    /// node is evaluated once.
     pub fn verdict(
         &self,
         formulas: &Formulas,
         regions: &[Region],
         trace: &Samples,
     ) -> Result<Verdict, Diagnostic> {
-        let mut cache = Cache {
+        let mut c = Cache {
             eval: Evaluator::new(formulas, regions, trace),
             formulas,
             regions,
             trace,
-            nodes: BTreeMap::new(),
-            atoms: BTreeMap::new(),
+            nodes: HashMap::new(),
+            atoms: HashMap::new(),
         };
-        self.verdict_in(&mut cache)
-    }
-
-    fn verdict_in(&self, c: &mut Cache<'_>) -> Result<Verdict, Diagnostic> {
-        Ok(match self {
-            Residual::True => Verdict::Satisfied,
-            Residual::False => Verdict::Violated,
-            Residual::Atom { atom, at } => c.atom(*atom, *at)?,
-            Residual::Node { formula, at } => c.node(*formula)?.at(*at),
-            Residual::Not(r) => !r.verdict_in(c)?,
-            Residual::And(rs) => {
-                let mut v = Verdict::Satisfied;
-                for r in rs {
-                    v = v.min(r.verdict_in(c)?);
-                }
-                v
-            }
-            Residual::Or(rs) => {
-                let mut v = Verdict::Violated;
-                for r in rs {
-                    v = v.max(r.verdict_in(c)?);
-                }
-                v
-            }
-            Residual::Eventually { body, from } => {
-                let s = c.node(*body)?;
-                tail(s, *from)
-                    .iter()
+        let mut values: HashMap<RId, Verdict> = HashMap::new();
+        for r in self.arena.reachable(self.root) {
+            let get = |x: &RId| {
+                values
+                    .get(x)
                     .copied()
-                    .max()
-                    .unwrap_or(s.beyond())
-                    .max(s.beyond())
-            }
-            Residual::Always { body, from } => {
-                let s = c.node(*body)?;
-                tail(s, *from)
-                    .iter()
-                    .copied()
-                    .min()
-                    .unwrap_or(s.beyond())
-                    .min(s.beyond())
-            }
-            Residual::Until { lhs, rhs, from, to } => {
-                c.node(*lhs)?;
-                c.node(*rhs)?;
-                let (Some(s1), Some(s2)) = (c.nodes.get(lhs), c.nodes.get(rhs)) else {
-                    return Err(bug("until operands not cached".to_string()));
-                };
-                let end = s1.values().len();
-                let top = to.map_or(end, |t| t.min(end));
-                let mut u = s2.at(top);
-                for k in (*from..top).rev() {
-                    u = s2.at(k).max(s1.at(k).min(u));
+                    .ok_or_else(|| bug("residual operand evaluated out of order".to_string()))
+            };
+            let v = match self.arena.get(r) {
+                RNode::True => Verdict::Satisfied,
+                RNode::False => Verdict::Violated,
+                RNode::Atom { atom, at } => c.atom(*atom, *at)?,
+                RNode::Node { formula, at } => c.node(*formula)?.at(*at),
+                RNode::Not(x) => !get(x)?,
+                RNode::And(xs) => {
+                    let mut v = Verdict::Satisfied;
+                    for x in xs {
+                        v = v.min(get(x)?);
+                    }
+                    v
                 }
-                u
-            }
-        })
+                RNode::Or(xs) => {
+                    let mut v = Verdict::Violated;
+                    for x in xs {
+                        v = v.max(get(x)?);
+                    }
+                    v
+                }
+                RNode::Eventually { body, from, to } => {
+                    window_verdict(c.node(*body)?, *from, *to, true)
+                }
+                RNode::Always { body, from, to } => {
+                    window_verdict(c.node(*body)?, *from, *to, false)
+                }
+                RNode::Until { lhs, rhs, from, to } => {
+                    c.node(*lhs)?;
+                    c.node(*rhs)?;
+                    let (Some(s1), Some(s2)) = (c.nodes.get(lhs), c.nodes.get(rhs)) else {
+                        return Err(bug("until operands not cached".to_string()));
+                    };
+                    let end = s1.values().len();
+                    let top = to.map_or(end, |t| t.min(end));
+                    let mut u = s2.at(top);
+                    for k in (*from..top).rev() {
+                        u = s2.at(k).max(s1.at(k).min(u));
+                    }
+                    u
+                }
+            };
+            values.insert(r, v);
+        }
+        values
+            .get(&self.root)
+            .copied()
+            .ok_or_else(|| bug("residual root not evaluated".to_string()))
     }
 
     /// The stable text form used by `mtlc debug progress`, naming signals after `mission`.
+    /// A non-leaf node used more than once is printed once, as `$k` defined on a following
+    /// `where` line, so the text has the size of the DAG.
     pub fn to_text(&self, mission: &Mission) -> String {
+        let order = self.arena.reachable(self.root);
+        let mut uses: HashMap<RId, usize> = HashMap::new();
+        for r in &order {
+            for c in self.arena.get(*r).operands() {
+                *uses.entry(*c).or_default() += 1;
+            }
+        }
+        let shared: Vec<RId> = order
+            .iter()
+            .copied()
+            .filter(|r| *r != self.root && uses.get(r).copied().unwrap_or(0) > 1)
+            .filter(|r| !self.arena.get(*r).operands().is_empty())
+            .collect();
+        let names: HashMap<RId, usize> = shared
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (*r, i + 1))
+            .collect();
         let mut out = String::new();
-        self.write(mission, &mut out);
+        self.write(mission, self.root, &names, &mut out);
+        for r in &shared {
+            let _ = write!(out, "\n  where ${} = ", names.get(r).copied().unwrap_or(0));
+            self.write(mission, *r, &names, &mut out);
+        }
         out
     }
 
-    fn write(&self, m: &Mission, out: &mut String) {
-        let f = &m.formulas;
-        match self {
-            Residual::True => out.push_str("true"),
-            Residual::False => out.push_str("false"),
-            Residual::Atom { atom, at } => {
-                let _ = write!(out, "{{{}}}@{at}", atom_text(m, *atom));
+    /// Writes node `top` (iteratively; nodes in `names` other than `top` by name).
+    fn write(&self, m: &Mission, top: RId, names: &HashMap<RId, usize>, out: &mut String) {
+        enum Item {
+            Node(RId, bool),
+            Text(&'static str),
+        }
+        let f = |id: FormulaId| print::formula(m, id);
+        let window = |to: &Option<usize>| to.map_or_else(String::new, |t| format!("..{t}"));
+        let mut stack = vec![Item::Node(top, false)];
+        while let Some(item) = stack.pop() {
+            let (r, wrap) = match item {
+                Item::Text(t) => {
+                    out.push_str(t);
+                    continue;
+                }
+                Item::Node(r, wrap) => (r, wrap),
+            };
+            if r != top
+                && let Some(k) = names.get(&r)
+            {
+                let _ = write!(out, "${k}");
+                continue;
             }
-            Residual::Node { formula, at } => {
-                let _ = write!(out, "{{{}}}@{at}", formula_text(m, f, *formula));
+            let node = self.arena.get(r);
+            let wrap = wrap && matches!(node, RNode::And(_) | RNode::Or(_) | RNode::Until { .. });
+            if wrap {
+                out.push('(');
+                stack.push(Item::Text(")"));
             }
-            Residual::Not(r) => {
-                out.push('!');
-                r.write_operand(m, out);
-            }
-            Residual::And(rs) | Residual::Or(rs) => {
-                let op = if matches!(self, Residual::And(_)) {
-                    " & "
-                } else {
-                    " | "
-                };
-                for (i, r) in rs.iter().enumerate() {
-                    if i > 0 {
-                        out.push_str(op);
+            match node {
+                RNode::True => out.push_str("true"),
+                RNode::False => out.push_str("false"),
+                RNode::Atom { atom, at } => {
+                    let text = m
+                        .formulas
+                        .atoms()
+                        .get(atom.index())
+                        .map_or_else(|| format!("#atom{}", atom.0), |a| print::atom(m, &a.kind));
+                    let _ = write!(out, "{{{text}}}@{at}");
+                }
+                RNode::Node { formula, at } => {
+                    let _ = write!(out, "{{{}}}@{at}", f(*formula));
+                }
+                RNode::Not(x) => {
+                    out.push('!');
+                    stack.push(Item::Node(*x, true));
+                }
+                RNode::And(xs) | RNode::Or(xs) => {
+                    let op = if matches!(node, RNode::And(_)) {
+                        " & "
+                    } else {
+                        " | "
+                    };
+                    for (i, x) in xs.iter().enumerate().rev() {
+                        stack.push(Item::Node(*x, true));
+                        if i > 0 {
+                            stack.push(Item::Text(op));
+                        }
                     }
-                    r.write_operand(m, out);
+                }
+                RNode::Eventually { body, from, to } => {
+                    let _ = write!(out, "F@{from}{} {{{}}}", window(to), f(*body));
+                }
+                RNode::Always { body, from, to } => {
+                    let _ = write!(out, "G@{from}{} {{{}}}", window(to), f(*body));
+                }
+                RNode::Until { lhs, rhs, from, to } => {
+                    let _ = write!(
+                        out,
+                        "{{{}}} U@{from}{} {{{}}}",
+                        f(*lhs),
+                        window(to),
+                        f(*rhs)
+                    );
                 }
             }
-            Residual::Eventually { body, from } => {
-                let _ = write!(out, "F@{from} {{{}}}", formula_text(m, f, *body));
-            }
-            Residual::Always { body, from } => {
-                let _ = write!(out, "G@{from} {{{}}}", formula_text(m, f, *body));
-            }
-            Residual::Until { lhs, rhs, from, to } => {
-                let to = to.map_or_else(String::new, |t| format!("..{t}"));
-                let _ = write!(
-                    out,
-                    "{{{}}} U@{from}{to} {{{}}}",
-                    formula_text(m, f, *lhs),
-                    formula_text(m, f, *rhs)
-                );
-            }
-        }
-    }
-
-    fn write_operand(&self, m: &Mission, out: &mut String) {
-        let wrap = matches!(
-            self,
-            Residual::And(_) | Residual::Or(_) | Residual::Until { .. }
-        );
-        if wrap {
-            out.push('(');
-        }
-        self.write(m, out);
-        if wrap {
-            out.push(')');
         }
     }
 }
 
-fn tail(s: &Signal<Verdict>, from: usize) -> &[Verdict] {
+/// The verdict of an anchored `F` (`any`) or `G` window [from, to] over a verdict signal.
+fn window_verdict(s: &Signal<Verdict>, from: usize, to: Option<usize>, any: bool) -> Verdict {
     let v = s.values();
-    &v[from.min(v.len())..]
+    let end = v.len();
+    let lo = from.min(end);
+    let hi = to.map_or(end, |t| t.saturating_add(1).min(end)).max(lo);
+    let mut acc = if any {
+        Verdict::Violated
+    } else {
+        Verdict::Satisfied
+    };
+    let join = |a: Verdict, b: Verdict| if any { a.max(b) } else { a.min(b) };
+    for x in &v[lo..hi] {
+        acc = join(acc, *x);
+    }
+    if to.is_none_or(|t| t >= end) {
+        acc = join(acc, s.beyond());
+    }
+    acc
 }
 
 struct Cache<'a> {
@@ -341,8 +486,8 @@ struct Cache<'a> {
     formulas: &'a Formulas,
     regions: &'a [Region],
     trace: &'a Samples,
-    nodes: BTreeMap<FormulaId, Signal<Verdict>>,
-    atoms: BTreeMap<AtomId, Vec<bool>>,
+    nodes: HashMap<FormulaId, Signal<Verdict>>,
+    atoms: HashMap<AtomId, Vec<bool>>,
 }
 
 impl Cache<'_> {
@@ -379,7 +524,7 @@ impl Cache<'_> {
     }
 }
 
-/// [φ]^ℓ_0 for the history y⁰…y^ℓ (`history.len() = ℓ + 1`; an empty history leaves `φ@0`).
+/// \[φ\]^ℓ_0 for the history y⁰…y^ℓ (`history.len() = ℓ + 1`; an empty history leaves `φ@0`).
 pub fn progress(
     formulas: &Formulas,
     regions: &[Region],
@@ -390,16 +535,81 @@ pub fn progress(
         formulas,
         regions,
         history,
-        atoms: BTreeMap::new(),
+        atoms: HashMap::new(),
+        arena: Arena::default(),
+        memo: HashMap::new(),
     };
-    p.at(root, 0)
+    let r = walk::demand(&mut p, (root, 0))?;
+    Ok(Residual {
+        arena: p.arena,
+        root: r,
+    })
 }
 
 struct Progressor<'a> {
     formulas: &'a Formulas,
     regions: &'a [Region],
     history: &'a Samples,
-    atoms: BTreeMap<AtomId, Vec<bool>>,
+    atoms: HashMap<AtomId, Vec<bool>>,
+    arena: Arena,
+    memo: HashMap<(FormulaId, usize), RId>,
+}
+
+/// [φ]^ℓ_j being computed: operands are requested one at a time, and the frame stops at the
+/// first one that decides it.
+enum Frame {
+    /// Known at the start (constants, atoms at known indices).
+    Leaf(RId),
+    /// ¬ of its operand.
+    Not(FormulaId, usize),
+    /// ∧ (`and`) or ∨ of operands, then the anchored part `tail` (if any).
+    Gather {
+        and: bool,
+        needs: Needs,
+        parts: Vec<RId>,
+        tail: Option<RId>,
+    },
+    /// An until window, see [`Progressor::until_step`].
+    Until(Box<UntilState>),
+}
+
+enum Needs {
+    At {
+        operands: Vec<FormulaId>,
+        next: usize,
+        j: usize,
+    },
+    Window {
+        body: FormulaId,
+        ks: std::ops::Range<usize>,
+    },
+}
+
+struct UntilState {
+    lhs: FormulaId,
+    rhs: FormulaId,
+    j: usize,
+    /// j + the window's lower end.
+    lo: usize,
+    /// The index of the next backward step is k − 1.
+    k: usize,
+    v: RId,
+    phase: Phase,
+    parts: Vec<RId>,
+    /// φ₂ at the index of the current backward step.
+    r2: RId,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Phase {
+    /// Waiting for φ₂ at the window's last index (v's start).
+    Last,
+    /// Backward over [lo, start): waiting for φ₂ at k.
+    BackRhs,
+    /// Backward: waiting for φ₁ at k.
+    BackLhs,
+    /// Prefix [j, lo) over the known indices: waiting for φ₁ at k.
+    Prefix,
 }
 
 impl Progressor<'_> {
@@ -407,169 +617,34 @@ impl Progressor<'_> {
         j < self.history.len()
     }
 
-    /// [φ]^ℓ_j.
-    fn at(&mut self, id: FormulaId, j: usize) -> Result<Residual, Diagnostic> {
-        let kind = self
-            .formulas
-            .nodes()
-            .get(id.index())
-            .ok_or_else(|| bug(format!("formula {id:?} out of range")))?
-            .kind
-            .clone();
-        if !self.known(j) {
-            return Ok(match kind {
-                FormulaKind::True => Residual::True,
-                FormulaKind::False => Residual::False,
-                FormulaKind::Atom(atom) => Residual::Atom { atom, at: j },
-                FormulaKind::Service(_) => return Err(service()),
-                _ => Residual::Node { formula: id, at: j },
-            });
-        }
-        Ok(match kind {
-            FormulaKind::True => Residual::True,
-            FormulaKind::False => Residual::False,
-            FormulaKind::Atom(a) => {
-                if self.atom(a, j)? {
-                    Residual::True
-                } else {
-                    Residual::False
-                }
-            }
-            FormulaKind::Not(c) => !self.at(c, j)?,
-            FormulaKind::And(cs) => self.junction(&cs, j, true)?,
-            FormulaKind::Or(cs) => self.junction(&cs, j, false)?,
-            FormulaKind::Eventually { interval, body } => self.window(body, j, interval, false)?,
-            FormulaKind::Always { interval, body } => self.window(body, j, interval, true)?,
-            FormulaKind::Until { lhs, rhs, interval } => self.until(lhs, rhs, j, interval)?,
+    /// [φ]_j at a future index j: a literal, a constant or `φ@j`.
+    fn future(&mut self, id: FormulaId, j: usize) -> Result<RId, Diagnostic> {
+        Ok(match self.formulas.kind(id) {
+            FormulaKind::True => RId::TRUE,
+            FormulaKind::False => RId::FALSE,
+            FormulaKind::Atom(atom) => self.arena.intern(RNode::Atom { atom: *atom, at: j }),
             FormulaKind::Service(_) => return Err(service()),
+            _ => self.arena.intern(RNode::Node { formula: id, at: j }),
         })
     }
 
-    fn junction(&mut self, cs: &[FormulaId], j: usize, and: bool) -> Result<Residual, Diagnostic> {
-        let zero = if and { Residual::False } else { Residual::True };
-        let mut parts = Vec::with_capacity(cs.len());
-        for c in cs {
-            let r = self.at(*c, j)?;
-            if r == zero {
-                return Ok(zero);
-            }
-            parts.push(r);
-        }
-        Ok(if and {
-            Residual::and(parts)
-        } else {
-            Residual::or(parts)
-        })
-    }
-
-    /// `G_I body` (`all`) or `F_I body` at j.
-    fn window(
+    /// The part after ℓ of a window of `body` over [from, to]: `body@from` for one index,
+    /// else the anchored `F` (`any`) or `G` node.
+    fn anchored(
         &mut self,
         body: FormulaId,
-        j: usize,
-        iv: Interval,
-        all: bool,
-    ) -> Result<Residual, Diagnostic> {
-        let zero = if all { Residual::False } else { Residual::True };
-        let lo = j.saturating_add(iv.lo as usize);
-        let future = self.history.len();
-        let mut parts = Vec::new();
-        let known_end = match iv.hi {
-            Bound::Finite(h) => j.saturating_add(h as usize).min(future.saturating_sub(1)),
-            Bound::Unbounded => future.saturating_sub(1),
-        };
-        if lo < future {
-            for k in lo..=known_end {
-                let r = self.at(body, k)?;
-                if r == zero {
-                    return Ok(zero);
-                }
-                parts.push(r);
-            }
+        from: usize,
+        to: Option<usize>,
+        any: bool,
+    ) -> Result<RId, Diagnostic> {
+        if to == Some(from) {
+            return self.future(body, from);
         }
-        let first_future = lo.max(future);
-        match iv.hi {
-            Bound::Finite(h) => {
-                for k in first_future..=j.saturating_add(h as usize) {
-                    parts.push(self.at(body, k)?);
-                }
-            }
-            Bound::Unbounded => parts.push(if all {
-                Residual::Always {
-                    body,
-                    from: first_future,
-                }
-            } else {
-                Residual::Eventually {
-                    body,
-                    from: first_future,
-                }
-            }),
-        }
-        Ok(if all {
-            Residual::and(parts)
+        Ok(self.arena.intern(if any {
+            RNode::Eventually { body, from, to }
         } else {
-            Residual::or(parts)
-        })
-    }
-
-    fn until(
-        &mut self,
-        lhs: FormulaId,
-        rhs: FormulaId,
-        j: usize,
-        iv: Interval,
-    ) -> Result<Residual, Diagnostic> {
-        let lo = j.saturating_add(iv.lo as usize);
-        let future = self.history.len();
-        let m = lo.max(future);
-        let (mut v, start) = match iv.hi {
-            Bound::Finite(h) => {
-                let hi = j.saturating_add(h as usize);
-                if hi < future || hi == m {
-                    (self.at(rhs, hi)?, hi)
-                } else {
-                    let to = Some(hi);
-                    (
-                        Residual::Until {
-                            lhs,
-                            rhs,
-                            from: m,
-                            to,
-                        },
-                        m,
-                    )
-                }
-            }
-            Bound::Unbounded => (
-                Residual::Until {
-                    lhs,
-                    rhs,
-                    from: m,
-                    to: None,
-                },
-                m,
-            ),
-        };
-        for k in (lo..start).rev() {
-            let r2 = self.at(rhs, k)?;
-            if r2 == Residual::True {
-                v = Residual::True;
-                continue;
-            }
-            let r1 = self.at(lhs, k)?;
-            v = Residual::or(vec![r2, Residual::and(vec![r1, v])]);
-        }
-        let mut parts = Vec::new();
-        for k in j..lo {
-            let r1 = self.at(lhs, k)?;
-            if r1 == Residual::False {
-                return Ok(Residual::False);
-            }
-            parts.push(r1);
-        }
-        parts.push(v);
-        Ok(Residual::and(parts))
+            RNode::Always { body, from, to }
+        }))
     }
 
     fn atom(&mut self, a: AtomId, j: usize) -> Result<bool, Diagnostic> {
@@ -585,192 +660,243 @@ impl Progressor<'_> {
         }
         Ok(self.atoms.get(&a).is_some_and(|t| t[j]))
     }
+
+    /// `G_I body` (`all`) or `F_I body` at j.
+    fn window(
+        &mut self,
+        body: FormulaId,
+        j: usize,
+        iv: Interval,
+        all: bool,
+    ) -> Result<Frame, Diagnostic> {
+        let lo = j.saturating_add(iv.lo as usize);
+        let hi = match iv.hi {
+            Bound::Finite(h) => Some(j.saturating_add(h as usize)),
+            Bound::Unbounded => None,
+        };
+        let future = self.history.len();
+        let known_end = hi.map_or(future, |h| h.saturating_add(1).min(future));
+        let first_future = lo.max(future);
+        let tail = if hi.is_none_or(|h| h >= first_future) {
+            Some(self.anchored(body, first_future, hi, !all)?)
+        } else {
+            None
+        };
+        Ok(Frame::Gather {
+            and: all,
+            needs: Needs::Window {
+                body,
+                ks: lo.min(known_end)..known_end,
+            },
+            parts: Vec::new(),
+            tail,
+        })
+    }
+
+    fn until_start(&mut self, lhs: FormulaId, rhs: FormulaId, j: usize, iv: Interval) -> Frame {
+        let lo = j.saturating_add(iv.lo as usize);
+        let future = self.history.len();
+        let m = lo.max(future);
+        let mut state = UntilState {
+            lhs,
+            rhs,
+            j,
+            lo,
+            k: m,
+            v: RId::FALSE,
+            phase: Phase::BackRhs,
+            parts: Vec::new(),
+            r2: RId::FALSE,
+        };
+        match iv.hi {
+            Bound::Finite(h) => {
+                let hi = j.saturating_add(h as usize);
+                if hi < future || hi == m {
+                    state.k = hi;
+                    state.phase = Phase::Last;
+                } else {
+                    state.v = self.arena.intern(RNode::Until {
+                        lhs,
+                        rhs,
+                        from: m,
+                        to: Some(hi),
+                    });
+                }
+            }
+            Bound::Unbounded => {
+                state.v = self.arena.intern(RNode::Until {
+                    lhs,
+                    rhs,
+                    from: m,
+                    to: None,
+                });
+            }
+        }
+        Frame::Until(Box::new(state))
+    }
+
+    /// Advances an until frame: v from the window's last index (or its anchored future part)
+    /// backward over [lo, start) as V(k) = φ₂(k) ∨ (φ₁(k) ∧ V(k+1)), then the φ₁-prefix over
+    /// [j, lo): its known indices one by one, its future part as one anchored `G`.
+    fn until_step(
+        &mut self,
+        u: &mut UntilState,
+        input: Option<RId>,
+    ) -> Result<Step<(FormulaId, usize), RId>, Diagnostic> {
+        if let Some(x) = input {
+            match u.phase {
+                Phase::Last => {
+                    u.v = x;
+                    u.phase = Phase::BackRhs;
+                }
+                Phase::BackRhs => {
+                    if x == RId::TRUE {
+                        u.v = RId::TRUE;
+                    } else {
+                        u.r2 = x;
+                        u.phase = Phase::BackLhs;
+                        return Ok(Step::Need((u.lhs, u.k)));
+                    }
+                }
+                Phase::BackLhs => {
+                    let and = self.arena.junction(&[x, u.v], true);
+                    u.v = self.arena.junction(&[u.r2, and], false);
+                    u.phase = Phase::BackRhs;
+                }
+                Phase::Prefix => {
+                    if x == RId::FALSE {
+                        return Ok(Step::Done(RId::FALSE));
+                    }
+                    u.parts.push(x);
+                    u.k += 1;
+                }
+            }
+        } else if u.phase == Phase::Last {
+            return Ok(Step::Need((u.rhs, u.k)));
+        }
+        if u.phase == Phase::BackRhs {
+            if u.k > u.lo {
+                u.k -= 1;
+                return Ok(Step::Need((u.rhs, u.k)));
+            }
+            u.phase = Phase::Prefix;
+            u.k = u.j;
+        }
+        let future = self.history.len();
+        if u.k < u.lo.min(future) {
+            return Ok(Step::Need((u.lhs, u.k)));
+        }
+        if u.lo > u.j.max(future) {
+            let p = self.anchored(u.lhs, u.j.max(future), Some(u.lo - 1), false)?;
+            u.parts.push(p);
+        }
+        u.parts.push(u.v);
+        let parts = std::mem::take(&mut u.parts);
+        Ok(Step::Done(self.arena.junction(&parts, true)))
+    }
+}
+
+impl walk::Demand for Progressor<'_> {
+    type Key = (FormulaId, usize);
+    type Value = RId;
+    type Frame = Frame;
+    type Error = Diagnostic;
+
+    fn ready(&mut self, (id, j): (FormulaId, usize)) -> Result<Option<RId>, Diagnostic> {
+        if id.index() >= self.formulas.nodes().len() {
+            return Err(bug(format!("formula {id:?} out of range")));
+        }
+        if !self.known(j) {
+            return self.future(id, j).map(Some);
+        }
+        Ok(self.memo.get(&(id, j)).copied())
+    }
+
+    fn start(&mut self, (id, j): (FormulaId, usize)) -> Result<Frame, Diagnostic> {
+        Ok(match self.formulas.kind(id) {
+            FormulaKind::True => Frame::Leaf(RId::TRUE),
+            FormulaKind::False => Frame::Leaf(RId::FALSE),
+            FormulaKind::Atom(a) => Frame::Leaf(if self.atom(*a, j)? {
+                RId::TRUE
+            } else {
+                RId::FALSE
+            }),
+            FormulaKind::Not(c) => Frame::Not(*c, j),
+            FormulaKind::And(cs) | FormulaKind::Or(cs) => Frame::Gather {
+                and: matches!(self.formulas.kind(id), FormulaKind::And(_)),
+                needs: Needs::At {
+                    operands: cs.clone(),
+                    next: 0,
+                    j,
+                },
+                parts: Vec::new(),
+                tail: None,
+            },
+            FormulaKind::Eventually { interval, body } => {
+                self.window(*body, j, *interval, false)?
+            }
+            FormulaKind::Always { interval, body } => self.window(*body, j, *interval, true)?,
+            FormulaKind::Until { lhs, rhs, interval } => self.until_start(*lhs, *rhs, j, *interval),
+            FormulaKind::Service(_) => return Err(service()),
+        })
+    }
+
+    fn resume(
+        &mut self,
+        frame: &mut Frame,
+        input: Option<RId>,
+    ) -> Result<Step<(FormulaId, usize), RId>, Diagnostic> {
+        match frame {
+            Frame::Leaf(r) => Ok(Step::Done(*r)),
+            Frame::Not(c, j) => Ok(match input {
+                None => Step::Need((*c, *j)),
+                Some(x) => Step::Done(self.arena.not(x)),
+            }),
+            Frame::Gather {
+                and,
+                needs,
+                parts,
+                tail,
+            } => {
+                let zero = if *and { RId::FALSE } else { RId::TRUE };
+                if let Some(x) = input {
+                    if x == zero {
+                        return Ok(Step::Done(zero));
+                    }
+                    parts.push(x);
+                }
+                let next = match needs {
+                    Needs::At { operands, next, j } => {
+                        let c = operands.get(*next).copied();
+                        *next += 1;
+                        c.map(|c| (c, *j))
+                    }
+                    Needs::Window { body, ks } => ks.next().map(|k| (*body, k)),
+                };
+                if let Some(key) = next {
+                    return Ok(Step::Need(key));
+                }
+                parts.extend(tail.take());
+                Ok(Step::Done(self.arena.junction(parts, *and)))
+            }
+            Frame::Until(u) => self.until_step(u, input),
+        }
+    }
+
+    fn finish(&mut self, key: (FormulaId, usize), value: &RId) {
+        self.memo.insert(key, *value);
+    }
 }
 
 fn service() -> Diagnostic {
     bug("`service` reached the semantics unexpanded".to_string())
 }
 
-fn signal_name(m: &Mission, s: SignalRef) -> String {
-    let output = |names: Option<&Vec<crate::ir::Spanned<String>>>, k: usize| {
-        names
-            .and_then(|n| n.get(k))
-            .map_or_else(|| format!("#{k}"), |o| o.value.clone())
-    };
-    let explorer = |e: crate::ir::ExplorerId| {
-        m.explorers.get(e.index()).map(|x| {
-            (
-                x.name.value.clone(),
-                m.models.get(x.model.index()).map(|md| &md.outputs),
-            )
-        })
-    };
-    match s {
-        SignalRef::Relay(k) => format!(
-            "relay.{}",
-            output(m.relay.as_ref().map(|r| &r.model.outputs), k)
-        ),
-        SignalRef::Est(e, k) | SignalRef::True(e, k) => {
-            let (name, outs) = explorer(e).unwrap_or_else(|| (format!("#{}", e.0), None));
-            let est = if matches!(s, SignalRef::Est(..)) {
-                ".est"
-            } else {
-                ""
-            };
-            format!("{name}{est}.{}", output(outs, k))
-        }
-        SignalRef::Plain(id) => m
-            .signals
-            .get(id.index())
-            .map_or_else(|| format!("#{}", id.0), |x| x.name.value.clone()),
-    }
-}
-
-fn pos_name(m: &Mission, p: PosRef) -> String {
-    let explorer = |e: crate::ir::ExplorerId| {
-        m.explorers
-            .get(e.index())
-            .map_or_else(|| format!("#{}", e.0), |x| x.name.value.clone())
-    };
-    match p {
-        PosRef::Relay => "relay".to_string(),
-        PosRef::Est(e) => format!("{}.est", explorer(e)),
-        PosRef::True(e) => explorer(e),
-    }
-}
-
-fn cmp_text(c: Cmp) -> &'static str {
-    match c {
-        Cmp::Lt => "<",
-        Cmp::Le => "<=",
-        Cmp::Gt => ">",
-        Cmp::Ge => ">=",
-    }
-}
-
-/// A one-line text form of atom `id` (`2*relay.x - e1.est.y > 0`, `relay in base`,
-/// `dist(relay, e1.est) <= 2`).
-pub fn atom_text(m: &Mission, id: AtomId) -> String {
-    let Some(atom) = m.formulas.atoms().get(id.index()) else {
-        return format!("#atom{}", id.0);
-    };
-    match &atom.kind {
-        AtomKind::Linear { terms, cmp, rhs } => {
-            let mut s = String::new();
-            for (i, (sig, c)) in terms.iter().enumerate() {
-                let name = signal_name(m, *sig);
-                let (sign, mag) = if *c < 0.0 { ("-", -c) } else { ("+", *c) };
-                if i == 0 {
-                    if sign == "-" {
-                        s.push('-');
-                    }
-                } else {
-                    let _ = write!(s, " {sign} ");
-                }
-                if mag == 1.0 {
-                    s.push_str(&name);
-                } else {
-                    let _ = write!(s, "{mag}*{name}");
-                }
-            }
-            if terms.is_empty() {
-                s.push('0');
-            }
-            let _ = write!(s, " {} {rhs}", cmp_text(*cmp));
-            s
-        }
-        AtomKind::InRegion { pos, region } => {
-            let r = m
-                .regions
-                .get(region.index())
-                .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
-            format!("{} in {r}", pos_name(m, *pos))
-        }
-        AtomKind::Outside { pos, region } => {
-            let r = m
-                .regions
-                .get(region.index())
-                .map_or_else(|| format!("#{}", region.0), |r| r.name.value.clone());
-            format!("{} outside {r}", pos_name(m, *pos))
-        }
-        AtomKind::Dist {
-            a,
-            b,
-            axes,
-            cmp,
-            bound,
-        } => {
-            let axes: Vec<String> = axes.iter().map(ToString::to_string).collect();
-            format!(
-                "dist({}, {})[{}] {} {bound}",
-                pos_name(m, *a),
-                pos_name(m, *b),
-                axes.join(","),
-                cmp_text(*cmp)
-            )
-        }
-    }
-}
-
-fn interval_text(iv: Interval) -> String {
-    match iv.hi {
-        Bound::Finite(h) => format!("[{},{h}]", iv.lo),
-        Bound::Unbounded => format!("[{},inf)", iv.lo),
-    }
-}
-
-/// A one-line, fully parenthesised text form of formula `id`.
-pub fn formula_text(m: &Mission, f: &Formulas, id: FormulaId) -> String {
-    let Some(node) = f.nodes().get(id.index()) else {
-        return format!("#formula{}", id.0);
-    };
-    let sub = |c: FormulaId| {
-        let t = formula_text(m, f, c);
-        if matches!(
-            f.nodes().get(c.index()).map(|n| &n.kind),
-            Some(
-                FormulaKind::And(_)
-                    | FormulaKind::Or(_)
-                    | FormulaKind::Until { .. }
-                    | FormulaKind::Atom(_)
-            )
-        ) {
-            format!("({t})")
-        } else {
-            t
-        }
-    };
-    match &node.kind {
-        FormulaKind::True => "true".to_string(),
-        FormulaKind::False => "false".to_string(),
-        FormulaKind::Atom(a) => atom_text(m, *a),
-        FormulaKind::Not(c) => format!("!{}", sub(*c)),
-        FormulaKind::And(cs) | FormulaKind::Or(cs) => {
-            let op = if matches!(node.kind, FormulaKind::And(_)) {
-                " & "
-            } else {
-                " | "
-            };
-            cs.iter().map(|c| sub(*c)).collect::<Vec<_>>().join(op)
-        }
-        FormulaKind::Until { lhs, rhs, interval } => {
-            format!("{} U{} {}", sub(*lhs), interval_text(*interval), sub(*rhs))
-        }
-        FormulaKind::Eventually { interval, body } => {
-            format!("F{} {}", interval_text(*interval), sub(*body))
-        }
-        FormulaKind::Always { interval, body } => {
-            format!("G{} {}", interval_text(*interval), sub(*body))
-        }
-        FormulaKind::Service(form) => format!("service({form:?})"),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::diag::Span;
-    use crate::ir::{Origin, Signal, SignalId, Spanned};
+    use crate::ir::{AtomKind, Cmp, Origin, Signal, SignalId, SignalRef, Spanned};
 
     fn setup() -> (Mission, FormulaId, FormulaId, FormulaId) {
         let mut m = Mission::default();
@@ -827,35 +953,34 @@ mod tests {
     fn unbounded_always_keeps_an_anchored_residual() {
         let (m, _, g, _) = setup();
         let r = progress(&m.formulas, &[], &history(&[-1.0, 1.0, -1.0]), g).unwrap();
-        assert_eq!(
-            r.to_text(&m),
-            "({2*x > 0}@3 | {2*x > 0}@4) & G@3 {F[0,2] (2*x > 0)}"
-        );
-        assert_eq!(r.literals().len(), 2);
-        assert_eq!(r.anchored().len(), 1);
+        assert_eq!(r.to_text(&m), "F@3..4 {2*x > 0} & G@3 {F[0, 2] 2*x > 0}");
+        assert!(r.literals().is_empty());
+        assert_eq!(r.anchored().len(), 2);
         let r = progress(&m.formulas, &[], &history(&[-1.0, -1.0, -1.0]), g).unwrap();
-        assert_eq!(r, Residual::False);
+        assert!(r.is_false());
     }
 
     #[test]
     fn unbounded_until_and_empty_history() {
         let (m, p, _, u) = setup();
         let r = progress(&m.formulas, &[], &history(&[]), u).unwrap();
-        assert_eq!(r, Residual::Node { formula: u, at: 0 });
+        assert_eq!(r.root(), &RNode::Node { formula: u, at: 0 });
         let r = progress(&m.formulas, &[], &history(&[1.0]), u).unwrap();
-        assert_eq!(r.to_text(&m), "{2*x > 0} U@1 {F[0,2] (2*x > 0)}");
+        assert_eq!(r.to_text(&m), "{2*x > 0} U@1 {F[0, 2] 2*x > 0}");
         assert_eq!(r.anchored().len(), 1);
         let r = progress(&m.formulas, &[], &history(&[1.0, -1.0]), u).unwrap();
-        assert_eq!(r.to_text(&m), "{2*x > 0}@2 | {2*x > 0}@3");
+        assert_eq!(r.to_text(&m), "F@2..3 {2*x > 0}");
         let r = progress(&m.formulas, &[], &history(&[1.0, 1.0]), u).unwrap();
-        assert_eq!(r, Residual::True, "F[0,2] holds at 1 with lhs at 0");
+        assert!(r.is_true(), "F[0,2] holds at 1 with lhs at 0");
         let r = progress(&m.formulas, &[], &history(&[-1.0]), p).unwrap();
-        assert_eq!(r, Residual::False);
+        assert!(r.is_false());
     }
 
-    #[test]
-    fn bounded_until_keeps_its_future_part_anchored() {
+    fn until_mission(lo: u32, hi: u32) -> (Mission, FormulaId, FormulaId, FormulaId) {
         let mut m = Mission::default();
+        m.signals.push(Signal {
+            name: Spanned::new("x".to_string(), Span::default()),
+        });
         let sp = Span::default();
         let f = &mut m.formulas;
         let a = f.add_atom(
@@ -872,15 +997,21 @@ mod tests {
             FormulaKind::Until {
                 lhs: p,
                 rhs: q,
-                interval: Interval::bounded(0, 100_000),
+                interval: Interval::bounded(lo, hi),
             },
             sp,
             Origin::Direct,
         );
+        (m, p, q, u)
+    }
+
+    #[test]
+    fn bounded_until_keeps_its_future_part_anchored() {
+        let (m, p, q, u) = until_mission(0, 100_000);
         let r = progress(&m.formulas, &[], &history(&[1.0, 2.0]), u).unwrap();
         assert_eq!(
-            r,
-            Residual::Until {
+            r.root(),
+            &RNode::Until {
                 lhs: p,
                 rhs: q,
                 from: 2,
@@ -903,22 +1034,93 @@ mod tests {
     }
 
     #[test]
+    fn huge_lower_ends_anchor_the_prefix_instead_of_listing_it() {
+        let (m, _, _, u) = until_mission(u32::MAX - 1, u32::MAX);
+        let r = progress(&m.formulas, &[], &history(&[1.0, 2.0]), u).unwrap();
+        let last = u32::MAX as usize;
+        assert_eq!(
+            r.to_text(&m),
+            format!(
+                "G@2..{} {{x >= 0}} & ({{x >= 0}} U@{}..{last} {{!x >= 0}})",
+                last - 2,
+                last - 1
+            )
+        );
+        let r = progress(&m.formulas, &[], &history(&[1.0, -2.0]), u).unwrap();
+        assert!(r.is_false(), "x < 0 at 1 breaks the prefix");
+    }
+
+    #[test]
+    fn shared_and_deep_formulas_progress_in_the_size_of_their_dag() {
+        let (mut m, p, _, _) = setup();
+        let sp = Span::default();
+        let mut id = p;
+        // f_i = F[0,1] f_{i-1} | G[0,1] f_{i-1}: 2^60 nodes as a tree.
+        for _ in 0..60 {
+            let a = m.formulas.add(
+                FormulaKind::Eventually {
+                    interval: Interval::bounded(0, 1),
+                    body: id,
+                },
+                sp,
+                Origin::Direct,
+            );
+            let b = m.formulas.add(
+                FormulaKind::Always {
+                    interval: Interval::bounded(0, 1),
+                    body: id,
+                },
+                sp,
+                Origin::Direct,
+            );
+            id = m
+                .formulas
+                .add(FormulaKind::Or(vec![a, b]), sp, Origin::Direct);
+        }
+        let h = history(&[1.0, -1.0, 1.0, -1.0, 1.0]);
+        let r = progress(&m.formulas, &[], &h, id).unwrap();
+        assert!(r.to_text(&m).len() < 1_000_000);
+        for _ in 0..100_000 {
+            id = m.formulas.add(FormulaKind::Not(id), sp, Origin::Direct);
+        }
+        let f = m.formulas.clone();
+        let t = std::thread::Builder::new()
+            .stack_size(256 * 1024)
+            .spawn(move || progress(&f, &[], &h, id).map(|r| r.literals().len()))
+            .unwrap()
+            .join()
+            .unwrap();
+        assert!(t.is_ok());
+    }
+
+    #[test]
     fn simplification_folds_and_dedups() {
-        let a = Residual::Atom {
+        let mut a = Arena::default();
+        let x = a.intern(RNode::Atom {
             atom: AtomId(0),
             at: 3,
+        });
+        let nn = {
+            let n = a.not(x);
+            a.not(n)
         };
-        let and = Residual::and(vec![
-            Residual::True,
-            a.clone(),
-            Residual::and(vec![a.clone(), !!a.clone()]),
-        ]);
-        assert_eq!(and, a);
+        assert_eq!(nn, x);
+        let inner = a.junction(&[x, nn], true);
+        assert_eq!(inner, x);
+        assert_eq!(a.junction(&[RId::TRUE, x, inner], true), x);
+        assert_eq!(a.junction(&[x, RId::TRUE], false), RId::TRUE);
+        assert_eq!(a.junction(&[], true), RId::TRUE);
+        assert_eq!(a.junction(&[], false), RId::FALSE);
+        let y = a.intern(RNode::Atom {
+            atom: AtomId(1),
+            at: 3,
+        });
+        let xy = a.junction(&[x, y], true);
+        assert_eq!(a.junction(&[y, x], true), a.intern(RNode::And(vec![y, x])));
         assert_eq!(
-            Residual::or(vec![a.clone(), Residual::True]),
-            Residual::True
+            a.junction(&[xy, y, x], true),
+            xy,
+            "flattened, duplicates dropped"
         );
-        assert_eq!(Residual::and(vec![]), Residual::True);
-        assert_eq!(Residual::or(vec![]), Residual::False);
     }
 }

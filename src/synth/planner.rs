@@ -26,7 +26,6 @@ use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
 use crate::milp::encode::Encoded;
 use crate::milp::{VarId, VarKind, VarOrigin};
-use crate::semantics::progress::formula_text;
 use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
 use crate::solve::{self, Settings};
 
@@ -116,11 +115,7 @@ fn conjunct_text(mission: &Mission, d: &Diagnostic) -> Option<String> {
         .nodes()
         .iter()
         .position(|n| n.span == span)?;
-    Some(formula_text(
-        mission,
-        &mission.formulas,
-        FormulaId::from_index(i),
-    ))
+    Some(crate::ir::print::formula(mission, FormulaId::from_index(i)))
 }
 
 fn encode_failure(mission: &Mission, d: &Diagnostics) -> PlanFailure {

@@ -228,7 +228,7 @@ fn explorer_points_and_distances() {
     let atom = &m.formulas.atoms()[0].kind;
     assert_eq!(
         mtlc::ir::print::atom(&m, atom),
-        "3.0000*relay.p + est(e).p - 2.0000*pos(e).p > 1.0000"
+        "3*relay.p + est(e).p - 2*pos(e).p > 1"
     );
 }
 

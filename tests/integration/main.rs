@@ -9,7 +9,9 @@
 mod cli;
 mod corpus;
 mod diagnostics;
+mod limits;
 mod no_panic;
+mod robust;
 
 use mtlc::cli::{Color, ErrorFormat, Renderer};
 use mtlc::diag::Diagnostics;

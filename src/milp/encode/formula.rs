@@ -16,7 +16,7 @@ use super::{
     bug, lit_var, node_var, time,
 };
 use crate::diag::{Diagnostic, codes};
-use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind};
+use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind, walk};
 use crate::milp::{
     AtomLiteral, LinExpr, Model, Role, RowOrigin, Sense, Stands, VarId, VarKind, VarOrigin,
 };
@@ -143,7 +143,11 @@ impl<'a> Enc<'a> {
     fn top_conjuncts(&self) -> Vec<usize> {
         let mut out = Vec::new();
         let mut stack = vec![self.root];
+        let mut seen = BTreeSet::new();
         while let Some(n) = stack.pop() {
+            if !seen.insert(n) {
+                continue;
+            }
             match &self.nnf.nodes[n].kind {
                 NKind::And(cs) => stack.extend(cs.iter().rev()),
                 _ => out.push(n),
@@ -247,109 +251,69 @@ impl<'a> Enc<'a> {
         }
     }
 
-    /// z(n, j), enforced when `req`.
+    /// z(n, j), enforced when `req`: evaluated on demand with an explicit stack
+    /// ([`walk::demand`]), memoised per (node, index).
     fn lit(&mut self, n: usize, j: usize, req: bool) -> Result<Lit, Diagnostic> {
-        let node = &self.nnf.nodes[n];
-        if j > self.h {
-            if matches!(node.kind, NKind::Lit { .. }) {
-                self.stats.const_literals += 1;
-            }
-            return Ok(Lit::Const(node.tail));
-        }
-        if let Some(&l) = self.memo.nodes.get(&(n, j)) {
-            self.stats.memo_hits += 1;
-            return Ok(if req { self.require(l) } else { l });
-        }
-        let (src, base) = (node.src, format!("{}_t{j}", node.tag()));
-        let l = match node.kind.clone() {
-            NKind::Const(b) => Lit::Const(b),
-            NKind::Lit { atom, neg } => self.atom_lit(src, atom, neg, j, req)?,
-            NKind::And(cs) => {
-                let mut ls = Vec::with_capacity(cs.len());
-                for c in cs {
-                    ls.push(self.lit(c, j, req)?);
-                }
-                self.and(ls, &base, origin(Role::And, src, j), req)
-            }
-            NKind::Or(cs) => {
-                let mut ls = Vec::with_capacity(cs.len());
-                for c in cs {
-                    ls.push(self.lit(c, j, false)?);
-                }
-                self.or(ls, &base, origin(Role::Or, src, j), req)
-            }
-            NKind::Ev { iv, body } => {
-                let mut ls = Vec::new();
-                for k in self.window(j, &iv) {
-                    let l = self.lit(body, k, false)?;
-                    ls.push(l);
-                    if l == Lit::Const(true) {
-                        break;
-                    }
-                }
-                self.or(ls, &base, origin(Role::Window, src, j), req)
-            }
-            NKind::Al { iv, body } => {
-                let mut ls = Vec::new();
-                for k in self.window(j, &iv) {
-                    ls.push(self.lit(body, k, req)?);
-                }
-                self.and(ls, &base, origin(Role::Window, src, j), req)
-            }
-            NKind::Until { lhs, rhs, iv } => {
-                self.until(src, &base, j, (lhs, rhs, iv), req, false)?
-            }
-            NKind::Release { lhs, rhs, iv } => {
-                self.until(src, &base, j, (lhs, rhs, iv), req, true)?
-            }
-        };
-        self.memo.nodes.insert((n, j), l);
-        Ok(l)
+        walk::demand(self, (n, j, req))
     }
 
-    /// `[lhs U_I rhs]` at j (the paper's expansion with shared prefix conjunctions), or its dual
-    /// release when `dual`: ⋀_{j'} (rhs_{j'} ∨ ⋁_{j ≤ j'' < j'} lhs_{j''}).
-    fn until(
+    /// Advances an until (release) frame: at each index k of j..=end, the term of k (once k
+    /// is in the window) then the prefix through k. Past the trace every lhs literal is the
+    /// same constant, so the prefix is final after one of them and k jumps to the window's
+    /// start: the work never depends on the interval's lower end.
+    fn until_step(
         &mut self,
         src: FormulaId,
         base: &str,
         j: usize,
-        (lhs, rhs, iv): (usize, usize, Interval),
         req: bool,
-        dual: bool,
-    ) -> Result<Lit, Diagnostic> {
-        let win = self.window(j, &iv);
-        let (start, end) = (*win.start(), *win.end());
+        u: &mut UntilState,
+        input: Option<Lit>,
+    ) -> Result<walk::Step<(usize, usize, bool), Lit>, Diagnostic> {
         let o = |k| origin(Role::Window, src, k);
-        let mut prefix = Lit::Const(!dual);
-        let mut terms = Vec::new();
-        for k in j..=end {
-            if k >= start {
-                let r = self.lit(rhs, k, false)?;
-                let name = format!("{base}_w{k}");
+        let dual = u.dual;
+        match (u.waiting.take(), input) {
+            (None, _) => {
+                if u.k >= u.start {
+                    u.waiting = Some(Side::Rhs);
+                    return Ok(walk::Step::Need((u.rhs, u.k, false)));
+                }
+            }
+            (Some(Side::Rhs), Some(r)) => {
+                let name = format!("{base}_w{}", u.k);
                 let term = if dual {
-                    self.or(vec![r, prefix], &name, o(k), req)
+                    self.or(vec![r, u.prefix], &name, o(u.k), req)
                 } else {
-                    self.and(vec![r, prefix], &name, o(k), false)
+                    self.and(vec![r, u.prefix], &name, o(u.k), false)
                 };
-                terms.push(term);
+                u.terms.push(term);
             }
-            if k == end || prefix == Lit::Const(dual) {
-                break;
+            (Some(Side::Lhs), Some(l)) => {
+                let name = format!("pre_{base}_{}", u.k + 1);
+                u.prefix = if dual {
+                    self.or(vec![u.prefix, l], &name, o(u.k + 1), false)
+                } else {
+                    self.and(vec![u.prefix, l], &name, o(u.k + 1), false)
+                };
+                u.k = if u.k > self.h && u.k + 1 < u.start {
+                    u.start
+                } else {
+                    u.k + 1
+                };
+                return self.until_step(src, base, j, req, u, None);
             }
-            let l = self.lit(lhs, k, false)?;
-            let name = format!("pre_{base}_{}", k + 1);
-            prefix = if dual {
-                self.or(vec![prefix, l], &name, o(k + 1), false)
-            } else {
-                self.and(vec![prefix, l], &name, o(k + 1), false)
-            };
+            (Some(_), None) => return Err(bug("until frame resumed without a value".to_string())),
         }
-        Ok(if dual {
-            self.and(terms, base, o(j), req)
-        } else {
-            self.or(terms, base, o(j), req)
-        })
+        if u.k == u.end || u.prefix == Lit::Const(dual) {
+            let terms = std::mem::take(&mut u.terms);
+            return Ok(walk::Step::Done(if dual {
+                self.and(terms, base, o(j), req)
+            } else {
+                self.or(terms, base, o(j), req)
+            }));
+        }
+        u.waiting = Some(Side::Lhs);
+        Ok(walk::Step::Need((u.lhs, u.k, false)))
     }
 
     /// Conjunction with folding: z ≤ zₖ, z continuous.
@@ -734,6 +698,213 @@ impl<'a> Enc<'a> {
             cone.t.add_constant(rm);
             cone.t.add_term(z, -rm);
         }
+    }
+}
+
+/// A literal z(n, j) being encoded: the node's operands are requested one at a time (in the
+/// order the recursive definition reads them, so variables and rows are created in that order).
+pub(crate) struct LitFrame {
+    src: FormulaId,
+    j: usize,
+    req: bool,
+    base: String,
+    work: Work,
+}
+
+enum Work {
+    /// Constants and atoms: no operand.
+    Leaf(NKind),
+    /// ∧/∨ of operands at j, or of a window of one operand.
+    Gather {
+        items: Items,
+        ls: Vec<Lit>,
+        and: bool,
+        role: Role,
+        /// Whether the operands are required too.
+        child_req: bool,
+        /// Stop at the first operand folded to true (`F` windows).
+        stop_on_true: bool,
+    },
+    /// Until (or its dual release when `dual`), see [`Enc::until_step`].
+    Until(Box<UntilState>),
+}
+
+enum Items {
+    /// The operands, at the frame's index; `next` is the next one to request.
+    At { operands: Vec<usize>, next: usize },
+    /// One operand over a window of indices.
+    Window {
+        body: usize,
+        ks: std::ops::RangeInclusive<usize>,
+    },
+}
+
+/// `[lhs U_I rhs]` at j: the paper's expansion with shared prefix conjunctions, or the dual
+/// release ⋀_{j'} (rhs_{j'} ∨ ⋁_{j ≤ j'' < j'} lhs_{j''}).
+struct UntilState {
+    lhs: usize,
+    rhs: usize,
+    dual: bool,
+    start: usize,
+    end: usize,
+    /// The index being expanded.
+    k: usize,
+    prefix: Lit,
+    terms: Vec<Lit>,
+    /// The operand value the frame waits for.
+    waiting: Option<Side>,
+}
+
+#[derive(Clone, Copy)]
+enum Side {
+    Lhs,
+    Rhs,
+}
+
+impl walk::Demand for Enc<'_> {
+    type Key = (usize, usize, bool);
+    type Value = Lit;
+    type Frame = LitFrame;
+    type Error = Diagnostic;
+
+    fn ready(&mut self, (n, j, req): (usize, usize, bool)) -> Result<Option<Lit>, Diagnostic> {
+        let node = self
+            .nnf
+            .nodes
+            .get(n)
+            .ok_or_else(|| bug(format!("no NNF node {n}")))?;
+        if j > self.h {
+            if matches!(node.kind, NKind::Lit { .. }) {
+                self.stats.const_literals += 1;
+            }
+            return Ok(Some(Lit::Const(node.tail)));
+        }
+        if let Some(&l) = self.memo.nodes.get(&(n, j)) {
+            self.stats.memo_hits += 1;
+            return Ok(Some(if req { self.require(l) } else { l }));
+        }
+        Ok(None)
+    }
+
+    fn start(&mut self, (n, j, req): (usize, usize, bool)) -> Result<LitFrame, Diagnostic> {
+        let node = self
+            .nnf
+            .nodes
+            .get(n)
+            .ok_or_else(|| bug(format!("no NNF node {n}")))?;
+        let (src, base) = (node.src, format!("{}_t{j}", node.tag()));
+        let gather = |items, and, role, child_req, stop_on_true| Work::Gather {
+            items,
+            ls: Vec::new(),
+            and,
+            role,
+            child_req,
+            stop_on_true,
+        };
+        let at = |cs: &[usize]| Items::At {
+            operands: cs.to_vec(),
+            next: 0,
+        };
+        let work = match &node.kind {
+            k @ (NKind::Const(_) | NKind::Lit { .. }) => Work::Leaf(k.clone()),
+            NKind::And(cs) => gather(at(cs), true, Role::And, req, false),
+            NKind::Or(cs) => gather(at(cs), false, Role::Or, false, false),
+            NKind::Ev { iv, body } => {
+                let items = Items::Window {
+                    body: *body,
+                    ks: self.window(j, iv),
+                };
+                gather(items, false, Role::Window, false, true)
+            }
+            NKind::Al { iv, body } => {
+                let items = Items::Window {
+                    body: *body,
+                    ks: self.window(j, iv),
+                };
+                gather(items, true, Role::Window, req, false)
+            }
+            NKind::Until { lhs, rhs, iv } | NKind::Release { lhs, rhs, iv } => {
+                let dual = matches!(node.kind, NKind::Release { .. });
+                let win = self.window(j, iv);
+                Work::Until(Box::new(UntilState {
+                    lhs: *lhs,
+                    rhs: *rhs,
+                    dual,
+                    start: *win.start(),
+                    end: *win.end(),
+                    k: j,
+                    prefix: Lit::Const(!dual),
+                    terms: Vec::new(),
+                    waiting: None,
+                }))
+            }
+        };
+        Ok(LitFrame {
+            src,
+            j,
+            req,
+            base,
+            work,
+        })
+    }
+
+    fn resume(
+        &mut self,
+        f: &mut LitFrame,
+        input: Option<Lit>,
+    ) -> Result<walk::Step<(usize, usize, bool), Lit>, Diagnostic> {
+        let (src, j, req) = (f.src, f.j, f.req);
+        match &mut f.work {
+            Work::Leaf(NKind::Lit { atom, neg }) => {
+                let (atom, neg) = (*atom, *neg);
+                Ok(walk::Step::Done(self.atom_lit(src, atom, neg, j, req)?))
+            }
+            Work::Leaf(NKind::Const(b)) => Ok(walk::Step::Done(Lit::Const(*b))),
+            Work::Leaf(_) => Err(bug("a non-leaf NNF node framed as a leaf".to_string())),
+            Work::Gather {
+                items,
+                ls,
+                and,
+                role,
+                child_req,
+                stop_on_true,
+            } => {
+                let stop = match input {
+                    Some(l) => {
+                        ls.push(l);
+                        *stop_on_true && l == Lit::Const(true)
+                    }
+                    None => false,
+                };
+                let next = if stop {
+                    None
+                } else {
+                    match items {
+                        Items::At { operands, next } => {
+                            let c = operands.get(*next).copied();
+                            *next += 1;
+                            c.map(|c| (c, j))
+                        }
+                        Items::Window { body, ks } => ks.next().map(|k| (*body, k)),
+                    }
+                };
+                if let Some((c, k)) = next {
+                    return Ok(walk::Step::Need((c, k, *child_req)));
+                }
+                let o = origin(*role, src, j);
+                let ls = std::mem::take(ls);
+                Ok(walk::Step::Done(if *and {
+                    self.and(ls, &f.base, o, req)
+                } else {
+                    self.or(ls, &f.base, o, req)
+                }))
+            }
+            Work::Until(u) => self.until_step(src, &f.base, j, req, u, input),
+        }
+    }
+
+    fn finish(&mut self, (n, j, _): (usize, usize, bool), l: &Lit) {
+        self.memo.nodes.insert((n, j), *l);
     }
 }
 

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use super::bug;
 use crate::diag::Diagnostic;
-use crate::ir::{AtomId, FormulaId, FormulaKind, Formulas, Interval};
+use crate::ir::{AtomId, FormulaId, FormulaKind, Formulas, Interval, walk};
 
 /// The shape of a node in negation normal form.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,38 +65,59 @@ pub(crate) struct Nnf {
 }
 
 impl Nnf {
-    /// Converts the formula `root` (negated when `neg`) and returns its node.
+    /// Converts the formula `root` (negated when `neg`) and returns its node. The pairs
+    /// (formula, polarity) reachable from the root are visited once each, in post-order
+    /// ([`walk::post_order_by`]), so depth and sharing cost no stack and no re-expansion.
     pub(crate) fn build(
         &mut self,
         f: &Formulas,
         root: FormulaId,
         neg: bool,
     ) -> Result<usize, Diagnostic> {
-        if let Some(&n) = self.memo.get(&(root, neg)) {
-            return Ok(n);
+        let order = walk::post_order_by([(root, neg)], |(id, neg), out| {
+            if self.memo.contains_key(&(id, neg)) {
+                return;
+            }
+            let flip = matches!(f.kind(id), FormulaKind::Not(_));
+            out.extend(f.children(id).map(|c| (c, neg != flip)));
+        });
+        for (id, neg) in order {
+            if self.memo.contains_key(&(id, neg)) {
+                continue;
+            }
+            let n = self.convert(f, id, neg)?;
+            self.memo.insert((id, neg), n);
         }
-        let kind = match f.kind(root) {
+        self.get(root, neg)
+    }
+
+    fn get(&self, id: FormulaId, neg: bool) -> Result<usize, Diagnostic> {
+        self.memo
+            .get(&(id, neg))
+            .copied()
+            .ok_or_else(|| bug(format!("formula node {} converted out of order", id.0)))
+    }
+
+    /// The node of (`id`, `neg`), its operands already converted.
+    fn convert(&mut self, f: &Formulas, id: FormulaId, neg: bool) -> Result<usize, Diagnostic> {
+        let kind = match f.kind(id) {
             FormulaKind::True => NKind::Const(!neg),
             FormulaKind::False => NKind::Const(neg),
             FormulaKind::Atom(a) => NKind::Lit { atom: *a, neg },
-            FormulaKind::Not(c) => {
-                let n = self.build(f, *c, !neg)?;
-                self.memo.insert((root, neg), n);
-                return Ok(n);
-            }
+            FormulaKind::Not(c) => return self.get(*c, !neg),
             FormulaKind::And(cs) | FormulaKind::Or(cs) => {
                 let kids = cs
                     .iter()
-                    .map(|c| self.build(f, *c, neg))
+                    .map(|c| self.get(*c, neg))
                     .collect::<Result<Vec<_>, _>>()?;
-                if matches!(f.kind(root), FormulaKind::And(_)) != neg {
+                if matches!(f.kind(id), FormulaKind::And(_)) != neg {
                     NKind::And(kids)
                 } else {
                     NKind::Or(kids)
                 }
             }
             FormulaKind::Eventually { interval, body } => {
-                let body = self.build(f, *body, neg)?;
+                let body = self.get(*body, neg)?;
                 if neg {
                     NKind::Al {
                         iv: *interval,
@@ -110,7 +131,7 @@ impl Nnf {
                 }
             }
             FormulaKind::Always { interval, body } => {
-                let body = self.build(f, *body, neg)?;
+                let body = self.get(*body, neg)?;
                 if neg {
                     NKind::Ev {
                         iv: *interval,
@@ -124,7 +145,7 @@ impl Nnf {
                 }
             }
             FormulaKind::Until { lhs, rhs, interval } => {
-                let (lhs, rhs) = (self.build(f, *lhs, neg)?, self.build(f, *rhs, neg)?);
+                let (lhs, rhs) = (self.get(*lhs, neg)?, self.get(*rhs, neg)?);
                 if neg {
                     NKind::Release {
                         lhs,
@@ -142,20 +163,18 @@ impl Nnf {
             FormulaKind::Service(_) => {
                 return Err(bug(format!(
                     "formula node {} is an unexpanded `service`",
-                    root.0
+                    id.0
                 )));
             }
         };
         let tail = self.tail(&kind);
         self.nodes.push(NNode {
             kind,
-            src: root,
+            src: id,
             neg,
             tail,
         });
-        let n = self.nodes.len() - 1;
-        self.memo.insert((root, neg), n);
-        Ok(n)
+        Ok(self.nodes.len() - 1)
     }
 
     /// The weak value of a node at an index beyond the trace.
