@@ -101,6 +101,53 @@ fn sigint_leaves_a_consistent_partial_out() {
     for f in ["fig_inputs.svg", "fig_plan.svg", "fig_e1.svg", "fig_e2.svg"] {
         assert!(dir.join(f).is_file(), "{f}");
     }
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("interrupted"),
+        "report.html does not say interrupted"
+    );
+}
+
+#[test]
+fn report_html_is_self_contained_with_the_figures_and_the_command() {
+    let dir = temp_dir("html");
+    let (exit, _, err) = mtlc(&[
+        "synth",
+        &fixture(),
+        "--simulate",
+        "-q",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(exit, Exit::Valid, "{err}");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert_eq!(html.matches("<svg ").count(), 4);
+    for f in ["fig_inputs.svg", "fig_plan.svg", "fig_e1.svg", "fig_e2.svg"] {
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(html.contains(svg.trim_end()), "{f} is not inline");
+    }
+    assert!(
+        html.contains("mtlc --color never --error-format plain synth"),
+        "no command line"
+    );
+    assert!(
+        html.contains("<td>a</td>") && html.contains("Λ(ρ*)"),
+        "no verdict table"
+    );
+    // Nothing is fetched: no attribute points anywhere, no script.
+    for bad in ["src=", "href=", "<script", "@import", "url("] {
+        assert!(!html.contains(bad), "report.html has `{bad}`");
+    }
+    let svg = std::fs::read_to_string(dir.join("fig_plan.svg")).unwrap();
+    assert!(
+        svg.contains("x (m)") && svg.contains("service (R = 3)"),
+        "{svg}"
+    );
+    // Service instants are drawn: the fixture services both explorers.
+    assert!(
+        svg.matches("stroke-dasharray=\"2 2\"").count() >= 2,
+        "no R circle at services"
+    );
 }
 
 #[test]

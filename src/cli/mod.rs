@@ -130,6 +130,8 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    let args: Vec<OsString> = args.into_iter().map(Into::into).collect();
+    let command = command_line(&args);
     let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
@@ -148,7 +150,7 @@ where
         Command::Check(a) => check::run(a, &renderer, out, err),
         Command::Debug(d) => debug::run(d, &renderer, out, err),
         Command::Emit(a) => emit::run(a, &renderer, out, err),
-        Command::Synth(a) => synth::run(a, &renderer, out, err),
+        Command::Synth(a) => synth::run(a, &command, &renderer, out, err),
         Command::Summarize(a) => summarize::run(a, &renderer, out, err),
     }
     .and_then(|exit| out.flush().map(|()| exit));
@@ -214,6 +216,31 @@ pub fn guarded(body: impl FnOnce() -> Exit, err: &mut dyn Write) -> Exit {
             Exit::Internal
         }
     }
+}
+
+/// The command line as a shell would take it back: the program's file name, then every
+/// argument, single-quoted when it holds anything but `A-Za-z0-9_-./:=,+@`.
+fn command_line(args: &[OsString]) -> String {
+    let mut words = Vec::with_capacity(args.len());
+    for (k, a) in args.iter().enumerate() {
+        let a = a.to_string_lossy();
+        let a = if k == 0 {
+            Path::new(a.as_ref())
+                .file_name()
+                .map_or_else(|| a.to_string(), |f| f.to_string_lossy().into_owned())
+        } else {
+            a.into_owned()
+        };
+        let plain = !a.is_empty()
+            && a.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-./:=,+@".contains(c));
+        words.push(if plain {
+            a
+        } else {
+            format!("'{}'", a.replace('\'', "'\\''"))
+        });
+    }
+    words.join(" ")
 }
 
 /// A mission file read from disk.

@@ -54,6 +54,7 @@ type SeedResult = (u64, Result<Exit, Diagnostics>);
 )]
 pub(super) fn run(
     a: &SynthArgs,
+    command: &str,
     l: &Loaded,
     opts: &SynthOptions,
     setup: &SimSetup,
@@ -88,7 +89,16 @@ pub(super) fn run(
                     if interrupt.requested() {
                         break;
                     }
-                    let outcome = one_seed(l, opts, setup, seed, dir, interrupt, per_solve, &tx);
+                    let job = Job {
+                        command,
+                        l,
+                        opts,
+                        setup,
+                        dir,
+                        interrupt,
+                        per_solve,
+                    };
+                    let outcome = job.run(seed, &tx);
                     if let Ok(m) = results.lock().as_mut() {
                         m.push((seed, outcome));
                     }
@@ -130,48 +140,59 @@ pub(super) fn run(
     Ok(exit)
 }
 
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one call site; the shared state of the worker threads"
-)]
-fn one_seed(
-    l: &Loaded,
-    opts: &SynthOptions,
-    setup: &SimSetup,
-    seed: u64,
-    dir: &std::path::Path,
-    interrupt: &Interrupt,
+/// What every worker thread shares.
+struct Job<'a> {
+    command: &'a str,
+    l: &'a Loaded,
+    opts: &'a SynthOptions,
+    setup: &'a SimSetup,
+    dir: &'a std::path::Path,
+    interrupt: &'a Interrupt,
     per_solve: bool,
-    tx: &mpsc::Sender<String>,
-) -> Result<Exit, Diagnostics> {
-    let sub = dir.join(format!("seed-{seed}"));
-    prepare_out(&sub)?;
-    let mut setup = setup.clone();
-    setup.seed = seed;
-    let mut sink = LineSender {
-        tx: tx.clone(),
-        buf: Vec::new(),
-    };
-    let mode = if per_solve { Mode::Lines } else { Mode::Quiet };
-    let started = std::time::Instant::now();
-    let result = {
-        let mut progress = Progress::new(mode, &mut sink, Some(interrupt), format!("seed {seed}"));
-        let mut planner = MissionPlanner::new(&l.analysed, l.spec, opts.clone());
-        sim::run_observed(&setup, &mut planner, &mut progress)
-            .map_err(|d| d.into_iter().collect::<Diagnostics>())?
-    };
-    let output = run_output(l, &setup, result)?;
-    write_out(&sub, &output.files)?;
-    let v = &output.verdicts;
-    let line = format!(
-        "seed {seed}: {} at step {}, φ weakly satisfied: {}, {} solves ({} failed), {:.1} s\n",
-        v.termination,
-        v.last_step,
-        if v.weakly_satisfied { "yes" } else { "no" },
-        v.solves,
-        v.failed_solves,
-        started.elapsed().as_secs_f64()
-    );
-    let _ = tx.send(line);
-    Ok(run_exit(&output.result))
+}
+
+impl Job<'_> {
+    fn run(&self, seed: u64, tx: &mpsc::Sender<String>) -> Result<Exit, Diagnostics> {
+        let Self {
+            command,
+            l,
+            opts,
+            setup,
+            dir,
+            interrupt,
+            per_solve,
+        } = *self;
+        let sub = dir.join(format!("seed-{seed}"));
+        prepare_out(&sub)?;
+        let mut setup = setup.clone();
+        setup.seed = seed;
+        let mut sink = LineSender {
+            tx: tx.clone(),
+            buf: Vec::new(),
+        };
+        let mode = if per_solve { Mode::Lines } else { Mode::Quiet };
+        let started = std::time::Instant::now();
+        let result = {
+            let mut progress =
+                Progress::new(mode, &mut sink, Some(interrupt), format!("seed {seed}"));
+            let mut planner = MissionPlanner::new(&l.analysed, l.spec, opts.clone());
+            sim::run_observed(&setup, &mut planner, &mut progress)
+                .map_err(|d| d.into_iter().collect::<Diagnostics>())?
+        };
+        let command = format!("{command}  [this folder: seed {seed}, as with `--seed {seed}`]");
+        let output = run_output(l, &command, &setup, result)?;
+        write_out(&sub, &output.files)?;
+        let v = &output.verdicts;
+        let line = format!(
+            "seed {seed}: {} at step {}, φ weakly satisfied: {}, {} solves ({} failed), {:.1} s\n",
+            v.termination,
+            v.last_step,
+            if v.weakly_satisfied { "yes" } else { "no" },
+            v.solves,
+            v.failed_solves,
+            started.elapsed().as_secs_f64()
+        );
+        let _ = tx.send(line);
+        Ok(run_exit(&output.result))
+    }
 }

@@ -4,8 +4,9 @@
 //! Consumes: a mission file and the options below. Produces: the plan report (text or JSON) on
 //! standard output, diagnostics on standard error, and with `--out DIR` the plan as `plan.csv`
 //! (trace format) or the closed loop's `trace.csv`, `solves.csv`, `summary.json`, `summary.txt`,
-//! `verdicts.json` and four SVG figures. Exit 4: no plan exists (infeasible); exit 5: the solver
-//! stopped without a plan (limits, numerical trouble, HiGHS unavailable).
+//! `verdicts.json`, four SVG figures and `report.html`. Exit 4: no plan exists (infeasible);
+//! exit 5: the solver stopped without a plan (limits, numerical trouble, HiGHS unavailable);
+//! exit 130: the closed loop was interrupted (its files so far are written).
 
 use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -161,8 +162,10 @@ fn usage(err: &mut dyn Write, what: &str) -> io::Result<Exit> {
     Ok(Exit::Usage)
 }
 
+/// `command` is the command line, as shown in `report.html`.
 pub(super) fn run(
     a: &SynthArgs,
+    command: &str,
     r: &Renderer,
     out: &mut dyn Write,
     err: &mut dyn Write,
@@ -219,7 +222,7 @@ pub(super) fn run(
         warm_start: !a.no_warm_start,
     };
     if a.simulate {
-        closed_loop(a, &loaded, opts, r, out, err)
+        closed_loop(a, command, &loaded, opts, r, out, err)
     } else {
         open_loop(a, &loaded, &opts, r, out, err)
     }
@@ -363,6 +366,7 @@ pub(super) struct RunOutput {
 
 pub(super) fn run_output(
     l: &Loaded,
+    command: &str,
     setup: &sim::SimSetup,
     result: sim::SimResult,
 ) -> Result<RunOutput, Diagnostics> {
@@ -370,6 +374,13 @@ pub(super) fn run_output(
     let regions = sim::plot_regions(&l.analysed.mission, setup.plane_axes);
     let mut files = result.files(&regions);
     files.push(("verdicts.json", verdicts.to_json()));
+    let figures: Vec<(&str, String)> = files
+        .iter()
+        .filter(|(name, _)| name.ends_with(".svg"))
+        .map(|(name, text)| (*name, text.clone()))
+        .collect();
+    let html = synth::report_html(&result, &verdicts, &figures, command);
+    files.push(("report.html", html));
     Ok(RunOutput {
         result,
         verdicts,
@@ -398,6 +409,7 @@ pub(super) fn run_exit(result: &sim::SimResult) -> Exit {
 
 fn closed_loop(
     a: &SynthArgs,
+    command: &str,
     l: &Loaded,
     opts: SynthOptions,
     r: &Renderer,
@@ -415,7 +427,7 @@ fn closed_loop(
     };
     let interrupt = Interrupt::install()?;
     if let Some(range) = a.seeds {
-        return seeds::run(a, l, &opts, &setup, range, &interrupt, r, out, err);
+        return seeds::run(a, command, l, &opts, &setup, range, &interrupt, r, out, err);
     }
     let mode = Mode::choose(a.quiet, a.verbose, io::stderr().is_terminal());
     let run = {
@@ -429,7 +441,7 @@ fn closed_loop(
         Ok(x) => x,
         Err(d) => return report(&d.into_iter().collect(), &l.src, r, err),
     };
-    let output = match run_output(l, &setup, result) {
+    let output = match run_output(l, command, &setup, result) {
         Ok(o) => o,
         Err(d) => return report(&d, &l.src, r, err),
     };

@@ -3,6 +3,14 @@
 //! Consumes: a [`SimResult`] (its trace columns) and, for the plan view, regions projected on
 //! the plan-view axes. Produces: SVG text with axes, ticks, labels and a legend; coordinates are
 //! printed with two decimals, so the output is deterministic.
+//!
+//! Conventions: an explorer has the same colour in every panel ([`explorer_color`]), the relay
+//! its own; inputs are drawn as the zero-order-hold steps they are (held over each sample);
+//! service instants are marked on the plan view (the relay's position, the communication
+//! radius R around it and the serviced explorer's position, in that explorer's colour) and on
+//! the ‖e₁‖, ‖e₂‖ panels; time is in seconds and positions in metres (the paper's units: the
+//! language itself carries none); region labels sit outside their shapes' top edges on a white
+//! halo.
 
 use std::fmt::Write as _;
 
@@ -42,13 +50,27 @@ const LEFT: f64 = 70.0;
 const RIGHT: f64 = 150.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 50.0;
-const PALETTE: [&str; 8] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+/// The relay's colour.
+const RELAY_COLOR: &str = "#1f77b4";
+/// Explorer colours, by explorer index.
+const EXPLORER_COLORS: [&str; 7] = [
+    "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
 ];
+/// Input colours (shades apart from the explorers'), by input index.
+const INPUT_COLORS: [&str; 4] = ["#1f77b4", "#7f7f7f", "#08306b", "#bcbd22"];
 
+/// The colour of explorer `i` in every figure.
+pub fn explorer_color(i: usize) -> &'static str {
+    EXPLORER_COLORS[i % EXPLORER_COLORS.len()]
+}
+
+#[derive(Clone)]
 struct Series {
     name: String,
     points: Vec<(f64, f64)>,
+    color: &'static str,
+    /// Points marked with a dot (service instants).
+    marks: Vec<(f64, f64)>,
 }
 
 #[derive(Clone, Copy)]
@@ -233,11 +255,37 @@ fn column(res: &SimResult, name: &str) -> Vec<f64> {
     res.trace.column(name).unwrap_or_default()
 }
 
-fn time_series(res: &SimResult, label: &str, col: &str) -> Series {
+fn time_series(res: &SimResult, label: &str, col: &str, color: &'static str) -> Series {
     let t = column(res, "time");
     Series {
         name: label.to_owned(),
         points: t.into_iter().zip(column(res, col)).collect(),
+        color,
+        marks: Vec::new(),
+    }
+}
+
+/// The samples of `points` at which the explorer's `serviced` column is set.
+fn service_marks(res: &SimResult, explorer: &str, points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    column(res, &format!("{explorer}.serviced"))
+        .into_iter()
+        .zip(points)
+        .filter(|(s, _)| *s > 0.5)
+        .map(|(_, p)| *p)
+        .collect()
+}
+
+fn dots(svg: &mut String, frame: &Frame, points: &[(f64, f64)], color: &str) {
+    for &(x, y) in points
+        .iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+    {
+        let _ = writeln!(
+            svg,
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"3.5\" fill=\"white\" stroke=\"{color}\" stroke-width=\"1.5\"/>",
+            frame.px(x),
+            frame.py(y)
+        );
     }
 }
 
@@ -246,6 +294,7 @@ fn line_chart(
     ylabel: &str,
     series: &[Series],
     hline: Option<(String, f64)>,
+    marks_legend: Option<&str>,
 ) -> String {
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
     let ys = series
@@ -257,35 +306,78 @@ fn line_chart(
         y: Axis::from_values(ys),
     };
     let mut svg = String::new();
-    open(&mut svg, title, &frame, "time (s)", ylabel);
+    open(&mut svg, title, &frame, "time t (s)", ylabel);
     let mut entries = Vec::new();
-    for (k, s) in series.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
-        polyline(&mut svg, &frame, s, color, false);
-        entries.push((s.name.clone(), color, false));
+    for s in series {
+        polyline(&mut svg, &frame, s, s.color, false);
+        entries.push((s.name.clone(), s.color, false));
+    }
+    for s in series {
+        dots(&mut svg, &frame, &s.marks, s.color);
     }
     if let Some((name, v)) = hline {
         let line = Series {
             name: name.clone(),
             points: vec![(frame.x.lo, v), (frame.x.hi, v)],
+            color: "black",
+            marks: Vec::new(),
         };
-        polyline(&mut svg, &frame, &line, "black", true);
+        polyline(&mut svg, &frame, &line, line.color, true);
         entries.push((name, "black", true));
     }
     legend(&mut svg, &entries);
+    if let Some(text) = marks_legend {
+        mark_legend(&mut svg, entries.len(), text);
+    }
     svg.push_str("</svg>\n");
     svg
 }
 
-/// Figure (a): every relay input over time.
+/// A legend row for the service markers, below `rows` line entries.
+fn mark_legend(svg: &mut String, rows: usize, text: &str) {
+    let x = W - RIGHT + 12.0;
+    let y = TOP + 10.0 + 18.0 * rows as f64;
+    let _ = writeln!(
+        svg,
+        "<circle cx=\"{:.2}\" cy=\"{y:.2}\" r=\"3.5\" fill=\"white\" stroke=\"black\" stroke-width=\"1.5\"/><text x=\"{:.2}\" y=\"{:.2}\">{}</text>",
+        x + 12.0,
+        x + 30.0,
+        y + 4.0,
+        escape(text)
+    );
+}
+
+/// Figure (a): every relay input over time, as zero-order-hold steps (u₀ʲ held on
+/// [jT_s, (j+1)T_s)).
 pub(crate) fn inputs_figure(res: &SimResult) -> String {
+    let ts = res.meta.ts;
     let series: Vec<Series> = res
         .meta
         .relay_inputs
         .iter()
-        .map(|u| time_series(res, &format!("u.{u}"), &format!("relay.u.{u}")))
+        .enumerate()
+        .map(|(k, u)| {
+            let mut s = time_series(
+                res,
+                &format!("u.{u}"),
+                &format!("relay.u.{u}"),
+                INPUT_COLORS[k % INPUT_COLORS.len()],
+            );
+            s.points = s
+                .points
+                .iter()
+                .flat_map(|&(t, v)| [(t, v), (t + ts, v)])
+                .collect();
+            s
+        })
         .collect();
-    line_chart("(a) relay inputs", "u₀", &series, None)
+    line_chart(
+        "(a) relay inputs (zero-order hold)",
+        "u₀ (model units)",
+        &series,
+        None,
+        None,
+    )
 }
 
 /// Figures (c) and (d): `<explorer>.<suffix>` over time, with an optional dashed level.
@@ -299,18 +391,30 @@ pub(crate) fn norm_figure(
         .meta
         .explorers
         .iter()
-        .map(|(e, _)| time_series(res, e, &format!("{e}.{suffix}")))
+        .enumerate()
+        .map(|(i, (e, _))| {
+            let mut s = time_series(res, e, &format!("{e}.{suffix}"), explorer_color(i));
+            s.marks = service_marks(res, e, &s.points);
+            s
+        })
         .collect();
     let title = if suffix == "e1" { "(c) " } else { "(d) " };
     line_chart(
-        &format!("{title}{label}"),
+        &format!("{title}{label} (state norm, before each reset)"),
         label,
         &series,
         level.map(|v| ("V_T".to_owned(), v)),
+        Some("service"),
     )
 }
 
-fn plane_series(res: &SimResult, name: &str, prefix: &str, outputs: &[String]) -> Series {
+fn plane_series(
+    res: &SimResult,
+    name: &str,
+    prefix: &str,
+    outputs: &[String],
+    color: &'static str,
+) -> Series {
     let [ax, ay] = res.meta.plane_axes;
     let get = |i: usize| {
         outputs
@@ -321,15 +425,24 @@ fn plane_series(res: &SimResult, name: &str, prefix: &str, outputs: &[String]) -
     Series {
         name: name.to_owned(),
         points: get(ax).into_iter().zip(get(ay)).collect(),
+        color,
+        marks: Vec::new(),
     }
 }
 
 /// Figure (b): the plan view, with equal scales on both axes.
 pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
     let meta = &res.meta;
-    let mut series = vec![plane_series(res, "relay", "relay", &meta.relay_outputs)];
-    for (e, outs) in &meta.explorers {
-        series.push(plane_series(res, e, e, outs));
+    let relay = plane_series(res, "relay", "relay", &meta.relay_outputs, RELAY_COLOR);
+    let mut series = vec![relay.clone()];
+    // Per explorer: its trajectory, with its positions at its service instants marked, and
+    // the relay's positions at those instants.
+    let mut services: Vec<(Vec<(f64, f64)>, &'static str)> = Vec::new();
+    for (i, (e, outs)) in meta.explorers.iter().enumerate() {
+        let mut s = plane_series(res, e, e, outs, explorer_color(i));
+        s.marks = service_marks(res, e, &s.points);
+        services.push((service_marks(res, e, &relay.points), s.color));
+        series.push(s);
     }
     let mut xs: Vec<f64> = series
         .iter()
@@ -371,18 +484,22 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
         hi: cy + per_px * ph / 2.0,
     };
     let frame = Frame { x, y };
-    let xl = meta
-        .relay_outputs
-        .get(meta.plane_axes[0])
-        .cloned()
-        .unwrap_or_default();
-    let yl = meta
-        .relay_outputs
-        .get(meta.plane_axes[1])
-        .cloned()
-        .unwrap_or_default();
+    let axis_name = |k: usize| {
+        let name = meta
+            .relay_outputs
+            .get(meta.plane_axes[k])
+            .cloned()
+            .unwrap_or_default();
+        format!("{name} (m)")
+    };
     let mut svg = String::new();
-    open(&mut svg, "(b) plan view", &frame, &xl, &yl);
+    open(
+        &mut svg,
+        "(b) plan view",
+        &frame,
+        &axis_name(0),
+        &axis_name(1),
+    );
     for r in regions {
         let (lx, ly) = match r.shape {
             PlotShape::Rect { lo, hi } => {
@@ -394,7 +511,7 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
                     frame.scale_x(hi[0] - lo[0]),
                     frame.scale_y(hi[1] - lo[1])
                 );
-                (frame.px(lo[0]) + 3.0, frame.py(hi[1]) + 12.0)
+                (frame.px(lo[0]), frame.py(hi[1]) - 4.0)
             }
             PlotShape::Circle { center, radius } => {
                 let _ = writeln!(
@@ -404,12 +521,12 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
                     frame.py(center[1]),
                     frame.scale_x(radius)
                 );
-                (frame.px(center[0]), frame.py(center[1] + radius) - 3.0)
+                (frame.px(center[0]), frame.py(center[1] + radius) - 4.0)
             }
         };
         let _ = writeln!(
             svg,
-            "<text x=\"{lx:.2}\" y=\"{ly:.2}\" fill=\"gray\">{}</text>",
+            "<text x=\"{lx:.2}\" y=\"{ly:.2}\" fill=\"dimgray\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\">{}</text>",
             escape(&r.name)
         );
     }
@@ -421,21 +538,41 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
         frame.scale_x(rf)
     );
     let mut entries = Vec::new();
-    for (k, s) in series.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
-        polyline(&mut svg, &frame, s, color, false);
+    for s in &series {
+        polyline(&mut svg, &frame, s, s.color, false);
         if let Some(&(px, py)) = s.points.first() {
             let _ = writeln!(
                 svg,
-                "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"3\" fill=\"{color}\"/>",
+                "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"3\" fill=\"{}\"/>",
+                frame.px(px),
+                frame.py(py),
+                s.color
+            );
+        }
+        entries.push((s.name.clone(), s.color, false));
+    }
+    let r_px = frame.scale_x(meta.comm_radius);
+    for (at, color) in &services {
+        for &(px, py) in at {
+            let _ = writeln!(
+                svg,
+                "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{r_px:.2}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"0.8\" stroke-dasharray=\"2 2\"/>",
                 frame.px(px),
                 frame.py(py)
             );
         }
-        entries.push((s.name.clone(), color, false));
+        dots(&mut svg, &frame, at, color);
     }
-    entries.push(("goal".to_owned(), "black", true));
+    for s in &series {
+        dots(&mut svg, &frame, &s.marks, s.color);
+    }
+    entries.push(("goal (R_f)".to_owned(), "black", true));
     legend(&mut svg, &entries);
+    mark_legend(
+        &mut svg,
+        entries.len(),
+        &format!("service (R = {})", fmt_tick(meta.comm_radius)),
+    );
     svg.push_str("</svg>\n");
     svg
 }

@@ -9,9 +9,10 @@
 //!
 //! Stages: [`history`] (atom truth values of the recorded trace, the plan's trace), [`solver`]
 //! (the built-in branch-and-bound or HiGHS behind one interface), [`planner`] (the receding
-//! horizon planner) and [`report`] (closed-loop verdicts).
+//! horizon planner), [`report`] (closed-loop verdicts) and [`html`] (the run's `report.html`).
 
 pub mod history;
+pub mod html;
 pub mod planner;
 pub mod report;
 pub mod solver;
@@ -29,6 +30,7 @@ use crate::semantics::{SpecReport, check::check_samples};
 use crate::sim;
 
 pub use history::{history_of_trace, history_truth, plan_trace, samples_of};
+pub use html::report_html;
 pub use planner::MissionPlanner;
 pub use report::{ExplorerVerdict, SimulationReport};
 pub use solver::{Solved, SolverKind, Verdict as SolveVerdict, solve_model};
