@@ -18,6 +18,7 @@ pub mod diag;
 #[cfg(feature = "highs")]
 pub mod highs;
 pub mod ir;
+pub mod limits;
 pub mod lower;
 pub mod milp;
 pub mod semantics;

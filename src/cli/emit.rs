@@ -73,8 +73,9 @@ pub struct ModelArgs {
     /// Encode (and plan) this spec; default: the first spec of the file.
     #[arg(long)]
     pub spec: Option<String>,
-    /// Horizon N in steps (default: the mission's `N`).
-    #[arg(short = 'N', long = "horizon")]
+    /// Horizon N in steps, at most 10000 (default: the mission's `N`).
+    #[arg(short = 'N', long = "horizon",
+          value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::limits::MAX_HORIZON)))]
     pub horizon: Option<u32>,
     /// Norm of the effort objective Σ‖u‖.
     #[arg(long, value_enum, default_value = "1")]

@@ -11,7 +11,6 @@
 use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
-use std::time::Duration;
 
 use clap::{Args, ValueEnum};
 
@@ -77,10 +76,10 @@ pub struct SynthArgs {
     #[arg(long, value_enum, default_value = "bnb")]
     pub solver: SolverArg,
     /// Relative optimality gap at which a solve stops.
-    #[arg(long, default_value_t = DEFAULT_REL_GAP)]
+    #[arg(long, default_value_t = DEFAULT_REL_GAP, value_parser = non_negative)]
     pub gap: f64,
-    /// Wall-clock limit of each solve, in seconds.
-    #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS)]
+    /// Wall-clock limit of each solve, in seconds (at most 1e7).
+    #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS, value_parser = seconds)]
     pub time_limit: f64,
     /// Progress of the built-in solver on stderr: 1 a summary per solve, 2 also every improved
     /// plan, 3 also every node.
@@ -93,7 +92,7 @@ pub struct SynthArgs {
     #[arg(long, requires = "simulate")]
     pub no_warm_start: bool,
     /// Relative margin by which planned predicates are tightened (`EncodeOptions::margin`).
-    #[arg(long, default_value_t = PLAN_MARGIN)]
+    #[arg(long, default_value_t = PLAN_MARGIN, value_parser = non_negative)]
     pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
     #[arg(long)]
@@ -104,8 +103,9 @@ pub struct SynthArgs {
     /// Run the closed loop (Algorithm 1) instead of one open-loop plan.
     #[arg(long)]
     pub simulate: bool,
-    /// Step limit of the closed loop (default: the mission's `max_steps`, else 1000).
-    #[arg(long, requires = "simulate")]
+    /// Step limit of the closed loop, at most 1000000 (default: the mission's `max_steps`, else
+    /// 1000).
+    #[arg(long, requires = "simulate", value_parser = steps)]
     pub steps: Option<usize>,
     /// Termination rule of the closed loop: `paper` or `settled:K`.
     #[arg(long, default_value = "paper", requires = "simulate")]
@@ -215,7 +215,8 @@ pub(super) fn run(
             SolverArg::Highs => SolverKind::Highs,
         },
         rel_gap: a.gap,
-        time_limit: Some(Duration::from_secs_f64(a.time_limit)),
+        // `seconds` admitted only values `limits::duration` converts.
+        time_limit: crate::limits::duration(a.time_limit).ok(),
         horizon: a.model.horizon,
         solver_log: a.solver_log,
         lns: !a.no_lns,
@@ -225,6 +226,34 @@ pub(super) fn run(
         closed_loop(a, command, &loaded, opts, r, out, err)
     } else {
         open_loop(a, &loaded, &opts, r, out, err)
+    }
+}
+
+/// `--time-limit`: seconds in [0, [`crate::limits::MAX_TIME_LIMIT_SECS`]].
+fn seconds(s: &str) -> Result<f64, String> {
+    let max = crate::limits::MAX_TIME_LIMIT_SECS;
+    match s.parse::<f64>() {
+        Ok(v) if crate::limits::duration(v).is_ok() => Ok(v),
+        _ => Err(format!("expected seconds from 0 to {max:e}, got `{s}`")),
+    }
+}
+
+/// `--gap`, `--margin`: a finite number ≥ 0.
+fn non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a finite number >= 0, got `{s}`")),
+    }
+}
+
+/// `--steps`: a whole number in [1, [`crate::limits::MAX_STEPS`]].
+fn steps(s: &str) -> Result<usize, String> {
+    let max = crate::limits::MAX_STEPS;
+    match s.parse::<u32>() {
+        Ok(v) if (1..=max).contains(&v) => Ok(v as usize),
+        _ => Err(format!(
+            "expected a whole number from 1 to {max}, got `{s}`"
+        )),
     }
 }
 

@@ -238,8 +238,14 @@ pub const E0404_UNBOUNDED: Code = Code::new("E0404", "big-M needs a finite outpu
 pub const E0405_VIOLATED: Code = Code::new("E0405", "spec already violated by the history");
 /// An input of the encoder has the wrong shape.
 pub const E0406_SHAPE: Code = Code::new("E0406", "encoder input of the wrong shape");
-/// A polyhedral distance approximation with fewer than 3 facets.
-pub const E0407_FACETS: Code = Code::new("E0407", "too few facets for a polyhedral distance");
+/// A polyhedral distance approximation with fewer than 3 or more than
+/// [`crate::limits::MAX_FACETS`] facets.
+pub const E0407_FACETS: Code =
+    Code::new("E0407", "facet count of a polyhedral distance out of range");
+/// The horizon N is longer than [`crate::limits::MAX_HORIZON`].
+pub const E0408_HORIZON_TOO_LONG: Code = Code::new("E0408", "horizon too long");
+/// The encoding would need more than [`crate::limits::MAX_ENCODING_WORK`] literal expansions.
+pub const E0409_MODEL_TOO_LARGE: Code = Code::new("E0409", "model too large");
 
 /// The codes of this section.
 pub const ENCODING: &[Code] = &[
@@ -250,6 +256,8 @@ pub const ENCODING: &[Code] = &[
     E0405_VIOLATED,
     E0406_SHAPE,
     E0407_FACETS,
+    E0408_HORIZON_TOO_LONG,
+    E0409_MODEL_TOO_LARGE,
     E0450_INVALID_NAME,
     E0451_DUPLICATE_NAME,
     E0452_INVALID_BOUNDS,

@@ -13,7 +13,11 @@ use crate::syntax::ast::{self, BlockKind, Decl, ExprKind, Ident, Item, Shape, Va
 /// The mission parameters, their domain and their meaning.
 const PARAMS: &[(&str, Domain, &str)] = &[
     ("Ts", Domain::Positive, "sampling period T_s in seconds"),
-    ("N", Domain::PositiveInt, "receding horizon in steps"),
+    (
+        "N",
+        Domain::PositiveIntAtMost(crate::limits::MAX_HORIZON),
+        "receding horizon in steps",
+    ),
     ("k", Domain::Positive, "Riccati gain"),
     ("R", Domain::Positive, "communication radius"),
     ("Rf", Domain::Positive, "goal radius"),
@@ -22,7 +26,7 @@ const PARAMS: &[(&str, Domain, &str)] = &[
     ("seed", Domain::NonNegativeInt, "random seed"),
     (
         "max_steps",
-        Domain::PositiveInt,
+        Domain::PositiveIntAtMost(crate::limits::MAX_STEPS),
         "step limit of the closed loop",
     ),
 ];
@@ -31,7 +35,8 @@ const PARAMS: &[(&str, Domain, &str)] = &[
 enum Domain {
     Positive,
     NonNegative,
-    PositiveInt,
+    /// A whole number in [1, max] (a resource limit of [`crate::limits`]).
+    PositiveIntAtMost(u32),
     NonNegativeInt,
 }
 
@@ -41,17 +46,17 @@ impl Domain {
         match self {
             Domain::Positive => v > 0.0,
             Domain::NonNegative => v >= 0.0,
-            Domain::PositiveInt => v > 0.0 && int,
+            Domain::PositiveIntAtMost(max) => v > 0.0 && int && v <= f64::from(max),
             Domain::NonNegativeInt => v >= 0.0 && int,
         }
     }
 
-    fn describe(self) -> &'static str {
+    fn describe(self) -> String {
         match self {
-            Domain::Positive => "a positive number",
-            Domain::NonNegative => "a non-negative number",
-            Domain::PositiveInt => "a positive whole number",
-            Domain::NonNegativeInt => "a non-negative whole number",
+            Domain::Positive => "a positive number".into(),
+            Domain::NonNegative => "a non-negative number".into(),
+            Domain::PositiveIntAtMost(max) => format!("a whole number from 1 to {max}"),
+            Domain::NonNegativeInt => "a non-negative whole number".into(),
         }
     }
 }

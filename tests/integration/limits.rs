@@ -145,3 +145,91 @@ fn specs_round_trip_through_the_printer() {
         }
     }
 }
+
+/// `mtlc args` from the repository root: exit code, then stdout and stderr (for snapshots).
+fn transcript(args: &[&str]) -> String {
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = mtlc::cli::run(
+        ["mtlc", "--color", "never"]
+            .into_iter()
+            .chain(args.iter().copied()),
+        &mut out,
+        &mut err,
+    );
+    // Solve times differ from run to run.
+    let out: String = String::from_utf8_lossy(&out)
+        .lines()
+        .map(|l| {
+            if l.starts_with("time: ") {
+                "time: (elided)\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    format!(
+        "$ mtlc {}\nexit: {}\n--- stdout\n{out}--- stderr\n{}",
+        args.join(" "),
+        code.code(),
+        String::from_utf8_lossy(&err)
+    )
+}
+
+/// Issue 12, item 2: user numbers that would size an allocation or a loop are checked, and
+/// intervals longer than the trace or horizon cost nothing.
+#[test]
+fn resource_limits() {
+    let relay = "tests/fixtures/robust/relay.mtl";
+    let trace = "tests/fixtures/robust/trace.csv";
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "huge_params",
+            &["check", "tests/fixtures/robust/huge_params.mtl"],
+        ),
+        (
+            "horizon_flag",
+            &["emit", relay, "--spec", "huge_until", "-N", "1000000000"],
+        ),
+        (
+            "facets",
+            &[
+                "emit",
+                relay,
+                "--spec",
+                "huge_until",
+                "--distance",
+                "polyhedral:4294967295",
+            ],
+        ),
+        (
+            "time_limit",
+            &[
+                "synth",
+                relay,
+                "--spec",
+                "huge_until",
+                "--time-limit",
+                "1e20",
+            ],
+        ),
+        (
+            "steps",
+            &["synth", relay, "--simulate", "--steps", "4000000000"],
+        ),
+        (
+            "model_size",
+            &["emit", relay, "--spec", "wide", "-N", "10000"],
+        ),
+        (
+            "progress_windows",
+            &["debug", "progress", relay, "--trace", trace, "--at", "1"],
+        ),
+        (
+            "until_lower_end",
+            &["synth", relay, "--spec", "huge_until", "--time-limit", "10"],
+        ),
+    ];
+    for (name, args) in cases {
+        insta::assert_snapshot!(format!("resource_limits_{name}"), transcript(args));
+    }
+}

@@ -65,6 +65,19 @@ impl<'a> Enc<'a> {
     ) -> Result<Self, Diagnostic> {
         let mut nnf = Nnf::default();
         let root = nnf.build(&input.mission.formulas, setup.spec.root, false)?;
+        let work = nnf.work(setup.ell + setup.n);
+        let max = crate::limits::MAX_ENCODING_WORK;
+        if work > max {
+            return Err(Diagnostic::error(
+                codes::E0409_MODEL_TOO_LARGE,
+                format!(
+                    "spec `{}` at step {} over N = {} needs up to {work} literal expansions (the limit is {max})",
+                    setup.spec.name.value, setup.ell, setup.n
+                ),
+            )
+            .with_label(setup.spec.span, "this spec")
+            .with_help("shorten the horizon or the spec's windows, or split the spec"));
+        }
         let relay = setup.relay;
         let boxes = bigm::reach(
             &bigm::Reach {

@@ -245,6 +245,16 @@ impl<'a> Setup<'a> {
                     .with_help("set `param horizon = N` with N > 0 or pass a horizon"),
             );
         }
+        let max = crate::limits::MAX_HORIZON;
+        if let Some(n) = n.filter(|n| *n > max) {
+            errs.push(
+                Diagnostic::error(
+                    codes::E0408_HORIZON_TOO_LONG,
+                    format!("the horizon N = {n} is longer than the limit of {max} steps"),
+                )
+                .with_help("plan over a shorter horizon: the model grows with N"),
+            );
+        }
         let (Some(spec), Some(relay), Some(n)) = (spec, relay, n) else {
             return Err(errs);
         };
@@ -326,15 +336,18 @@ impl<'a> Setup<'a> {
                 "the quadratic weights".into(),
             );
         }
+        let max = crate::limits::MAX_FACETS;
         if let DistanceEncoding::Polyhedral(k) = opts.distance
-            && k < 3
+            && !(3..=max).contains(&k)
         {
             errs.push(
                 Diagnostic::error(
                     codes::E0407_FACETS,
-                    format!("a polyhedral distance needs at least 3 facets, got `{k}`"),
+                    format!("a polyhedral distance needs 3 to {max} facets, got `{k}`"),
                 )
-                .with_help("use `--distance polyhedral:K` with K ≥ 3, or `--distance cone`"),
+                .with_help(format!(
+                    "use `--distance polyhedral:K` with 3 ≤ K ≤ {max}, or `--distance cone`"
+                )),
             );
         }
     }

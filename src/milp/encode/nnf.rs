@@ -177,6 +177,42 @@ impl Nnf {
         Ok(self.nodes.len() - 1)
     }
 
+    /// An upper bound on the (node, index) literal expansions of encoding a trace whose last
+    /// index is `h`: every node at each index 0..=h reads its operands, a window at most h + 2
+    /// of them (indices past h share one value), an until both operands over its prefix and
+    /// window. Saturating.
+    pub(crate) fn work(&self, h: usize) -> u64 {
+        let indices = (h as u64).saturating_add(1);
+        let width = |iv: &Interval| -> u64 {
+            let w = match iv.hi {
+                crate::ir::Bound::Finite(b) => u64::from(b - iv.lo.min(b)) + 1,
+                crate::ir::Bound::Unbounded => u64::MAX,
+            };
+            w.min(indices.saturating_add(1))
+        };
+        self.nodes
+            .iter()
+            .map(|n| match &n.kind {
+                NKind::Const(_) | NKind::Lit { .. } => 1,
+                NKind::And(cs) | NKind::Or(cs) => cs.len() as u64,
+                NKind::Ev { iv, .. } | NKind::Al { iv, .. } => width(iv),
+                NKind::Until { iv, .. } | NKind::Release { iv, .. } => {
+                    // Both operands over the prefix [j, j + lo) and the window.
+                    width(&Interval::bounded(
+                        0,
+                        match iv.hi {
+                            crate::ir::Bound::Finite(b) => b,
+                            crate::ir::Bound::Unbounded => u32::MAX,
+                        },
+                    ))
+                    .saturating_mul(2)
+                }
+            })
+            .fold(0u64, |acc, per| {
+                acc.saturating_add(per.saturating_mul(indices))
+            })
+    }
+
     /// The weak value of a node at an index beyond the trace.
     fn tail(&self, kind: &NKind) -> bool {
         let t = |n: &usize| self.nodes[*n].tail;
