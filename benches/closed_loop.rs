@@ -1,18 +1,25 @@
-//! Whole closed-loop runs (Algorithm 1) of Scenario I φ¹ (`specs/paper.mtl`, `s1_phi1`): wall
-//! time of `sim::run`, number of solves, per-solve median and maximum, N̄ and the cumulative
-//! effort, for the default planner and, in the same run, the baselines without the warm start,
-//! without the neighbourhood search, and without both (the solver as it was before either).
+//! Whole closed-loop runs (Algorithm 1) of the paper's specs (`specs/paper.mtl`): wall time of
+//! `sim::run`, solves (proven within the gap / stopped at a limit / failed), per-solve median
+//! and maximum, N̄ and the cumulative effort, for the default planner and, in the same run, the
+//! baselines without the warm start, without the neighbourhood search, and without both.
 //!
-//! Run with `cargo bench --bench closed_loop`. `LOOP_N` sets the horizon (default 8),
-//! `LOOP_LIMIT` the time limit per solve in seconds (default 10), `LOOP_SPEC` the spec
-//! (default `s1_phi1`). Termination is the settled rule with K = 10, as in docs/experiments.md.
-//! Prints a markdown table; the target is a whole run under 10 s.
+//! Run with `cargo bench --bench closed_loop` (`--features highs` for `LOOP_SOLVER=highs`).
+//! Environment: `LOOP_N` horizons, comma-separated (default `8`); `LOOP_SPECS` specs,
+//! comma-separated, or `all` (default `s1_phi1`); `LOOP_LIMIT` seconds per solve (default 10);
+//! `LOOP_SOLVER` `bnb` or `highs` (default `bnb`); `LOOP_VARIANTS` `all` (the four planners,
+//! default) or `default`. Termination is the settled rule with K = 10, as in
+//! docs/experiments.md. Every row is written as JSON to `LOOP_JSON` (default
+//! `target/closed_loop.json`) and the markdown table printed is rendered from that JSON:
+//! `LOOP_TABLE=file.json cargo bench --bench closed_loop` re-renders a table without running
+//! anything (how the tables in README.md and docs/experiments.md are made). The target is a
+//! whole run under 10 s.
 
 use std::time::{Duration, Instant};
 
 use mtlc::ir::SpecId;
 use mtlc::sim::{self, Termination};
-use mtlc::synth::{MissionPlanner, SynthOptions, closed_loop_setup};
+use mtlc::synth::{MissionPlanner, SolverKind, SynthOptions, closed_loop_setup};
+use serde_json::{Value, json};
 
 fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
     std::env::var(key)
@@ -34,65 +41,151 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// The markdown table of the JSON rows.
+fn table(rows: &[Value]) -> String {
+    let mut s = String::from(
+        "| spec | N | solver | planner | termination | N̄ | solves (proven/limited/failed) | whole run (s) | per solve median / max (s) | effort to N̄ (2-norm) | effort whole run | < 10 s |\n|---|---:|---|---|---|---:|---|---:|---|---:|---:|---|\n",
+    );
+    for r in rows {
+        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} at {} | {} | {}/{}/{} | {:.2} | {:.3} / {:.3} | {:.2} | {:.2} | {} |\n",
+            r["spec"].as_str().unwrap_or("?"),
+            r["horizon"],
+            r["solver"].as_str().unwrap_or("?"),
+            r["planner"].as_str().unwrap_or("?"),
+            r["termination"].as_str().unwrap_or("?"),
+            r["last_step"],
+            r["n_bar"].as_u64().map_or_else(|| "-".to_owned(), |n| n.to_string()),
+            r["proven"],
+            r["limited"],
+            r["failed"],
+            f("wall_s"),
+            f("solve_median_s"),
+            f("solve_max_s"),
+            f("effort_to_n_bar"),
+            f("effort_whole_run"),
+            if f("wall_s") < 10.0 { "yes" } else { "no" },
+        ));
+    }
+    s
+}
+
 fn main() -> Result<(), String> {
+    if let Ok(path) = std::env::var("LOOP_TABLE") {
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+        let rows: Vec<Value> = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
+        print!("{}", table(&rows));
+        return Ok(());
+    }
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/paper.mtl");
     let src = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
-    let n: u32 = env_or("LOOP_N", 8);
+    let horizons: Vec<u32> = env_or("LOOP_N", "8".to_owned())
+        .split(',')
+        .filter_map(|n| n.trim().parse().ok())
+        .collect();
     let limit: f64 = env_or("LOOP_LIMIT", 10.0);
-    let spec_name: String = env_or("LOOP_SPEC", "s1_phi1".to_owned());
+    let solver_name: String = env_or("LOOP_SOLVER", "bnb".to_owned());
+    let solver = match solver_name.as_str() {
+        "highs" => SolverKind::Highs,
+        _ => SolverKind::Bnb,
+    };
     let analysed = mtlc::compile(&src).map_err(|d| format!("front end: {d:?}"))?;
-    let spec = analysed
+    let all: Vec<String> = analysed
         .mission
         .specs
         .iter()
-        .position(|s| s.name.value == spec_name)
-        .map(SpecId::from_index)
-        .ok_or_else(|| format!("no spec `{spec_name}`"))?;
-
-    println!("{spec_name}, N = {n}, settled:10, time limit {limit} s per solve");
-    println!(
-        "| planner | termination | N̄ | solves | failed | whole run (s) | per solve median (s) | per solve max (s) | effort (2-norm) | < 10 s |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
-    let variants = [
-        ("default (warm start + LNS)", true, true),
-        ("no warm start", false, true),
-        ("no LNS", true, false),
-        ("neither (baseline)", false, false),
-    ];
-    for (name, warm_start, lns) in variants {
-        let opts = SynthOptions {
-            horizon: Some(n),
-            time_limit: Some(Duration::from_secs_f64(limit)),
-            warm_start,
-            lns,
-            ..SynthOptions::default()
-        };
-        let mut setup = closed_loop_setup(&analysed, &opts).map_err(|d| format!("{d:?}"))?;
-        setup.termination = Termination::Settled { k: 10 };
-        let mut planner = MissionPlanner::new(&analysed, spec, opts);
-        let started = Instant::now();
-        let result = sim::run(&setup, &mut planner).map_err(|d| format!("{d:?}"))?;
-        let wall = started.elapsed().as_secs_f64();
-        let times: Vec<f64> = result.solves.iter().map(|s| s.seconds).collect();
-        let max = times.iter().copied().fold(0.0, f64::max);
-        let failed = result
-            .solves
+        .map(|s| s.name.value.clone())
+        .collect();
+    let specs: Vec<String> = match env_or("LOOP_SPECS", "s1_phi1".to_owned()).as_str() {
+        "all" => all.clone(),
+        list => list.split(',').map(|s| s.trim().to_owned()).collect(),
+    };
+    let variants: &[(&str, bool, bool)] = if env_or("LOOP_VARIANTS", "all".to_owned()) == "default"
+    {
+        &[("default (warm start + LNS)", true, true)]
+    } else {
+        &[
+            ("default (warm start + LNS)", true, true),
+            ("no warm start", false, true),
+            ("no LNS", true, false),
+            ("neither (baseline)", false, false),
+        ]
+    };
+    let mut rows = Vec::new();
+    for spec_name in &specs {
+        let spec = all
             .iter()
-            .filter(|s| s.objective.is_none())
-            .count();
-        println!(
-            "| {name} | {} at {} | {} | {} | {failed} | {wall:.2} | {:.3} | {max:.3} | {:.2} | {} |",
-            result.stop.name(),
-            result.stop.step(),
-            result
-                .n_bar
-                .map_or_else(|| "-".to_owned(), |v| v.to_string()),
-            result.solves.len(),
-            median(times),
-            result.effort_l2,
-            if wall < 10.0 { "yes" } else { "no" },
-        );
+            .position(|s| s == spec_name)
+            .map(SpecId::from_index)
+            .ok_or_else(|| format!("no spec `{spec_name}`"))?;
+        for &n in &horizons {
+            for &(name, warm_start, lns) in variants {
+                let opts = SynthOptions {
+                    horizon: Some(n),
+                    time_limit: Some(Duration::from_secs_f64(limit)),
+                    solver,
+                    warm_start,
+                    lns,
+                    ..SynthOptions::default()
+                };
+                let mut setup =
+                    closed_loop_setup(&analysed, &opts).map_err(|d| format!("{d:?}"))?;
+                setup.termination = Termination::Settled { k: 10 };
+                let mut planner = MissionPlanner::new(&analysed, spec, opts);
+                let started = Instant::now();
+                let result = sim::run(&setup, &mut planner).map_err(|d| format!("{d:?}"))?;
+                let wall = started.elapsed().as_secs_f64();
+                let times: Vec<f64> = result.solves.iter().map(|s| s.seconds).collect();
+                let max = times.iter().copied().fold(0.0, f64::max);
+                let failed = result.solves.iter().filter(|s| s.failure.is_some()).count();
+                let proven = result
+                    .solves
+                    .iter()
+                    .filter(|s| s.status == "optimal")
+                    .count();
+                let u_cols: Vec<usize> = result
+                    .meta
+                    .relay_inputs
+                    .iter()
+                    .filter_map(|u| result.trace.column_index(&format!("relay.u.{u}")))
+                    .collect();
+                let whole: f64 = result
+                    .trace
+                    .rows()
+                    .iter()
+                    .map(|r| u_cols.iter().map(|&j| r[j] * r[j]).sum::<f64>().sqrt())
+                    .sum();
+                let row = json!({
+                    "spec": spec_name,
+                    "horizon": n,
+                    "solver": solver_name,
+                    "time_limit_s": limit,
+                    "planner": name,
+                    "termination": result.stop.name(),
+                    "last_step": result.stop.step(),
+                    "n_bar": result.n_bar,
+                    "solves": result.solves.len(),
+                    "proven": proven,
+                    "limited": result.solves.len() - proven - failed,
+                    "failed": failed,
+                    "wall_s": wall,
+                    "solve_median_s": median(times),
+                    "solve_max_s": max,
+                    "effort_to_n_bar": result.effort_l2,
+                    "effort_whole_run": whole,
+                });
+                eprintln!("{row}");
+                rows.push(row);
+            }
+        }
     }
+    let out = std::env::var("LOOP_JSON").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/target/closed_loop.json").to_owned()
+    });
+    let text = serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?;
+    std::fs::write(&out, text + "\n").map_err(|e| format!("{out}: {e}"))?;
+    println!("rows written to {out}; limit {limit} s per solve, settled:10");
+    print!("{}", table(&rows));
     Ok(())
 }

@@ -267,3 +267,76 @@ fn the_paper_rule_run_is_the_settled_run_up_to_n_bar() {
     assert_eq!(runs[0]["effort_at_n_bar"], runs[1]["effort_at_n_bar"]);
     assert_eq!(runs[0]["solves"], runs[1]["solves_at_n_bar"], "{doc}");
 }
+
+#[test]
+fn single_agent_missions_run_receding_horizon_control() {
+    let spec = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("specs/reach_avoid.mtl");
+    let spec = spec.to_str().unwrap();
+    let mut runs = Vec::new();
+    for every in ["1", "3"] {
+        let dir = temp_dir(&format!("alone{every}"));
+        let (exit, out, err) = mtlc(&[
+            "synth",
+            spec,
+            "-N",
+            "6",
+            "--time-limit",
+            "5",
+            "--simulate",
+            "--steps",
+            "6",
+            "--resolve-every",
+            every,
+            "-q",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_eq!(exit, Exit::Valid, "{out}{err}");
+        let summary = json(&dir.join("summary.json"));
+        assert_eq!(summary["termination"]["rule"], "step_limit", "{summary}");
+        assert!(summary["n_bar"].is_null(), "{summary}");
+        let verdicts = json(&dir.join("verdicts.json"));
+        assert_eq!(verdicts["weakly_satisfied"], true, "{verdicts}");
+        assert!(!dir.join("fig_e1.svg").exists());
+        runs.push(summary["solves"].as_u64().unwrap());
+    }
+    // Every step from 0 to 5 re-solves; every third step: 0 and 3.
+    assert_eq!(runs, [6, 2]);
+}
+
+#[test]
+fn a_single_agent_run_stops_once_the_spec_is_decided() {
+    let dir = temp_dir("decided");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mission = dir.join("reach.mtl");
+    std::fs::write(
+        &mission,
+        "param Ts = 1;\nparam N = 4;\nrelay { states x, y; inputs ux, uy; outputs x, y; A = [0, 0; 0, 0]; \
+         B = [1, 0; 0, 1]; C = [1, 0; 0, 1]; x0 = [0, 0]; bounds inputs in [-1, 1]; }\n\
+         spec reach = F[0, 8] (relay.x >= 2);\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let (exit, out, err) = mtlc(&[
+        "synth",
+        mission.to_str().unwrap(),
+        "--simulate",
+        "--steps",
+        "30",
+        "-q",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(exit, Exit::Valid, "{out}{err}");
+    let summary = json(&out_dir.join("summary.json"));
+    assert_eq!(summary["termination"]["rule"], "decided", "{summary}");
+    assert_eq!(summary["termination"]["satisfied"], true, "{summary}");
+    // The least-effort plans put the visit off while the window's end lies past ℓ + N, but the
+    // window closes at step 8: the run is decided by then, long before the step limit.
+    let last = summary["last_step"].as_u64().unwrap();
+    assert!((2..=8).contains(&last), "{summary}");
+    assert_eq!(
+        json(&out_dir.join("verdicts.json"))["strongly_satisfied"],
+        true
+    );
+}

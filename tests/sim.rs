@@ -100,6 +100,8 @@ fn setup(relay_x0: [f64; 2], explorers: Vec<ExplorerSetup>) -> SimSetup {
         on_failure: FailurePolicy::Stop,
         rk4_substeps: mtlc::sim::DEFAULT_RK4_SUBSTEPS,
         unicycle_v_min: mtlc::sim::DEFAULT_V_MIN,
+        resolve_every: None,
+        stop_when_decided: false,
     }
 }
 

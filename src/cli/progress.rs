@@ -42,6 +42,7 @@ fn reason_name(r: SolveReason) -> &'static str {
         SolveReason::Service => "service",
         SolveReason::GoalReset => "goal reset",
         SolveReason::PlanUsedUp => "plan used up",
+        SolveReason::Periodic => "periodic",
         SolveReason::Retry => "retry",
     }
 }
@@ -91,12 +92,15 @@ impl<'a> Progress<'a> {
             .last
             .as_ref()
             .map_or_else(String::new, |l| format!(" · last solve {l}"));
+        let within = if v.explorers > 0 {
+            format!(" · {}/{} within R_f", v.within_goal, v.explorers)
+        } else {
+            String::new()
+        };
         let line = format!(
-            "{}step {} · {}/{} within R_f · {} solves{last} · {doing}{:.1} s",
+            "{}step {}{within} · {} solves{last} · {doing}{:.1} s",
             self.prefix(),
             v.step,
-            v.within_goal,
-            v.explorers,
             v.solves,
             self.started.elapsed().as_secs_f64()
         );
@@ -155,13 +159,18 @@ impl sim::Observer for Progress<'_> {
                 self.status("");
             }
             Mode::Lines => {
-                let (within, of) = self.view.map_or((0, 0), |v| (v.within_goal, v.explorers));
+                let within = match self.view {
+                    Some(v) if v.explorers > 0 => {
+                        format!(" {}/{} within R_f;", v.within_goal, v.explorers)
+                    }
+                    _ => String::new(),
+                };
                 let objective = r
                     .objective
                     .map_or_else(String::new, |o| format!(", objective {o:.2}"));
                 let _ = writeln!(
                     self.err,
-                    "{}solve at step {} ({}): {}{objective}, {:.2} s; {within}/{of} within R_f; {:.1} s elapsed",
+                    "{}solve at step {} ({}): {}{objective}, {:.2} s;{within} {:.1} s elapsed",
                     self.prefix(),
                     r.step,
                     reason_name(r.reason),

@@ -113,6 +113,10 @@ pub struct SynthArgs {
     /// What the closed loop does when a solve fails.
     #[arg(long, value_enum, default_value = "stop", requires = "simulate")]
     pub on_failure: OnFailureArg,
+    /// Re-solve at least every K steps (default: 1 for a mission without explorers, else only
+    /// when Algorithm 1 re-solves).
+    #[arg(long, value_name = "K", requires = "simulate", value_parser = clap::value_parser!(u32).range(1..))]
+    pub resolve_every: Option<u32>,
     /// Disturbance seed of the closed loop (default: the mission's `seed`, else 0).
     #[arg(long, requires = "simulate", conflicts_with = "seeds")]
     pub seed: Option<u64>,
@@ -377,6 +381,9 @@ fn loop_setup(
     }
     if let Some(s) = a.seed {
         setup.seed = s;
+    }
+    if let Some(k) = a.resolve_every {
+        setup.resolve_every = Some(k as usize);
     }
     setup.termination = a.termination.0;
     setup.on_failure = match a.on_failure {

@@ -87,9 +87,19 @@ pub fn setup_from_mission(
     let pr = &mission.params;
     let ts = required(pr.ts.as_ref(), "ts", &mut errs);
     let horizon = required(pr.horizon.as_ref(), "horizon", &mut errs);
-    let comm_radius = required(pr.comm_radius.as_ref(), "R", &mut errs);
-    let goal_radius = required(pr.goal_radius.as_ref(), "R_f", &mut errs);
-    let eta = required(pr.eta.as_ref(), "eta", &mut errs);
+    // A mission without explorers is a single-agent receding-horizon loop: the explorer
+    // parameters are not needed there (R = R_f = 1, η = 0 stand in, unused).
+    let alone = mission.explorers.is_empty();
+    let explorer_param = |p: Option<&Spanned<f64>>, name: &str, errs: &mut Vec<Diagnostic>| {
+        if alone {
+            Some(p.map_or(if name == "eta" { 0.0 } else { 1.0 }, |s| s.value))
+        } else {
+            required(p, name, errs)
+        }
+    };
+    let comm_radius = explorer_param(pr.comm_radius.as_ref(), "R", &mut errs);
+    let goal_radius = explorer_param(pr.goal_radius.as_ref(), "R_f", &mut errs);
+    let eta = explorer_param(pr.eta.as_ref(), "eta", &mut errs);
     let Some(relay) = &mission.relay else {
         errs.push(
             Diagnostic::error(
@@ -100,9 +110,13 @@ pub fn setup_from_mission(
         );
         return Err(errs);
     };
-    let Some(goal) = &mission.goal else {
-        errs.push(missing("goal"));
-        return Err(errs);
+    let goal = match &mission.goal {
+        Some(g) => g.value.clone(),
+        None if alone => nalgebra::DVector::zeros(0),
+        None => {
+            errs.push(missing("goal"));
+            return Err(errs);
+        }
     };
     let relay_outputs = names(&relay.model.outputs);
     let axes = shared_axes(mission, &relay_outputs);
@@ -173,7 +187,7 @@ pub fn setup_from_mission(
             input_names: names(&relay.model.inputs),
         },
         explorers,
-        goal: goal.value.clone(),
+        goal,
         eta,
         service_axes: service_axes(mission, &axes),
         plane_axes: [axes[0], axes[1]],
@@ -181,14 +195,20 @@ pub fn setup_from_mission(
         goal_radius,
         v_t: pr.v_t.as_ref().map(|v| v.value),
         seed: pr.seed.as_ref().map_or(0, |s| s.value),
-        max_steps: pr
-            .max_steps
-            .as_ref()
-            .map_or(DEFAULT_MAX_STEPS, |s| s.value as usize),
+        max_steps: pr.max_steps.as_ref().map_or(
+            if alone {
+                2 * horizon as usize
+            } else {
+                DEFAULT_MAX_STEPS
+            },
+            |s| s.value as usize,
+        ),
         termination: Termination::Paper,
         on_failure: FailurePolicy::Stop,
         rk4_substeps: DEFAULT_RK4_SUBSTEPS,
         unicycle_v_min: DEFAULT_V_MIN,
+        resolve_every: alone.then_some(1),
+        stop_when_decided: alone,
     };
     setup.validate()?;
     Ok(setup)

@@ -66,6 +66,14 @@ pub struct PlanFailure {
 pub trait Planner {
     /// Plans N inputs from the request.
     fn plan(&mut self, req: &PlanRequest<'_>) -> Result<Plan, PlanFailure>;
+
+    /// Whether the trace recorded so far already decides the spec: `Some(true)` when it is
+    /// strongly satisfied, `Some(false)` when it is not even weakly satisfied, `None` while
+    /// open or when the planner does not know. Asked only under
+    /// [`super::SimSetup::stop_when_decided`].
+    fn decided(&mut self, _trace: &Trace) -> Option<bool> {
+        None
+    }
 }
 
 /// Always plans zero inputs.

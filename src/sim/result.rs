@@ -28,6 +28,8 @@ pub enum SolveReason {
     GoalReset,
     /// The plan was used up (ℓ ≥ ℓ* + N).
     PlanUsedUp,
+    /// The re-solve period (`SimSetup::resolve_every`) elapsed.
+    Periodic,
     /// The previous solve failed.
     Retry,
 }
@@ -118,6 +120,13 @@ pub enum StopReason {
         /// Last step.
         step: usize,
     },
+    /// The realised trace decided the spec (`SimSetup::stop_when_decided`).
+    Decided {
+        /// Last step.
+        step: usize,
+        /// Strongly satisfied (`true`) or violated (`false`).
+        satisfied: bool,
+    },
 }
 
 impl StopReason {
@@ -129,7 +138,8 @@ impl StopReason {
             | Self::StepLimit { step }
             | Self::PlannerFailure { step }
             | Self::Diverged { step }
-            | Self::Interrupted { step } => step,
+            | Self::Interrupted { step }
+            | Self::Decided { step, .. } => step,
         }
     }
 
@@ -142,6 +152,12 @@ impl StopReason {
             Self::PlannerFailure { .. } => "planner_failure",
             Self::Diverged { .. } => "diverged",
             Self::Interrupted { .. } => "interrupted",
+            Self::Decided {
+                satisfied: true, ..
+            } => "decided_satisfied",
+            Self::Decided {
+                satisfied: false, ..
+            } => "decided_violated",
         }
     }
 }
@@ -458,6 +474,11 @@ impl SimResult {
         s
     }
 
+    /// Whether the run has explorers (the ‖e₁‖, ‖e₂‖ figures and the goal are drawn only then).
+    fn has_explorers(&self) -> bool {
+        !self.meta.explorers.is_empty()
+    }
+
     /// Figure (a): the relay's inputs over time.
     pub fn svg_inputs(&self) -> String {
         svg::inputs_figure(self)
@@ -479,18 +500,22 @@ impl SimResult {
     }
 
     /// The files of a run, by name: `trace.csv`, `solves.csv`, `summary.json`, `summary.txt`
-    /// and the figures `fig_inputs.svg`, `fig_plan.svg`, `fig_e1.svg`, `fig_e2.svg`.
+    /// and the figures `fig_inputs.svg`, `fig_plan.svg` and, with explorers, `fig_e1.svg`,
+    /// `fig_e2.svg`.
     pub fn files(&self, regions: &[PlotRegion]) -> Vec<(&'static str, String)> {
-        vec![
+        let mut files = vec![
             ("trace.csv", self.trace.to_csv()),
             ("solves.csv", self.solves_csv()),
             ("summary.json", self.summary_json()),
             ("summary.txt", self.summary_text()),
             ("fig_inputs.svg", self.svg_inputs()),
             ("fig_plan.svg", self.svg_plan(regions)),
-            ("fig_e1.svg", self.svg_e1()),
-            ("fig_e2.svg", self.svg_e2()),
-        ]
+        ];
+        if self.has_explorers() {
+            files.push(("fig_e1.svg", self.svg_e1()));
+            files.push(("fig_e2.svg", self.svg_e2()));
+        }
+        files
     }
 
     /// Writes [`SimResult::files`] into the existing directory `dir`; returns the paths written.

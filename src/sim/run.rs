@@ -154,7 +154,7 @@ pub fn run_observed(
             solves: solves.len(),
         });
         let interrupted = observer.stop_requested();
-        let all_inside = inside.iter().all(|&b| b);
+        let all_inside = !inside.is_empty() && inside.iter().all(|&b| b);
         if all_inside && n_bar.is_none() {
             n_bar = Some(step);
         }
@@ -191,6 +191,12 @@ pub fn run_observed(
             row.push(if serviced[i] { 1.0 } else { 0.0 });
         }
         trace.push_row(row);
+        let open = matches!(stop, None | Some(StopReason::StepLimit { .. }));
+        if open && setup.stop_when_decided {
+            if let Some(satisfied) = planner.decided(&trace) {
+                stop = Some(StopReason::Decided { step, satisfied });
+            }
+        }
         let mut any_reset = false;
         for (i, e) in explorers.iter_mut().enumerate() {
             if serviced[i] || inside[i] {
@@ -218,6 +224,8 @@ pub fn run_observed(
                 Some(SolveReason::GoalReset)
             } else if used_up {
                 Some(SolveReason::PlanUsedUp)
+            } else if setup.resolve_every.is_some_and(|k| offset >= k) {
+                Some(SolveReason::Periodic)
             } else if last_failed {
                 Some(SolveReason::Retry)
             } else {

@@ -123,6 +123,11 @@ pub struct SimSetup {
     pub rk4_substeps: usize,
     /// Speed floor v_min of the unicycle's feedback linearisation (> 0).
     pub unicycle_v_min: f64,
+    /// Re-solve at least every this many steps (≥ 1); `None`: only when Algorithm 1 does.
+    pub resolve_every: Option<usize>,
+    /// Ask the planner after every step whether the realised trace already decides the spec
+    /// ([`super::Planner::decided`]) and stop when it does (single-agent missions).
+    pub stop_when_decided: bool,
 }
 
 /// Number of RK4 substeps per sample used when none is chosen.
@@ -204,10 +209,16 @@ impl SimSetup {
                 "set the unicycle speed floor to a small positive number",
             ));
         }
-        if self.explorers.is_empty() {
+        if self.explorers.is_empty() && !self.stop_when_decided {
             errs.push(invalid(
                 "the mission has no explorer to simulate",
-                "declare at least one explorer",
+                "declare at least one explorer, or stop the run when the spec is decided",
+            ));
+        }
+        if self.resolve_every == Some(0) {
+            errs.push(invalid(
+                "re-solve period `0` is not positive",
+                "re-solve at least every step (`1`)",
             ));
         }
         self.validate_relay(&mut errs);

@@ -454,8 +454,11 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
         .collect();
     let g = meta.goal_plane;
     let rf = meta.goal_radius;
-    xs.extend([g[0] - rf, g[0] + rf]);
-    ys.extend([g[1] - rf, g[1] + rf]);
+    let has_goal = !meta.explorers.is_empty();
+    if has_goal {
+        xs.extend([g[0] - rf, g[0] + rf]);
+        ys.extend([g[1] - rf, g[1] + rf]);
+    }
     for r in regions {
         match r.shape {
             PlotShape::Rect { lo, hi } => {
@@ -530,13 +533,15 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
             escape(&r.name)
         );
     }
-    let _ = writeln!(
-        svg,
-        "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"black\" stroke-dasharray=\"6 4\"/>",
-        frame.px(g[0]),
-        frame.py(g[1]),
-        frame.scale_x(rf)
-    );
+    if has_goal {
+        let _ = writeln!(
+            svg,
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"black\" stroke-dasharray=\"6 4\"/>",
+            frame.px(g[0]),
+            frame.py(g[1]),
+            frame.scale_x(rf)
+        );
+    }
     let mut entries = Vec::new();
     for s in &series {
         polyline(&mut svg, &frame, s, s.color, false);
@@ -566,13 +571,17 @@ pub(crate) fn plan_figure(res: &SimResult, regions: &[PlotRegion]) -> String {
     for s in &series {
         dots(&mut svg, &frame, &s.marks, s.color);
     }
-    entries.push(("goal (R_f)".to_owned(), "black", true));
+    if has_goal {
+        entries.push(("goal (R_f)".to_owned(), "black", true));
+    }
     legend(&mut svg, &entries);
-    mark_legend(
-        &mut svg,
-        entries.len(),
-        &format!("service (R = {})", fmt_tick(meta.comm_radius)),
-    );
+    if has_goal {
+        mark_legend(
+            &mut svg,
+            entries.len(),
+            &format!("service (R = {})", fmt_tick(meta.comm_radius)),
+        );
+    }
     svg.push_str("</svg>\n");
     svg
 }

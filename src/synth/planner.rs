@@ -139,6 +139,23 @@ fn encode_failure(mission: &Mission, d: &Diagnostics) -> PlanFailure {
 }
 
 impl sim::Planner for MissionPlanner<'_> {
+    fn decided(&mut self, trace: &sim::Trace) -> Option<bool> {
+        let m = &self.analysed.mission;
+        let samples = super::samples_of(m, trace).ok()?;
+        let times = trace.column("time").unwrap_or_default();
+        let specs: Vec<&crate::ir::Spec> = m.specs.get(self.spec.index()).into_iter().collect();
+        let report =
+            crate::semantics::check::check_samples(m, &samples, Some(&times), &specs).ok()?;
+        let r = report.specs.first()?;
+        if r.verdict.strong() {
+            Some(true)
+        } else if !super::within_tol(r) {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
     fn plan(&mut self, req: &PlanRequest<'_>) -> Result<Plan, PlanFailure> {
         let mission = &self.analysed.mission;
         let history =
