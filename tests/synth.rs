@@ -149,13 +149,11 @@ fn plan_weakly_satisfies(file: &str, spec: &str, n: u32) {
             assert!(*v >= b.lo - 1e-6 && *v <= b.hi + 1e-6, "{v} outside {b:?}");
         }
     }
-    // The plan's trace, read back through the CSV checker, gives the same verdict.
+    // The plan's trace, read back through the CSV checker, gives exactly the same report: the
+    // CSV's numbers round-trip.
     let csv = mtlc::semantics::Trace::parse(&plan.trace.to_csv()).unwrap();
     let report = mtlc::semantics::check_trace(&a.mission, &csv, Some(spec)).unwrap();
-    assert!(
-        report.specs[0].verdict.weak() || report.specs[0].robustness.weak >= -1e-5,
-        "{report:?}"
-    );
+    assert_eq!(report.specs[0], plan.check);
 }
 
 #[test]
@@ -211,6 +209,10 @@ fn open_loop_writes_a_rechecked_plan_csv() {
     ]);
     assert_eq!(exit, Exit::Valid, "{err}");
     assert!(out.contains("reach_avoid"), "{out}");
+    assert!(
+        out.contains("spec `reach_avoid`: undetermined"),
+        "re-checked as planned: {out}"
+    );
 }
 
 #[test]
@@ -239,6 +241,28 @@ fn closed_loop_is_weakly_satisfied_and_deterministic() {
         }
         assert!(verdicts["n_bar"].as_u64().is_some(), "{verdicts}");
         assert!(verdicts["effort_l1"].as_f64().unwrap() > 0.0, "{verdicts}");
+        // The written trace re-checks to the verdict and robustness the run reported.
+        let (exit, out, err) = mtlc(&[
+            "check",
+            fixture.to_str().unwrap(),
+            "--trace",
+            dir.join("trace.csv").to_str().unwrap(),
+            "--format",
+            "json",
+        ]);
+        assert_eq!(exit, Exit::Valid, "{err}");
+        let checked: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let spec = checked["trace"]["specs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["name"] == verdicts["spec"])
+            .unwrap_or_else(|| panic!("{checked}"));
+        assert_eq!(spec["verdict"], verdicts["verdict"], "{spec}\n{verdicts}");
+        assert_eq!(
+            spec["robustness"], verdicts["robustness"],
+            "{spec}\n{verdicts}"
+        );
         runs.push((
             read("trace.csv"),
             read("summary.json"),

@@ -6,8 +6,9 @@
 //! L(π) = L(⊤) = L(⊥) = 0, L(¬φ) = L(φ), L(φ₁ ∧ φ₂) = L(φ₁ ∨ φ₂) = max(L(φ₁), L(φ₂)),
 //! L(φ₁ U\[j₁,j₂\] φ₂) = max(L(φ₁), L(φ₂)) + j₂; `F` and `G` are `⊤ U` and `¬F¬`, so they add
 //! their upper bound to the length of their body. An operator without upper bound, and an
-//! unexpanded `service` (which stands for `G …`), make the length unbounded. Sums saturate at
-//! `u32::MAX` steps.
+//! unexpanded `service` (which stands for `G …`), make the length unbounded. Lengths are exact
+//! (`u64`: a sum of at most [`crate::lower::MAX_FORMULA_DEPTH`] interval ends of `u32` each), so
+//! a formula longer than any trace is reported with its true length, never a saturated one.
 
 use crate::ir::walk::{self, Table};
 use crate::ir::{self, Bound, FormulaId, FormulaKind, Formulas};
@@ -17,7 +18,7 @@ use crate::ir::{self, Bound, FormulaId, FormulaKind, Formulas};
 #[serde(rename_all = "snake_case")]
 pub enum Horizon {
     /// A trajectory of `n + 1` samples (indices 0..=n) decides the formula.
-    Finite(u32),
+    Finite(u64),
     /// No finite prefix is enough (an unbounded temporal operator).
     Unbounded,
 }
@@ -31,10 +32,12 @@ impl Horizon {
         }
     }
 
-    /// self + the upper bound of a window (saturating; an unbounded window gives `Unbounded`).
+    /// self + the upper bound of a window (an unbounded window gives `Unbounded`).
     pub fn plus(self, hi: Bound) -> Horizon {
         match (self, hi) {
-            (Horizon::Finite(a), Bound::Finite(b)) => Horizon::Finite(a.saturating_add(b)),
+            (Horizon::Finite(a), Bound::Finite(b)) => a
+                .checked_add(u64::from(b))
+                .map_or(Horizon::Unbounded, Horizon::Finite),
             _ => Horizon::Unbounded,
         }
     }
@@ -103,7 +106,7 @@ pub fn horizons(mission: &ir::Mission) -> HorizonTable {
         .map(|spec| {
             let steps = necessary_length(&mission.formulas, spec.root);
             let seconds = match (steps, ts) {
-                (Horizon::Finite(n), Some(ts)) => Some(f64::from(n) * ts),
+                (Horizon::Finite(n), Some(ts)) => Some(n as f64 * ts),
                 _ => None,
             };
             HorizonRow {
@@ -214,7 +217,7 @@ mod tests {
     }
 
     #[test]
-    fn service_is_unbounded_and_sums_saturate() {
+    fn service_is_unbounded_and_sums_are_exact() {
         let mut f = Formulas::new();
         let s = add(&mut f, FormulaKind::Service(ir::ServiceForm::Strict));
         assert_eq!(necessary_length(&f, s), Horizon::Unbounded);
@@ -233,7 +236,11 @@ mod tests {
                 body: a,
             },
         );
-        assert_eq!(necessary_length(&f, b), Horizon::Finite(u32::MAX));
+        assert_eq!(
+            necessary_length(&f, b),
+            Horizon::Finite(u64::from(u32::MAX) + 9),
+            "no saturation at u32::MAX"
+        );
     }
 
     #[test]

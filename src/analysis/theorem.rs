@@ -33,8 +33,10 @@ pub struct Condition {
     /// The explorer it is about (only for [`ConditionKind::Consensus`]).
     pub explorer: Option<ExplorerId>,
     /// The checked quantity (V_T, η or Λ(ρ)·S_max(C)).
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub value: f64,
     /// The bound it is compared with ((R − η)/S_max(C), R or R_f).
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub bound: f64,
     /// Whether the condition holds.
     pub holds: bool,
@@ -58,12 +60,16 @@ pub struct ExplorerBounds {
     /// S_max(PA).
     pub s_max_pa: f64,
     /// ρ.
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub rho: f64,
     /// ρ*.
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub rho_star: f64,
     /// Λ(ρ), the bound on lim sup ‖eᵢ‖ while serviced.
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub lambda_rho: f64,
     /// Λ(ρ*), the bound on lim sup ‖eᵢ‖ inside the goal region.
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub lambda_rho_star: f64,
 }
 

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use super::{Exit, Renderer, Source, failure, front, select_spec};
+use super::{Exit, Renderer, Source, TraceFile, failure, front, select_spec};
 use crate::{analysis, semantics};
 
 /// Arguments of `mtlc check`.
@@ -74,19 +74,13 @@ pub(super) fn run(
     let trace_report = match &a.trace {
         None => None,
         Some(path) => {
-            let tsrc = match Source::read(path, r, err)? {
-                Ok(s) => s,
+            let (file, trace) = match TraceFile::read(path, m, r, err)? {
+                Ok(t) => t,
                 Err(exit) => return Ok(exit),
             };
-            let checked = semantics::Trace::parse(&tsrc.text)
-                .map_err(crate::diag::Diagnostics::from)
-                .and_then(|t| semantics::check_trace(m, &t, None));
-            match checked {
+            match semantics::check_trace(m, &trace, None) {
                 Ok(rep) => Some(rep),
-                Err(d) => {
-                    err.write_all(r.render(&d, &tsrc.name, &tsrc.text).as_bytes())?;
-                    return Ok(failure(&d));
-                }
+                Err(d) => return file.report(&d, r, err),
             }
         }
     };

@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
 
-use super::{Exit, Renderer, Source, failure, front};
-use crate::diag::Diagnostics;
+use super::{Exit, Renderer, Source, TraceFile, failure, front};
 use crate::{analysis, ir, semantics, syntax};
 
 /// The `debug` subcommands.
@@ -101,21 +100,15 @@ fn progress(
             return Ok(failure(&d));
         }
     };
-    let tsrc = match Source::read(trace, r, err)? {
-        Ok(s) => s,
+    let (file, t) = match TraceFile::read(trace, &analysed.mission, r, err)? {
+        Ok(t) => t,
         Err(exit) => return Ok(exit),
     };
-    let text = semantics::Trace::parse(&tsrc.text)
-        .map_err(Diagnostics::from)
-        .and_then(|t| semantics::debug_progress(&analysed.mission, &t, spec, at));
-    match text {
+    match semantics::debug_progress(&analysed.mission, &t, spec, at) {
         Ok(t) => {
             out.write_all(t.as_bytes())?;
             Ok(Exit::Valid)
         }
-        Err(d) => {
-            err.write_all(r.render(&d, &tsrc.name, &tsrc.text).as_bytes())?;
-            Ok(failure(&d))
-        }
+        Err(d) => file.report(&d, r, err),
     }
 }

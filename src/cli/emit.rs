@@ -11,7 +11,7 @@ use std::str::FromStr;
 
 use clap::{Args, ValueEnum};
 
-use super::{Exit, Renderer, Source, failure, front, select_spec};
+use super::{Exit, Renderer, Source, TraceFile, failure, front, select_spec};
 use crate::analysis::{self, Analysed};
 use crate::diag::Diagnostics;
 use crate::ir::SpecId;
@@ -19,7 +19,6 @@ use crate::milp::encode::{
     DistanceEncoding, EncodeOptions, Encoding, Norm, ObjectiveKind, PLAN_MARGIN,
 };
 use crate::milp::{json, lp, mps, print};
-use crate::semantics;
 use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
 
 /// The norm of the effort objective.
@@ -254,17 +253,13 @@ pub(super) fn run(
     };
     let situation = match &a.trace {
         Some(path) => {
-            let tsrc = match Source::read(path, r, err)? {
-                Ok(s) => s,
-                Err(e) => return Ok(e),
-            };
-            let trace = match semantics::Trace::parse(&tsrc.text) {
+            let (file, trace) = match TraceFile::read(path, &analysed.mission, r, err)? {
                 Ok(t) => t,
-                Err(d) => return report(&d.into(), &tsrc, r, err),
+                Err(e) => return Ok(e),
             };
             match synth::situation_at(&analysed, &trace, a.at.unwrap_or(0), n) {
                 Ok(s) => s,
-                Err(d) => return report(&d, &tsrc, r, err),
+                Err(d) => return file.report(&d, r, err),
             }
         }
         None => match synth::initial_state(&analysed, n) {

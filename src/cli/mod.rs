@@ -288,6 +288,50 @@ impl Source {
     }
 }
 
+/// A trace CSV named on the command line, read as a stream (its text is loaded again only to
+/// render a diagnostic that points into it).
+pub(crate) struct TraceFile {
+    name: String,
+    path: std::path::PathBuf,
+}
+
+impl TraceFile {
+    /// Streams `path` as the trace of `mission` ([`crate::semantics::Trace::for_mission`]); on
+    /// failure writes the message and returns the exit status (usage error if the file cannot
+    /// be opened, else the diagnostic's).
+    fn read(
+        path: &Path,
+        mission: &ir::Mission,
+        r: &Renderer,
+        err: &mut dyn Write,
+    ) -> std::io::Result<Result<(TraceFile, crate::semantics::Trace), Exit>> {
+        let file = TraceFile {
+            name: path.display().to_string(),
+            path: path.to_path_buf(),
+        };
+        let f = match std::fs::File::open(path) {
+            Ok(f) => f,
+            Err(e) => {
+                writeln!(err, "error: cannot read `{}`: {e}", file.name)?;
+                return Ok(Err(Exit::Usage));
+            }
+        };
+        match crate::semantics::Trace::for_mission(std::io::BufReader::new(f), mission) {
+            Ok(t) => Ok(Ok((file, t))),
+            Err(d) => Ok(Err(file.report(&d.into(), r, err)?)),
+        }
+    }
+
+    /// Writes `d` with the trace's text as source; the exit status for it.
+    fn report(&self, d: &Diagnostics, r: &Renderer, err: &mut dyn Write) -> std::io::Result<Exit> {
+        let text = std::fs::read(&self.path)
+            .map(|b| String::from_utf8_lossy(&b).into_owned())
+            .unwrap_or_default();
+        err.write_all(r.render(d, &self.name, &text).as_bytes())?;
+        Ok(failure(d))
+    }
+}
+
 /// Parses and lowers `src`: the mission and its warnings, or every diagnostic found.
 pub fn front(src: &str) -> Result<lower::Lowered, Diagnostics> {
     let ast = syntax::parse(src)?;

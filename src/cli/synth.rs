@@ -424,10 +424,12 @@ pub(super) fn run_output(
     })
 }
 
-/// The exit status of a run: 130 when interrupted, 4 or 5 when it ended in a planner failure.
+/// The exit status of a run: 130 when interrupted, 4 or 5 when it ended in a planner failure,
+/// 5 when the simulation diverged (E0655: a state or a recorded value stopped being finite).
 pub(super) fn run_exit(result: &sim::SimResult) -> Exit {
     match result.stop {
         StopReason::Interrupted { .. } => Exit::Interrupted,
+        StopReason::Diverged { .. } => Exit::SolverFailure,
         StopReason::PlannerFailure { .. } => {
             let infeasible = result
                 .solves

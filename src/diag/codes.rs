@@ -326,6 +326,9 @@ pub const E0506_TIME_NOT_INCREASING: Code =
 pub const E0507_DUPLICATE_COLUMN: Code = Code::new("E0507", "a trace column appears twice");
 /// `check --trace --spec NAME` names no spec of the mission.
 pub const E0508_UNKNOWN_SPEC: Code = Code::new("E0508", "no spec has the requested name");
+/// A sample's time is not `t₀ + k·Ts` (the mission's sampling period) within 10⁻³·Ts.
+pub const E0509_TIME_NOT_ON_PERIOD: Code =
+    Code::new("E0509", "trace time does not follow the sampling period");
 
 /// The codes of this section.
 pub const TRACE: &[Code] = &[
@@ -337,6 +340,7 @@ pub const TRACE: &[Code] = &[
     E0506_TIME_NOT_INCREASING,
     E0507_DUPLICATE_COLUMN,
     E0508_UNKNOWN_SPEC,
+    E0509_TIME_NOT_ON_PERIOD,
 ];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----

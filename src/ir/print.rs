@@ -338,6 +338,43 @@ pub fn atom(m: &Mission, kind: &AtomKind) -> String {
     }
 }
 
+/// Serialises an `f64` into JSON by mtlc's one convention: a finite number as a number, ±∞ as
+/// the strings `"inf"` / `"-inf"` (JSON has no infinity; `null` is kept for "absent"), NaN as
+/// `"nan"`. Use with `#[serde(serialize_with = "...")]`.
+pub fn ser_number<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else {
+        s.serialize_str(&non_finite(*v))
+    }
+}
+
+/// [`ser_number`] for an optional number (`None` is `null`).
+pub fn ser_opt_number<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(x) => ser_number(x, s),
+        None => s.serialize_none(),
+    }
+}
+
+/// A number as a JSON value by the convention of [`ser_number`].
+pub fn json_number(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or_else(
+        || serde_json::Value::String(non_finite(v)),
+        serde_json::Value::Number,
+    )
+}
+
+fn non_finite(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v > 0.0 {
+        "inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
 /// Longest line [`formula`] prints before it shortens the rest to `…`.
 pub const FORMULA_LINE_MAX: usize = 400;
 
@@ -550,6 +587,18 @@ mod tests {
         assert_eq!(num(9.81), "9.8100");
         assert_eq!(num(-2.5), "-2.5000");
         assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn numbers_print_shortest_and_json_spells_infinity() {
+        assert_eq!(number(3.0), "3");
+        assert_eq!(number(-0.0), "0");
+        assert_eq!(number(0.1), "0.1");
+        assert_eq!(number(1e-7), "1e-7");
+        assert_eq!(number(1.0 / 3.0).parse::<f64>(), Ok(1.0 / 3.0));
+        assert_eq!(json_number(2.5), serde_json::json!(2.5));
+        assert_eq!(json_number(f64::INFINITY), serde_json::json!("inf"));
+        assert_eq!(json_number(f64::NEG_INFINITY), serde_json::json!("-inf"));
     }
 
     #[test]

@@ -7,15 +7,29 @@
 //! the closed region, `dist <= d`) are true, strict ones (`<`, `>`) false.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{AtomKind, Cmp, PosRef, Region, RegionKind, SignalRef};
 
 /// Sampled values of the scalar signals a set of atoms reads: y⁰…y^H, column by column.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Samples {
     len: usize,
-    columns: BTreeMap<SignalRef, Vec<f64>>,
+    /// Shared, so a prefix costs no copy; each holds at least `len` values.
+    columns: BTreeMap<SignalRef, Arc<Vec<f64>>>,
+}
+
+impl PartialEq for Samples {
+    /// The same length and the same visible values, column by column.
+    fn eq(&self, other: &Samples) -> bool {
+        self.len == other.len
+            && self.columns.len() == other.columns.len()
+            && self
+                .columns
+                .keys()
+                .all(|k| self.column(*k) == other.column(*k))
+    }
 }
 
 impl Samples {
@@ -46,25 +60,22 @@ impl Samples {
                 self.len
             )));
         }
-        self.columns.insert(signal, values);
+        self.columns.insert(signal, Arc::new(values));
         Ok(())
     }
 
     /// The column of `signal`, if present.
     pub fn column(&self, signal: SignalRef) -> Option<&[f64]> {
-        self.columns.get(&signal).map(Vec::as_slice)
+        self.columns
+            .get(&signal)
+            .map(|v| &v[..self.len.min(v.len())])
     }
 
-    /// The first `len` samples only (the prefix y⁰…y^{len−1}).
+    /// The first `len` samples only (the prefix y⁰…y^{len−1}); shares the columns, no copy.
     pub fn prefix(&self, len: usize) -> Samples {
-        let len = len.min(self.len);
         Samples {
-            len,
-            columns: self
-                .columns
-                .iter()
-                .map(|(k, v)| (*k, v[..len].to_vec()))
-                .collect(),
+            len: len.min(self.len),
+            columns: self.columns.clone(),
         }
     }
 

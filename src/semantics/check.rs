@@ -15,7 +15,7 @@
 use std::fmt::Write as _;
 
 use super::atoms::Samples;
-use super::eval::{Evaluator, Robustness, Verdict, ser_f64};
+use super::eval::{Evaluator, Robustness, Verdict};
 use super::progress::progress;
 use super::trace::Trace;
 use crate::diag::{Diagnostic, Diagnostics, codes};
@@ -42,7 +42,7 @@ pub struct SpecReport {
     /// Smallest k whose prefix y⁰…y^k has the final verdict (`None` for an empty trace).
     pub fixed_at: Option<usize>,
     /// Time of sample `fixed_at`, when the trace has times.
-    #[serde(serialize_with = "ser_opt_f64")]
+    #[serde(serialize_with = "crate::ir::print::ser_opt_number")]
     pub fixed_time: Option<f64>,
     /// For a violation: where it shows.
     pub witness: Option<Witness>,
@@ -59,15 +59,8 @@ pub struct Witness {
     /// is strongly violated, otherwise the index at which the violation was fixed.
     pub index: usize,
     /// Time of sample `index`, when the trace has times and `index ≤ H`.
-    #[serde(serialize_with = "ser_opt_f64")]
+    #[serde(serialize_with = "crate::ir::print::ser_opt_number")]
     pub time: Option<f64>,
-}
-
-fn ser_opt_f64<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
-    match v {
-        Some(x) => ser_f64(x, s),
-        None => s.serialize_none(),
-    }
 }
 
 /// Checks `trace` against the spec called `spec`, or against every spec when `None`.

@@ -113,22 +113,11 @@ impl<T: Copy> Signal<T> {
 pub struct Robustness {
     /// ρ_S, atoms beyond H at −∞: `ρ_S > 0` ⇒ strongly satisfied, `ρ_S < 0` ⇒ not strongly
     /// satisfied.
-    #[serde(serialize_with = "ser_f64")]
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub strong: f64,
     /// ρ_W, atoms beyond H at +∞: `ρ_W < 0` ⇒ strongly violated, `ρ_W > 0` ⇒ weakly satisfied.
-    #[serde(serialize_with = "ser_f64")]
+    #[serde(serialize_with = "crate::ir::print::ser_number")]
     pub weak: f64,
-}
-
-/// Serialises a finite float as a number and ±∞ as the strings `"inf"` / `"-inf"`.
-pub(crate) fn ser_f64<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
-    if v.is_finite() {
-        s.serialize_f64(*v)
-    } else if *v > 0.0 {
-        s.serialize_str("inf")
-    } else {
-        s.serialize_str("-inf")
-    }
 }
 
 /// A value domain with an involutive negation: verdicts (a chain) and robustness pairs

@@ -1,130 +1,247 @@
 //! Reading traces from CSV text and binding their columns to a mission's signals.
 //!
-//! Consumes: CSV text (see `docs/trace-format.md`): a header naming the columns, then one row per
-//! sample; a `time` column in seconds, strictly increasing. Produces: a [`Trace`] (cells kept as
-//! spans into the text) and, for a mission, the [`Samples`] its atoms read. Every defect is a
-//! [`Diagnostic`] whose label points into the CSV text, so it renders with the CSV as source.
+//! Consumes: CSV text (see `docs/trace-format.md`) as one string or a byte stream: a header
+//! naming the columns, then one row per sample; a `time` column in seconds, strictly increasing
+//! and, when the mission has `Ts`, one sample every `Ts` seconds. Produces: a [`Trace`] and, for a
+//! mission, the [`Samples`] its atoms read. Every defect is a [`Diagnostic`] whose label points
+//! into the CSV text (byte offsets of the stream), so it renders with the CSV as source.
+//!
+//! The reader streams: one pass over the lines, each row's cells split in place, and only the
+//! columns asked for ([`ReadOptions::columns`], e.g. [`Trace::for_mission`]) parsed into one
+//! `Vec<f64>` each, so memory is 8 bytes per kept cell and nothing per row besides. Columns not
+//! asked for are never parsed (they may hold text). Echoed cells are cut to
+//! [`ECHO_MAX`] characters.
 //!
 //! Column names: `relay.<output>` for the relay's outputs, `<explorer>.<output>` for an
 //! explorer's true position, `<explorer>.est.<output>` for its estimate, `<signal>` for a plain
-//! signal. Columns the mission does not read are ignored (their cells are never parsed).
+//! signal, `relay.u.<input>` for a recorded relay input.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::io::BufRead;
 
 use super::atoms::{self, Samples};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
 use crate::ir::{Mission, SignalRef};
 
-/// A parsed CSV trace: header names and cell spans, numbers parsed on demand.
+/// Longest cell text a message quotes, in characters.
+pub const ECHO_MAX: usize = 40;
+
+/// Relative tolerance of the `time` column against `k·Ts`, as a fraction of `Ts`.
+pub const PERIOD_TOLERANCE: f64 = 1e-3;
+
+/// What [`Trace::read`] keeps and checks.
+#[derive(Clone, Debug, Default)]
+pub struct ReadOptions {
+    /// The columns to parse (besides `time`); `None` parses every column.
+    pub columns: Option<BTreeSet<String>>,
+    /// The sampling period the `time` column must follow (the mission's `Ts`).
+    pub period: Option<f64>,
+}
+
+/// A parsed CSV trace: the header, the sample times and the columns that were asked for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
-    text: String,
     header: Vec<(String, Span)>,
     header_line: Span,
-    /// Cell spans, row by row; every row has `header.len()` cells.
-    rows: Vec<Vec<Span>>,
-    /// Line number (1-based) of each row.
-    lines: Vec<usize>,
+    len: usize,
     time: Vec<f64>,
+    /// Parsed columns by header index: the values, or the first cell that is not a finite number.
+    columns: BTreeMap<usize, Result<Vec<f64>, Diagnostic>>,
+}
+
+/// A column being read.
+struct Column {
+    index: usize,
+    name: String,
+    values: Result<Vec<f64>, Diagnostic>,
 }
 
 impl Trace {
-    /// Parses CSV text; checks the shape, the `time` column and the uniqueness of names.
+    /// Parses CSV text with every column kept and no period check.
     pub fn parse(text: &str) -> Result<Trace, Diagnostic> {
-        let mut lines = Vec::new();
-        let mut start = 0;
-        for (no, raw) in text.split_inclusive('\n').enumerate() {
-            let body = raw.trim_end_matches(['\n', '\r']);
-            if !body.trim().is_empty() {
-                lines.push((no + 1, start, body));
+        Self::read(text.as_bytes(), &ReadOptions::default())
+    }
+
+    /// Reads `source` as the trace of `mission`: the columns its atoms read and the relay's
+    /// recorded inputs (`relay.u.*`) are kept, and `time` must follow its `Ts` when it has one.
+    pub fn for_mission(source: impl BufRead, mission: &Mission) -> Result<Trace, Diagnostic> {
+        let mut columns = BTreeSet::new();
+        for atom in mission.formulas.atoms() {
+            for sig in atoms::signals_of(&atom.kind, &mission.regions) {
+                if let Ok(name) = column_name(mission, sig) {
+                    columns.insert(name);
+                }
             }
-            start += raw.len();
         }
-        let Some(&(_, hstart, hbody)) = lines.first() else {
+        if let Some(r) = &mission.relay {
+            columns.extend(
+                r.model
+                    .inputs
+                    .iter()
+                    .map(|u| format!("relay.u.{}", u.value)),
+            );
+        }
+        let opts = ReadOptions {
+            columns: Some(columns),
+            period: mission.params.ts.as_ref().map(|t| t.value),
+        };
+        Self::read(source, &opts)
+    }
+
+    /// Reads CSV from `source` in one pass; checks the shape, the `time` column (increasing,
+    /// and on the period if one is given), the uniqueness of names and the UTF-8 of each line.
+    pub fn read(mut source: impl BufRead, opts: &ReadOptions) -> Result<Trace, Diagnostic> {
+        let mut buf = Vec::new();
+        let mut offset = 0usize;
+        let mut no = 0usize;
+        let mut header: Option<(Vec<(String, Span)>, Span)> = None;
+        let mut time_col = 0usize;
+        let mut kept: Vec<Column> = Vec::new();
+        let mut time: Vec<f64> = Vec::new();
+        let mut len = 0usize;
+        loop {
+            buf.clear();
+            let n = source.read_until(b'\n', &mut buf).map_err(|e| {
+                Diagnostic::error(
+                    codes::E0501_EMPTY_TRACE,
+                    format!("the trace cannot be read: {e}"),
+                )
+                .with_label(Span::new(offset, offset), "reading stopped here")
+                .with_help("check that the file is readable")
+            })?;
+            if n == 0 {
+                break;
+            }
+            no += 1;
+            let start = offset;
+            offset += n;
+            let line = std::str::from_utf8(&buf).map_err(|e| {
+                let at = start + e.valid_up_to();
+                Diagnostic::error(
+                    codes::E0109_NOT_UTF8,
+                    format!("line {no} of the trace is not UTF-8 text"),
+                )
+                .with_label(Span::new(at, at + 1), "invalid byte")
+                .with_help("save the trace as UTF-8")
+            })?;
+            let body = line.trim_end_matches(['\n', '\r']);
+            if body.trim().is_empty() {
+                continue;
+            }
+            let Some((names, _)) = &header else {
+                let h = header_of(body, start)?;
+                time_col =
+                    h.0.iter()
+                        .position(|(n, _)| n == "time")
+                        .ok_or_else(|| missing(&h.1, "time", "the sample times"))?;
+                kept =
+                    h.0.iter()
+                        .enumerate()
+                        .filter(|(i, (n, _))| {
+                            *i != time_col && opts.columns.as_ref().is_none_or(|c| c.contains(n))
+                        })
+                        .map(|(i, (n, _))| Column {
+                            index: i,
+                            name: n.clone(),
+                            values: Ok(Vec::new()),
+                        })
+                        .collect();
+                header = Some(h);
+                continue;
+            };
+            let mut next = 0usize;
+            let mut count = 0usize;
+            let mut t = None;
+            for (i, cell) in cell_spans(body, start).enumerate() {
+                count += 1;
+                let text = &body[cell.start - start..cell.end - start];
+                if i == time_col {
+                    t = Some((parse_cell(text, "time", no, cell)?, cell));
+                }
+                while let Some(c) = kept.get_mut(next) {
+                    if c.index > i {
+                        break;
+                    }
+                    if c.index == i
+                        && let Ok(values) = &mut c.values
+                    {
+                        match parse_cell(text, &c.name, no, cell) {
+                            Ok(v) => values.push(v),
+                            Err(d) => c.values = Err(d),
+                        }
+                    }
+                    next += 1;
+                }
+            }
+            if count != names.len() {
+                return Err(Diagnostic::error(
+                    codes::E0503_RAGGED_ROW,
+                    format!(
+                        "line {no} has {count} cells but the header has {}",
+                        names.len()
+                    ),
+                )
+                .with_label(Span::new(start, start + body.len()), "this row")
+                .with_help("every row needs one cell per header column"));
+            }
+            if let Some((v, sp)) = t {
+                if let Some(prev) = time.last()
+                    && v <= *prev
+                {
+                    return Err(Diagnostic::error(
+                        codes::E0506_TIME_NOT_INCREASING,
+                        format!("time on line {no} is not after the previous sample"),
+                    )
+                    .with_label(sp, format!("{v} follows {prev}"))
+                    .with_help("the `time` column must be strictly increasing"));
+                }
+                if let (Some(ts), Some(t0)) = (opts.period, time.first()) {
+                    let expected = t0 + len as f64 * ts;
+                    if (v - expected).abs() > PERIOD_TOLERANCE * ts {
+                        return Err(Diagnostic::error(
+                            codes::E0509_TIME_NOT_ON_PERIOD,
+                            format!(
+                                "sample {len} on line {no} is at t = {v} s, but with Ts = {ts} s it should be at {expected} s"
+                            ),
+                        )
+                        .with_label(sp, format!("expected {expected}"))
+                        .with_help(
+                            "the mission's intervals count samples of `Ts` seconds: record one sample every `Ts`, or set `Ts` to the trace's period",
+                        ));
+                    }
+                }
+                time.push(v);
+            }
+            len += 1;
+        }
+        let Some((header, header_line)) = header else {
             return Err(Diagnostic::error(
                 codes::E0501_EMPTY_TRACE,
                 "the trace has no header line",
             )
             .with_label(
-                Span::new(0, text.len()),
+                Span::new(0, offset),
                 "expected a header such as `time,relay.x`",
             )
             .with_help("the first line names the columns, see docs/trace-format.md"));
         };
-        let header: Vec<(String, Span)> = cells(hbody, hstart)
-            .into_iter()
-            .map(|sp| (text[sp.start..sp.end].to_string(), sp))
-            .collect();
-        let header_line = Span::new(hstart, hstart + hbody.len());
-        let mut seen: BTreeMap<&str, Span> = BTreeMap::new();
-        for (name, sp) in &header {
-            if let Some(first) = seen.insert(name.as_str(), *sp) {
-                return Err(Diagnostic::error(
-                    codes::E0507_DUPLICATE_COLUMN,
-                    format!("column `{name}` appears twice in the trace header"),
-                )
-                .with_label(*sp, "second occurrence")
-                .with_label(first, "first occurrence")
-                .with_help("rename or remove one of the columns"));
-            }
-        }
-        let mut rows = Vec::with_capacity(lines.len().saturating_sub(1));
-        let mut numbers = Vec::with_capacity(lines.len().saturating_sub(1));
-        for &(no, lstart, body) in &lines[1..] {
-            let row = cells(body, lstart);
-            if row.len() != header.len() {
-                return Err(Diagnostic::error(
-                    codes::E0503_RAGGED_ROW,
-                    format!(
-                        "line {no} has {} cells but the header has {}",
-                        row.len(),
-                        header.len()
-                    ),
-                )
-                .with_label(Span::new(lstart, lstart + body.len()), "this row")
-                .with_help("every row needs one cell per header column"));
-            }
-            rows.push(row);
-            numbers.push(no);
-        }
-        let mut trace = Trace {
-            text: text.to_string(),
+        Ok(Trace {
             header,
             header_line,
-            rows,
-            lines: numbers,
-            time: Vec::new(),
-        };
-        let col = trace
-            .column_index("time")
-            .ok_or_else(|| trace.missing("time", "the sample times"))?;
-        let time = trace.parse_column(col)?;
-        for (i, w) in time.windows(2).enumerate() {
-            if w[1] <= w[0] {
-                let sp = trace.rows[i + 1][col];
-                return Err(Diagnostic::error(
-                    codes::E0506_TIME_NOT_INCREASING,
-                    format!(
-                        "time on line {} is not after the previous sample",
-                        trace.lines[i + 1]
-                    ),
-                )
-                .with_label(sp, format!("{} follows {}", w[1], w[0]))
-                .with_help("the `time` column must be strictly increasing"));
-            }
-        }
-        trace.time = time;
-        Ok(trace)
+            len,
+            time,
+            columns: kept.into_iter().map(|c| (c.index, c.values)).collect(),
+        })
     }
 
     /// Number of samples (data rows).
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.len
     }
 
     /// Whether the trace has no data row.
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.len == 0
     }
 
     /// The sample times in seconds.
@@ -137,20 +254,26 @@ impl Trace {
         self.header.iter().map(|(n, _)| n.as_str())
     }
 
-    /// The CSV text (the source the diagnostics' spans point into).
-    pub fn text(&self) -> &str {
-        &self.text
-    }
-
-    /// The values of column `name`, parsed and checked.
+    /// The values of column `name`: E0502 if the header lacks it, E0504/E0505 for its first
+    /// bad cell; a column that was not asked for when reading is a bug of the caller.
     pub fn values(&self, name: &str) -> Result<Vec<f64>, Diagnostic> {
+        if name == "time" {
+            return Ok(self.time.clone());
+        }
         let col = self
-            .column_index(name)
-            .ok_or_else(|| self.missing(name, "this column"))?;
-        self.parse_column(col)
+            .header
+            .iter()
+            .position(|(n, _)| n == name)
+            .ok_or_else(|| missing(&self.header_line, name, "this column"))?;
+        match self.columns.get(&col) {
+            Some(Ok(v)) => Ok(v.clone()),
+            Some(Err(d)) => Err(d.clone()),
+            None => Err(atoms::bug(format!("trace column `{name}` was not read"))),
+        }
     }
 
-    /// The [`Samples`] of every signal the mission's atoms read.
+    /// The [`Samples`] of every signal the mission's atoms read (every missing or bad column
+    /// reported).
     pub fn samples(&self, mission: &Mission) -> Result<Samples, Diagnostics> {
         let mut wanted = BTreeSet::new();
         for atom in mission.formulas.atoms() {
@@ -175,62 +298,86 @@ impl Trace {
             Err(errors)
         }
     }
+}
 
-    fn column_index(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|(n, _)| n == name)
-    }
-
-    fn missing(&self, name: &str, what: &str) -> Diagnostic {
-        Diagnostic::error(
-            codes::E0502_MISSING_COLUMN,
-            format!("the trace has no column `{name}`"),
-        )
-        .with_label(self.header_line, format!("header lacks `{name}`"))
-        .with_help(format!(
-            "add a `{name}` column holding {what} (see docs/trace-format.md)"
-        ))
-    }
-
-    fn parse_column(&self, col: usize) -> Result<Vec<f64>, Diagnostic> {
-        let name = &self.header[col].0;
-        let mut out = Vec::with_capacity(self.rows.len());
-        for (row, no) in self.rows.iter().zip(&self.lines) {
-            let sp = row[col];
-            let cell = &self.text[sp.start..sp.end];
-            let v: f64 = cell.parse().map_err(|_| {
-                Diagnostic::error(
-                    codes::E0504_NOT_A_NUMBER,
-                    format!("cell `{cell}` of column `{name}` on line {no} is not a number"),
-                )
-                .with_label(sp, "expected a decimal number")
-                .with_help("cells are numbers such as `1.5`, `-2` or `3e-4`")
-            })?;
-            if !v.is_finite() {
-                return Err(Diagnostic::error(
-                    codes::E0505_NON_FINITE,
-                    format!("cell `{cell}` of column `{name}` on line {no} is not finite"),
-                )
-                .with_label(sp, "NaN and infinities are not allowed")
-                .with_help("write a finite number or drop the sample"));
-            }
-            out.push(v);
+/// The header line's names (trimmed) and span; E0507 for a name given twice.
+fn header_of(body: &str, start: usize) -> Result<(Vec<(String, Span)>, Span), Diagnostic> {
+    let header: Vec<(String, Span)> = cell_spans(body, start)
+        .map(|sp| (body[sp.start - start..sp.end - start].to_string(), sp))
+        .collect();
+    let mut seen: BTreeMap<&str, Span> = BTreeMap::new();
+    for (name, sp) in &header {
+        if let Some(first) = seen.insert(name.as_str(), *sp) {
+            return Err(Diagnostic::error(
+                codes::E0507_DUPLICATE_COLUMN,
+                format!("column `{}` appears twice in the trace header", echo(name)),
+            )
+            .with_label(*sp, "second occurrence")
+            .with_label(first, "first occurrence")
+            .with_help("rename or remove one of the columns"));
         }
-        Ok(out)
+    }
+    let line = Span::new(start, start + body.len());
+    Ok((header, line))
+}
+
+fn missing(header_line: &Span, name: &str, what: &str) -> Diagnostic {
+    Diagnostic::error(
+        codes::E0502_MISSING_COLUMN,
+        format!("the trace has no column `{name}`"),
+    )
+    .with_label(*header_line, format!("header lacks `{name}`"))
+    .with_help(format!(
+        "add a `{name}` column holding {what} (see docs/trace-format.md)"
+    ))
+}
+
+/// `text` cut to [`ECHO_MAX`] characters (with `…` when cut).
+fn echo(text: &str) -> String {
+    match text.char_indices().nth(ECHO_MAX) {
+        Some((at, _)) => format!("{}…", &text[..at]),
+        None => text.to_string(),
     }
 }
 
-/// The spans of the comma-separated cells of `line` (starting at byte `start`), trimmed.
-fn cells(line: &str, start: usize) -> Vec<Span> {
-    let mut out = Vec::new();
-    let mut offset = start;
-    for cell in line.split(',') {
-        let lead = cell.len() - cell.trim_start().len();
-        let trimmed = cell.trim();
-        let s = offset + lead;
-        out.push(Span::new(s, s + trimmed.len()));
-        offset += cell.len() + 1;
+/// The cell `text` (at `sp`, on line `no`, of column `name`) as a finite number.
+fn parse_cell(text: &str, name: &str, no: usize, sp: Span) -> Result<f64, Diagnostic> {
+    let v: f64 = text.parse().map_err(|_| {
+        Diagnostic::error(
+            codes::E0504_NOT_A_NUMBER,
+            format!(
+                "cell `{}` of column `{}` on line {no} is not a number",
+                echo(text),
+                echo(name)
+            ),
+        )
+        .with_label(sp, "expected a decimal number")
+        .with_help("cells are numbers such as `1.5`, `-2` or `3e-4`")
+    })?;
+    if !v.is_finite() {
+        return Err(Diagnostic::error(
+            codes::E0505_NON_FINITE,
+            format!(
+                "cell `{}` of column `{}` on line {no} is not finite",
+                echo(text),
+                echo(name)
+            ),
+        )
+        .with_label(sp, "NaN and infinities are not allowed")
+        .with_help("write a finite number or drop the sample"));
     }
-    out
+    Ok(v)
+}
+
+/// The spans of the comma-separated cells of `line` (starting at byte `start`), trimmed.
+fn cell_spans(line: &str, start: usize) -> impl Iterator<Item = Span> + '_ {
+    let mut offset = start;
+    line.split(',').map(move |cell| {
+        let lead = cell.len() - cell.trim_start().len();
+        let s = offset + lead;
+        offset += cell.len() + 1;
+        Span::new(s, s + cell.trim().len())
+    })
 }
 
 /// The CSV column holding `sig` for `mission` (see the module docs).
@@ -322,6 +469,63 @@ mod tests {
         assert!(err.message.contains("line 2"), "{}", err.message);
         let err = Trace::parse("time\nnan\n").unwrap_err();
         assert_eq!(err.code, codes::E0505_NON_FINITE);
+    }
+
+    #[test]
+    fn time_must_follow_the_period() {
+        let opts = |ts| ReadOptions {
+            columns: None,
+            period: Some(ts),
+        };
+        let text = "time,x\n0,1\n1,2\n2,3\n";
+        assert!(Trace::read(text.as_bytes(), &opts(1.0)).is_ok());
+        let err = Trace::read(text.as_bytes(), &opts(0.5)).unwrap_err();
+        assert_eq!(err.code, codes::E0509_TIME_NOT_ON_PERIOD);
+        assert_eq!(underlined(text, &err), "1");
+        assert!(
+            err.message.contains("sample 1 on line 3"),
+            "{}",
+            err.message
+        );
+        // Six decimals of k * 0.1 stay within the tolerance; an offset start is fine.
+        let rounded = "time,x\n5.000000,1\n5.100000,1\n5.200000,1\n5.300000,1\n";
+        assert!(Trace::read(rounded.as_bytes(), &opts(0.1)).is_ok());
+        let tiny = "time,x\n0,1\n1e-7,1\n2e-7,1\n";
+        assert!(Trace::read(tiny.as_bytes(), &opts(1e-7)).is_ok());
+    }
+
+    #[test]
+    fn only_the_columns_asked_for_are_parsed_and_echoes_are_cut() {
+        let opts = ReadOptions {
+            columns: Some(["x".to_string()].into_iter().collect()),
+            period: None,
+        };
+        let long = "y".repeat(10_000);
+        let text = format!("time,x,note\n0,1,{long}\n1,{long},b\n");
+        let t = Trace::read(text.as_bytes(), &opts).unwrap();
+        assert_eq!(t.len(), 2);
+        let err = t.values("x").unwrap_err();
+        assert_eq!(err.code, codes::E0504_NOT_A_NUMBER);
+        assert!(err.message.len() < 120, "{}", err.message);
+        assert!(
+            err.message
+                .contains(&format!("`{}…`", "y".repeat(ECHO_MAX)))
+        );
+        assert_eq!(
+            underlined(&text, &err),
+            long,
+            "the label still spans the whole cell"
+        );
+        assert_eq!(t.values("note").unwrap_err().code, codes::E0000_BUG);
+        assert_eq!(t.values("z").unwrap_err().code, codes::E0502_MISSING_COLUMN);
+    }
+
+    #[test]
+    fn lines_that_are_not_utf8_are_reported() {
+        let bytes = b"time,x\n0,1\n1,\xff\n";
+        let err = Trace::read(&bytes[..], &ReadOptions::default()).unwrap_err();
+        assert_eq!(err.code, codes::E0109_NOT_UTF8);
+        assert_eq!(err.labels[0].span.start, 13);
     }
 
     #[test]

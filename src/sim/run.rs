@@ -190,6 +190,11 @@ pub fn run_observed(
             row.push(e.e2().norm());
             row.push(if serviced[i] { 1.0 } else { 0.0 });
         }
+        // A value too large for f64 (e.g. the norm of a huge but finite error) is divergence
+        // too: the trace only ever holds numbers its own checker reads back.
+        if row.iter().any(|v| !v.is_finite()) {
+            break StopReason::Diverged { step };
+        }
         trace.push_row(row);
         let open = matches!(stop, None | Some(StopReason::StepLimit { .. }));
         if open && setup.stop_when_decided {

@@ -1,7 +1,9 @@
 //! The recorded trace: one row per step, columns named as the trace checker reads them.
 //!
-//! Consumes: rows pushed by the closed loop. Produces: column look-ups and a CSV text with a
-//! fixed float format (`{:.6}`), so identical runs give byte-identical files.
+//! Consumes: rows pushed by the closed loop. Produces: column look-ups and a CSV text whose
+//! numbers are the shortest text that reads back to the same `f64` ([`crate::ir::print::number`]),
+//! so a written trace re-checks exactly as the one in memory and identical runs give
+//! byte-identical files.
 
 /// A table of samples with named columns.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -63,12 +65,13 @@ impl Trace {
         }
     }
 
-    /// The CSV text: a header line, then one line per row, every value as `{:.6}`.
+    /// The CSV text: a header line, then one line per row, every value in its shortest
+    /// round-trip form.
     pub fn to_csv(&self) -> String {
         let mut s = self.columns.join(",");
         s.push('\n');
         for row in &self.rows {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:.6}")).collect();
+            let cells: Vec<String> = row.iter().map(|v| crate::ir::print::number(*v)).collect();
             s.push_str(&cells.join(","));
             s.push('\n');
         }
@@ -81,16 +84,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn csv_has_header_and_fixed_format() {
+    fn csv_has_header_and_round_trip_numbers() {
         let mut t = Trace::new(vec!["time".into(), "a.x".into()]);
         t.push_row(vec![0.0, 1.0 / 3.0]);
         t.push_row(vec![0.5]);
         t.set_last(1, -2.0);
+        t.push_row(vec![1.0, -0.0]);
+        t.push_row(vec![1.5, 1e-7]);
         assert_eq!(
             t.to_csv(),
-            "time,a.x\n0.000000,0.333333\n0.500000,-2.000000\n"
+            "time,a.x\n0,0.3333333333333333\n0.5,-2\n1,0\n1.5,1e-7\n"
         );
-        assert_eq!(t.column("a.x"), Some(vec![1.0 / 3.0, -2.0]));
+        let back = crate::semantics::Trace::parse(&t.to_csv()).unwrap();
+        assert_eq!(back.values("a.x").unwrap(), [1.0 / 3.0, -2.0, 0.0, 1e-7]);
+        assert_eq!(t.column("a.x"), Some(vec![1.0 / 3.0, -2.0, -0.0, 1e-7]));
         assert_eq!(t.column("b"), None);
     }
 }

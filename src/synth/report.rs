@@ -41,6 +41,7 @@ pub struct ExplorerVerdict {
     /// ‖eᵢ‖ at the end.
     pub final_error: f64,
     /// Λ(ρ*), the ultimate bound of ‖eᵢ‖ (Theorem 4).
+    #[serde(serialize_with = "crate::ir::print::ser_opt_number")]
     pub lambda_rho_star: Option<f64>,
     /// Whether `final_error ≤ Λ(ρ*)`.
     pub final_ok: Option<bool>,

@@ -91,13 +91,13 @@ impl Solved {
 
     /// The same fields as JSON.
     pub fn to_json(&self) -> serde_json::Value {
-        let finite = |v: Option<f64>| v.filter(|x| x.is_finite());
+        let num = |v: Option<f64>| v.map(crate::ir::print::json_number);
         serde_json::json!({
             "verdict": self.verdict,
             "status": self.status,
-            "objective": finite(self.objective),
-            "bound": finite(self.bound),
-            "gap": finite(self.gap),
+            "objective": num(self.objective),
+            "bound": num(self.bound),
+            "gap": num(self.gap),
             "nodes": self.nodes,
             "seconds": self.seconds,
         })

@@ -146,35 +146,6 @@ fn specs_round_trip_through_the_printer() {
     }
 }
 
-/// `mtlc args` from the repository root: exit code, then stdout and stderr (for snapshots).
-fn transcript(args: &[&str]) -> String {
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = mtlc::cli::run(
-        ["mtlc", "--color", "never"]
-            .into_iter()
-            .chain(args.iter().copied()),
-        &mut out,
-        &mut err,
-    );
-    // Solve times differ from run to run.
-    let out: String = String::from_utf8_lossy(&out)
-        .lines()
-        .map(|l| {
-            if l.starts_with("time: ") {
-                "time: (elided)\n".to_string()
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    format!(
-        "$ mtlc {}\nexit: {}\n--- stdout\n{out}--- stderr\n{}",
-        args.join(" "),
-        code.code(),
-        String::from_utf8_lossy(&err)
-    )
-}
-
 /// Issue 12, item 2: user numbers that would size an allocation or a loop are checked, and
 /// intervals longer than the trace or horizon cost nothing.
 #[test]
@@ -230,6 +201,6 @@ fn resource_limits() {
         ),
     ];
     for (name, args) in cases {
-        insta::assert_snapshot!(format!("resource_limits_{name}"), transcript(args));
+        insta::assert_snapshot!(format!("resource_limits_{name}"), crate::transcript(args));
     }
 }

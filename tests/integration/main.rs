@@ -27,3 +27,32 @@ pub fn file_name(path: &std::path::Path) -> String {
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
+
+/// `mtlc args` from the repository root: exit code, then stdout and stderr (for snapshots).
+pub fn transcript(args: &[&str]) -> String {
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = mtlc::cli::run(
+        ["mtlc", "--color", "never"]
+            .into_iter()
+            .chain(args.iter().copied()),
+        &mut out,
+        &mut err,
+    );
+    // Solve times differ from run to run.
+    let out: String = String::from_utf8_lossy(&out)
+        .lines()
+        .map(|l| {
+            if l.starts_with("time: ") {
+                "time: (elided)\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    format!(
+        "$ mtlc {}\nexit: {}\n--- stdout\n{out}--- stderr\n{}",
+        args.join(" "),
+        code.code(),
+        String::from_utf8_lossy(&err)
+    )
+}

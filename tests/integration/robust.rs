@@ -120,3 +120,83 @@ fn json_diagnostics_stay_valid_json() {
         assert!(!line.contains('\u{1b}'));
     }
 }
+
+/// Issue 12, items 8 and 9: a trace at another rate than `Ts` is an error, and L(φ) is exact.
+#[test]
+fn wrong_answers_are_caught() {
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "trace_rate",
+            &[
+                "check",
+                "tests/fixtures/robust/half_second.mtl",
+                "--trace",
+                "tests/fixtures/robust/trace_1hz.csv",
+            ],
+        ),
+        (
+            "long_formula",
+            &["check", "tests/fixtures/robust/long_formula.mtl"],
+        ),
+    ];
+    for (name, args) in cases {
+        insta::assert_snapshot!(format!("wrong_answers_{name}"), crate::transcript(args));
+    }
+}
+
+/// Issue 12, item 7: with Ts = 1e-7 the written plan's `time` column still increases and the
+/// plan re-checks to the verdict `synth` reported.
+#[test]
+fn written_plans_round_trip_at_tiny_sampling_periods() {
+    let dir = std::env::temp_dir().join(format!("mtlc-robust-tiny-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.display().to_string();
+    let mission = "tests/fixtures/robust/tiny_ts.mtl";
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = run(
+        ["mtlc", "synth", mission, "--out", d.as_str()],
+        &mut out,
+        &mut err,
+    );
+    let out = String::from_utf8(out).unwrap();
+    assert_eq!(code, Exit::Valid, "{out}{}", String::from_utf8_lossy(&err));
+    let planned = out
+        .lines()
+        .find(|l| l.starts_with("plan check: "))
+        .unwrap()
+        .trim_start_matches("plan check: ")
+        .split(' ')
+        .next()
+        .unwrap()
+        .to_string();
+    let csv = std::fs::read_to_string(dir.join("plan.csv")).unwrap();
+    let times: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{csv}");
+    let plan = dir.join("plan.csv").display().to_string();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = run(
+        [
+            "mtlc",
+            "check",
+            mission,
+            "--trace",
+            plan.as_str(),
+            "--format",
+            "json",
+        ],
+        &mut out,
+        &mut err,
+    );
+    assert_eq!(code, Exit::Valid, "{}", String::from_utf8_lossy(&err));
+    let checked: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(
+        checked["trace"]["specs"][0]["verdict"],
+        planned.as_str(),
+        "{checked}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
