@@ -2,10 +2,11 @@
 //! parallel, each written into `DIR/seed-S/`, then one summary table of all of them.
 //!
 //! Consumes: the loaded mission, the closed loop's setup and options, the seed range and the
-//! interrupt flag. Produces: per seed the files of a single run (through the same
-//! [`write_out`]), one progress line per finished seed on standard error (with `-v` also one
-//! per solve), and the summary of [`super::summarize`] on standard output and in
-//! `DIR/runs.md` and `DIR/runs.json`. An interrupt stops every running seed at its next step
+//! interrupt flag. Produces: per seed the files of a single run, one progress line per finished
+//! seed on standard error (with `-v` also one per solve), and the summary of
+//! [`super::summarize`] on standard output and in `DIR/runs.md` and `DIR/runs.json`. `DIR` is
+//! written as one [`OutDir`]: the seeds' folders and the summary appear together when the
+//! run ends. An interrupt stops every running seed at its next step
 //! (each writes its partial folder) and starts no new one.
 
 use std::io::{self, Write};
@@ -18,9 +19,9 @@ use super::emit::{Loaded, report};
 use super::interrupt::Interrupt;
 use super::progress::{Mode, Progress};
 use super::summarize;
-use super::synth::{SeedRange, SynthArgs, prepare_out, run_exit, run_output, write_out};
+use super::synth::{OutDir, SeedRange, SynthArgs, run_exit, run_output, write_files};
 use super::{Exit, Renderer};
-use crate::diag::Diagnostics;
+use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::sim::{self, SimSetup};
 use crate::synth::{MissionPlanner, SynthOptions};
 
@@ -71,6 +72,14 @@ pub(super) fn run(
         )?;
         return Ok(Exit::Usage);
     };
+    // Every seed's folder and the summary go into one staging directory, swapped into place
+    // at the end: the folder never mixes seeds of this run with those of an earlier one.
+    let staged = match OutDir::begin(dir) {
+        Ok(s) => s,
+        Err(d) => return report(&d.into(), &l.src, r, err),
+    };
+    let target = dir;
+    let dir = &staged.path().to_path_buf();
     let seeds: Vec<u64> = (range.first..=range.last).collect();
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let jobs = a.jobs.map_or(cores, |j| j as usize).min(seeds.len()).max(1);
@@ -127,14 +136,20 @@ pub(super) fn run(
     if results.len() < seeds.len() && exit == Exit::Valid {
         exit = Exit::Interrupted;
     }
-    let (runs, _) = summarize::collect(std::slice::from_ref(dir));
+    let (mut runs, _) = summarize::collect(std::slice::from_ref(dir));
+    for run in &mut runs {
+        // Name each folder where it will be once the staging directory is in place.
+        if let Ok(rel) = std::path::Path::new(&run.dir).strip_prefix(dir) {
+            run.dir = target.join(rel).display().to_string();
+        }
+    }
     let table = summarize::render(&runs, ReportFormat::Text);
     out.write_all(table.as_bytes())?;
     let files = [
         ("runs.md", table),
         ("runs.json", summarize::render(&runs, ReportFormat::Json)),
     ];
-    if let Err(d) = write_out(dir, &files) {
+    if let Err(d) = write_files(dir, &files).and_then(|()| staged.commit()) {
         return report(&d.into(), &l.src, r, err);
     }
     Ok(exit)
@@ -163,7 +178,13 @@ impl Job<'_> {
             per_solve,
         } = *self;
         let sub = dir.join(format!("seed-{seed}"));
-        prepare_out(&sub)?;
+        std::fs::create_dir(&sub).map_err(|e| {
+            Diagnostic::error(
+                codes::E0675_WRITE_FAILED,
+                format!("cannot create `{}`: {e}", sub.display()),
+            )
+            .with_help("check that the disk is not full and the directory writable")
+        })?;
         let mut setup = setup.clone();
         setup.seed = seed;
         let mut sink = LineSender {
@@ -181,7 +202,7 @@ impl Job<'_> {
         };
         let command = format!("{command}  [this folder: seed {seed}, as with `--seed {seed}`]");
         let output = run_output(l, &command, &setup, result)?;
-        write_out(&sub, &output.files)?;
+        write_files(&sub, &output.files)?;
         let v = &output.verdicts;
         let line = format!(
             "seed {seed}: {} at step {}, φ weakly satisfied: {}, {} solves ({} failed), {:.1} s\n",

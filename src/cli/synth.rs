@@ -261,39 +261,183 @@ fn steps(s: &str) -> Result<usize, String> {
     }
 }
 
-/// Checks `--out DIR` before any work: creates it if missing, and fails (E0675) when it is a
-/// file or not writable.
-pub(super) fn prepare_out(dir: &Path) -> Result<(), Diagnostic> {
-    let fail = |what: String, help: &str| {
-        Diagnostic::error(codes::E0675_WRITE_FAILED, what).with_help(help.to_owned())
-    };
-    if dir.exists() && !dir.is_dir() {
-        return Err(fail(
-            format!("`--out {}` is a file, not a directory", dir.display()),
-            "choose a directory (it is created if missing)",
-        ));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        fail(
-            format!("cannot create `{}`: {e}", dir.display()),
-            "choose a writable `--out` directory",
-        )
-    })?;
-    let probe = dir.join(format!(".mtlc-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .and_then(|()| std::fs::remove_file(&probe))
-        .map_err(|e| {
-            fail(
-                format!("cannot write into `{}`: {e}", dir.display()),
-                "choose a writable `--out` directory",
-            )
-        })
+/// The file that marks a directory as written by `mtlc --out` (only such a directory, or an
+/// empty one, is replaced by a later run).
+pub(super) const OUT_MARKER: &str = ".mtlc-out";
+
+fn out_problem(what: String, help: &str) -> Diagnostic {
+    Diagnostic::error(codes::E0675_WRITE_FAILED, what).with_help(help.to_owned())
 }
 
-/// Writes `files` (name, contents) into `dir` (already prepared): every `--out` file goes
-/// through here.
-pub(super) fn write_out(dir: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, Diagnostic> {
-    let mut written = Vec::with_capacity(files.len());
+/// Checks `--out DIR` before any work: it is not a file, it is missing, empty or an earlier
+/// `--out` directory, and a directory can be created beside it (E0675 otherwise). Nothing is
+/// left behind.
+pub(super) fn prepare_out(dir: &Path) -> Result<(), Diagnostic> {
+    OutDir::begin(dir).map(drop)
+}
+
+/// An `--out` directory being written: everything goes into a fresh directory beside the
+/// target (`.NAME.mtlc-tmp-…`), and [`OutDir::commit`] swaps it into place with renames, so the
+/// target holds either the earlier run's files or this run's, never a mix, and nothing is
+/// written through a symbolic link (a link at the target is replaced, its destination kept).
+/// Dropped uncommitted, the staging directory is removed.
+pub(super) struct OutDir {
+    target: PathBuf,
+    staging: PathBuf,
+    committed: bool,
+}
+
+impl OutDir {
+    /// Checks `target` and creates the staging directory (with the marker) beside it.
+    pub(super) fn begin(target: &Path) -> Result<OutDir, Diagnostic> {
+        let shown = target.display();
+        let help = "choose a new directory, an empty one or one an earlier `--out` wrote";
+        let name = target
+            .file_name()
+            .ok_or_else(|| out_problem(format!("`--out {shown}` names no directory"), help))?
+            .to_string_lossy()
+            .into_owned();
+        if let Ok(meta) = std::fs::metadata(target) {
+            if !meta.is_dir() {
+                return Err(out_problem(
+                    format!("`--out {shown}` is a file, not a directory"),
+                    "choose a directory (it is created if missing)",
+                ));
+            }
+            let entries: Vec<_> = std::fs::read_dir(target)
+                .map_err(|e| out_problem(format!("cannot read `{shown}`: {e}"), help))?
+                .filter_map(Result::ok)
+                .collect();
+            let ours = entries.iter().any(|e| e.file_name() == OUT_MARKER);
+            if !entries.is_empty() && !ours {
+                return Err(out_problem(
+                    format!("`--out {shown}` holds files that mtlc did not write"),
+                    "mtlc replaces its `--out` directory as a whole: choose a new or empty directory, or remove this one",
+                ));
+            }
+        }
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(|e| {
+            out_problem(
+                format!("cannot create `{}`: {e}", parent.display()),
+                "choose a writable `--out` directory",
+            )
+        })?;
+        let staging = fresh(&parent, &name, "tmp").map_err(|e| {
+            out_problem(
+                format!("cannot write beside `{shown}`: {e}"),
+                "choose a writable `--out` directory",
+            )
+        })?;
+        let dir = OutDir {
+            target: target.to_path_buf(),
+            staging,
+            committed: false,
+        };
+        std::fs::write(
+            dir.staging.join(OUT_MARKER),
+            "written by `mtlc --out`; the next run with this `--out` replaces the whole directory\n",
+        )
+        .map_err(|e| {
+            out_problem(
+                format!("cannot write beside `{shown}`: {e}"),
+                "choose a writable `--out` directory",
+            )
+        })?;
+        Ok(dir)
+    }
+
+    /// Where this run's files go until [`OutDir::commit`].
+    pub(super) fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Replaces the target by the staging directory: the target (if any) is renamed aside,
+    /// the staging directory renamed into place, then the old one removed.
+    pub(super) fn commit(mut self) -> Result<(), Diagnostic> {
+        let fail = |e: std::io::Error| {
+            out_problem(
+                format!(
+                    "cannot move the results into `{}`: {e}",
+                    self.target.display()
+                ),
+                "check that the `--out` directory and its parent are writable",
+            )
+        };
+        let old = if std::fs::symlink_metadata(&self.target).is_ok() {
+            let name = self
+                .target
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let parent = self
+                .staging
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default();
+            let old = aside(&parent, &name);
+            std::fs::rename(&self.target, &old).map_err(fail)?;
+            Some(old)
+        } else {
+            None
+        };
+        if let Err(e) = std::fs::rename(&self.staging, &self.target) {
+            if let Some(old) = &old {
+                let _ = std::fs::rename(old, &self.target);
+            }
+            return Err(fail(e));
+        }
+        self.committed = true;
+        if let Some(old) = old {
+            // A symbolic link moved aside is removed itself, not its destination.
+            if std::fs::symlink_metadata(&old).is_ok_and(|m| m.file_type().is_symlink()) {
+                let _ = std::fs::remove_file(&old);
+            } else {
+                let _ = std::fs::remove_dir_all(&old);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// A new directory `parent/.NAME.mtlc-KIND-PID-K` (the first K that does not exist yet).
+fn fresh(parent: &Path, name: &str, kind: &str) -> std::io::Result<PathBuf> {
+    let mut k = 0u32;
+    loop {
+        let p = parent.join(format!(".{name}.mtlc-{kind}-{}-{k}", std::process::id()));
+        match std::fs::create_dir(&p) {
+            Ok(()) => return Ok(p),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k < 10_000 => k += 1,
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// A path `parent/.NAME.mtlc-old-PID-K` that does not exist yet.
+fn aside(parent: &Path, name: &str) -> PathBuf {
+    let mut k = 0u32;
+    loop {
+        let p = parent.join(format!(".{name}.mtlc-old-{}-{k}", std::process::id()));
+        if std::fs::symlink_metadata(&p).is_err() {
+            return p;
+        }
+        k += 1;
+    }
+}
+
+/// Writes `files` (name, contents) into the fresh directory `dir`.
+pub(super) fn write_files(dir: &Path, files: &[(&str, String)]) -> Result<(), Diagnostic> {
     for (name, text) in files {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(|e| {
@@ -301,11 +445,19 @@ pub(super) fn write_out(dir: &Path, files: &[(&str, String)]) -> Result<Vec<Path
                 codes::E0675_WRITE_FAILED,
                 format!("cannot write `{}`: {e}", path.display()),
             )
-            .with_help("check that the directory exists and is writable")
+            .with_help("check that the disk is not full and the directory writable")
         })?;
-        written.push(path);
     }
-    Ok(written)
+    Ok(())
+}
+
+/// Replaces `dir` by a directory holding exactly `files` (name, contents) and the marker:
+/// every single-run `--out` goes through here ([`OutDir`]). Returns the paths written.
+pub(super) fn write_out(dir: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, Diagnostic> {
+    let staged = OutDir::begin(dir)?;
+    write_files(staged.path(), files)?;
+    staged.commit()?;
+    Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
 }
 
 /// Renders an `--out` problem and returns the usage-error status.

@@ -200,3 +200,94 @@ fn written_plans_round_trip_at_tiny_sampling_periods() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// `mtlc synth MISSION --out DIR` in-process: the exit status and standard error.
+fn synth_out(mission: &str, dir: &std::path::Path) -> (Exit, String) {
+    let d = dir.display().to_string();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = run(
+        [
+            "mtlc",
+            "--color",
+            "never",
+            "synth",
+            mission,
+            "--out",
+            d.as_str(),
+        ],
+        &mut out,
+        &mut err,
+    );
+    (code, String::from_utf8_lossy(&err).into_owned())
+}
+
+/// Issue 12, item 11: `--out DIR` is replaced as a whole (staged beside it, renamed into
+/// place), never written through a link, and a directory mtlc did not write is refused.
+#[test]
+fn out_directories_are_replaced_whole() {
+    let base = std::env::temp_dir().join(format!("mtlc-robust-out-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let mission = "tests/fixtures/robust/tiny_ts.mtl";
+    let dir = base.join("run");
+    // A folder with someone else's files is refused and left alone.
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let (code, err) = synth_out(mission, &dir);
+    assert_eq!(code, Exit::Usage, "{err}");
+    assert!(
+        err.contains("E0675") && err.contains("did not write"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    // A first run, then a file of that run's folder left over: the next run replaces it all.
+    let (code, err) = synth_out(mission, &dir);
+    assert_eq!(code, Exit::Valid, "{err}");
+    std::fs::write(dir.join("stale.csv"), "from an earlier run").unwrap();
+    let (code, err) = synth_out(mission, &dir);
+    assert_eq!(code, Exit::Valid, "{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, [".mtlc-out", "plan.csv"]);
+    let leftovers: Vec<_> = std::fs::read_dir(&base)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".mtlc-"))
+        .collect();
+    assert!(leftovers.is_empty(), "staging left behind: {leftovers:?}");
+    // A link at `--out` is replaced by a directory; what it pointed to is not touched.
+    #[cfg(unix)]
+    {
+        let target = base.join("elsewhere");
+        std::fs::create_dir_all(&target).unwrap();
+        std::fs::write(target.join(".mtlc-out"), "").unwrap();
+        std::fs::write(target.join("plan.csv"), "kept").unwrap();
+        let link = base.join("link");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let (code, err) = synth_out(mission, &link);
+        assert_eq!(code, Exit::Valid, "{err}");
+        assert!(
+            !std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert!(
+            std::fs::read_to_string(link.join("plan.csv"))
+                .unwrap()
+                .starts_with("time,")
+        );
+        assert_eq!(
+            std::fs::read_to_string(target.join("plan.csv")).unwrap(),
+            "kept"
+        );
+    }
+    std::fs::remove_dir_all(&base).unwrap();
+}
