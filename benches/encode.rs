@@ -70,6 +70,7 @@ fn run(n: usize, q: usize, tag: &str, opts: &EncodeOptions) {
         horizon: Some(n as u32),
         x0: &x0,
         history: &hist,
+        history_rho: &[],
         estimates: &est,
     };
     let reps = if n * q > 1000 { 5 } else { 50 };

@@ -13,8 +13,7 @@ use mtlc::analysis::analyse;
 use mtlc::ir::{ExplorerId, SignalRef, SpecId};
 use mtlc::milp::Model;
 use mtlc::milp::encode::{
-    DistanceEncoding, EncodeInput, EncodeOptions, Encoding, Norm, ObjectiveKind, PLAN_MARGIN,
-    encode,
+    DistanceEncoding, EncodeInput, EncodeOptions, Encoding, Norm, Objective, PLAN_MARGIN, encode,
 };
 use mtlc::semantics::atoms::{Samples, signals_of, truth};
 use mtlc::solve::{Outcome, Settings, Status, solve};
@@ -79,6 +78,7 @@ fn build(src: &str, spec_name: &str, n: u32, opts: &EncodeOptions) -> Result<Mod
         horizon: Some(n),
         x0: &x0,
         history: &history,
+        history_rho: &[],
         estimates: &estimates,
     };
     let enc = encode(&input, opts).map_err(|d| format!("encode: {d:?}"))?;
@@ -213,7 +213,7 @@ fn main() -> Result<(), String> {
         let mut variants = vec![(
             "1-norm / polyhedral 16",
             EncodeOptions {
-                objective: ObjectiveKind::InputNorm(Norm::L1),
+                objective: Some(Objective::effort(Norm::L1)),
                 distance: DistanceEncoding::Polyhedral(16),
                 encoding: Encoding::Standard,
                 margin: PLAN_MARGIN,
@@ -223,7 +223,7 @@ fn main() -> Result<(), String> {
             variants.push((
                 "2-norm / cone",
                 EncodeOptions {
-                    objective: ObjectiveKind::InputNorm(Norm::L2),
+                    objective: Some(Objective::effort(Norm::L2)),
                     distance: DistanceEncoding::Cone,
                     encoding: Encoding::Standard,
                     margin: PLAN_MARGIN,

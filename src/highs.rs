@@ -30,6 +30,9 @@ pub struct HighsOptions {
     pub threads: u32,
     /// Random seed of HiGHS's heuristics (default: 0).
     pub seed: u32,
+    /// Primal feasibility tolerance (default: none, HiGHS's own 1e-7). HiGHS's QP solver can
+    /// stop a few 1e-6 short of feasible on a well-posed QP and then reports a solve error.
+    pub primal_feasibility_tolerance: Option<f64>,
 }
 
 impl Default for HighsOptions {
@@ -39,6 +42,7 @@ impl Default for HighsOptions {
             mip_rel_gap: None,
             threads: 1,
             seed: 0,
+            primal_feasibility_tolerance: None,
         }
     }
 }
@@ -178,6 +182,9 @@ fn run(mut highs: hs::Model, opts: &HighsOptions, offset: f64) -> Result<HighsOu
     }
     if let Some(g) = opts.mip_rel_gap {
         set(&mut highs, "mip_rel_gap", g)?;
+    }
+    if let Some(t) = opts.primal_feasibility_tolerance {
+        set(&mut highs, "primal_feasibility_tolerance", t)?;
     }
     let start = Instant::now();
     let solved = highs

@@ -15,9 +15,8 @@ use super::{Exit, Renderer, Source, TraceFile, failure, front, select_spec};
 use crate::analysis::{self, Analysed};
 use crate::diag::Diagnostics;
 use crate::ir::SpecId;
-use crate::milp::encode::{
-    DistanceEncoding, EncodeOptions, Encoding, Norm, ObjectiveKind, PLAN_MARGIN,
-};
+use crate::ir::{self, Objective, Term};
+use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoding, Norm, PLAN_MARGIN};
 use crate::milp::{json, lp, mps, print};
 use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
 
@@ -76,10 +75,21 @@ pub struct ModelArgs {
     #[arg(short = 'N', long = "horizon",
           value_parser = clap::value_parser!(u32).range(1..=i64::from(crate::limits::MAX_HORIZON)))]
     pub horizon: Option<u32>,
-    /// Norm of the effort objective Σ‖u‖.
-    #[arg(long, value_enum, default_value = "1")]
-    pub norm: NormArg,
-    /// Distance atoms: `cone` or `polyhedral:K` (default: `polyhedral:16`, `cone` with `--norm 2`).
+    /// Minimise the effort Σ‖u‖ in this norm (short for `--objective "minimize effort(NORM)"`;
+    /// default: the mission's `objective`, else 1).
+    #[arg(long, value_enum, conflicts_with = "objective")]
+    pub norm: Option<NormArg>,
+    /// The objective, written as in an `objective` declaration without the keyword, e.g.
+    /// `"minimize 0.1 * quadratic(Q = diag [0, 0, 1, 1], R = diag [1, 1]) - robustness"`;
+    /// replaces the mission's.
+    #[arg(long)]
+    pub objective: Option<String>,
+    /// A robustness floor, written as in a `require` declaration, e.g. `"robustness >= 0.1"`;
+    /// replaces the mission's.
+    #[arg(long)]
+    pub require: Option<String>,
+    /// Distance atoms: `cone` or `polyhedral:K` (default: `polyhedral:16`, `cone` when the
+    /// objective has a 2-norm effort).
     #[arg(long)]
     pub distance: Option<DistanceArg>,
     /// Encoding of disjunctions.
@@ -88,30 +98,92 @@ pub struct ModelArgs {
 }
 
 impl ModelArgs {
-    /// The encoder options these arguments choose.
-    pub fn encode_options(&self) -> EncodeOptions {
-        let norm = match self.norm {
-            NormArg::One => Norm::L1,
-            NormArg::Two => Norm::L2,
-            NormArg::Inf => Norm::LInf,
+    /// The objective: `--norm`, else `--objective`/`--require` over the mission's declaration,
+    /// else the declaration, else Σ‖u‖₁. An error in an option is rendered against the option's
+    /// text.
+    pub fn objective(
+        &self,
+        mission: &ir::Mission,
+        r: &Renderer,
+        err: &mut dyn Write,
+    ) -> io::Result<Result<Objective, Exit>> {
+        let declared = mission.objective.clone();
+        let declared = match self.norm {
+            Some(n) => {
+                let norm = match n {
+                    NormArg::One => Norm::L1,
+                    NormArg::Two => Norm::L2,
+                    NormArg::Inf => Norm::LInf,
+                };
+                let floor = declared.and_then(|o| o.value.floor);
+                Some(ir::Spanned::new(
+                    Objective {
+                        floor,
+                        ..Objective::effort(norm)
+                    },
+                    crate::diag::Span::default(),
+                ))
+            }
+            None => declared,
         };
+        let obj_src = self
+            .objective
+            .as_deref()
+            .map(crate::lower::objective_source);
+        let req_src = self.require.as_deref().map(crate::lower::require_source);
+        match crate::lower::override_objective(
+            mission,
+            declared.as_ref(),
+            obj_src.as_deref(),
+            req_src.as_deref(),
+        ) {
+            Ok(o) => Ok(Ok(
+                o.map_or_else(|| Objective::effort(Norm::L1), |o| o.value)
+            )),
+            Err((from_objective, d)) => {
+                let (name, text) = if from_objective {
+                    ("--objective", obj_src.unwrap_or_default())
+                } else {
+                    ("--require", req_src.unwrap_or_default())
+                };
+                err.write_all(r.render(&d, name, &text).as_bytes())?;
+                Ok(Err(failure(&d)))
+            }
+        }
+    }
+
+    /// The encoder options these arguments choose for `mission` (see [`ModelArgs::objective`]).
+    pub fn encode_options(
+        &self,
+        mission: &ir::Mission,
+        r: &Renderer,
+        err: &mut dyn Write,
+    ) -> io::Result<Result<EncodeOptions, Exit>> {
+        let objective = match self.objective(mission, r, err)? {
+            Ok(o) => o,
+            Err(e) => return Ok(Err(e)),
+        };
+        let cones = objective
+            .terms
+            .iter()
+            .any(|t| matches!(t.term, Term::Effort { norm: Norm::L2, .. }));
         let distance = self.distance.map_or(
-            if norm == Norm::L2 {
+            if cones {
                 DistanceEncoding::Cone
             } else {
                 DistanceEncoding::Polyhedral(DEFAULT_FACETS)
             },
             |d| d.0,
         );
-        EncodeOptions {
-            objective: ObjectiveKind::InputNorm(norm),
+        Ok(Ok(EncodeOptions {
+            objective: Some(objective),
             distance,
             encoding: match self.encoding {
                 EncodingArg::Standard => Encoding::Standard,
                 EncodingArg::Compact => Encoding::Compact,
             },
             margin: PLAN_MARGIN,
-        }
+        }))
     }
 }
 
@@ -237,8 +309,12 @@ pub(super) fn run(
         Ok(l) => l,
         Err(e) => return Ok(e),
     };
+    let encode = match a.model.encode_options(&loaded.analysed.mission, r, err)? {
+        Ok(o) => o,
+        Err(e) => return Ok(e),
+    };
     let opts = SynthOptions {
-        encode: a.model.encode_options(),
+        encode,
         horizon: a.model.horizon,
         ..SynthOptions::default()
     };

@@ -209,10 +209,14 @@ pub(super) fn run(
             return Ok(e);
         }
     };
+    let encode = match a.model.encode_options(&loaded.analysed.mission, r, err)? {
+        Ok(o) => o,
+        Err(e) => return Ok(e),
+    };
     let opts = SynthOptions {
         encode: EncodeOptions {
             margin: a.margin,
-            ..a.model.encode_options()
+            ..encode
         },
         solver: match a.solver {
             SolverArg::Bnb => SolverKind::Bnb,

@@ -162,7 +162,15 @@ pub const NAMES: &[Code] = &[
     E0223_CONSTANT_COMPARISON,
     W0224_INEXACT_SECONDS,
     E0225_FORMULA_TOO_LARGE,
+    E0240_NOT_CONVEX,
+    E0241_TWO_VIEWS,
 ];
+
+/// An objective that is not convex: a maximised effort or quadratic cost, a minimised
+/// robustness, a negative weight, or Q/R not symmetric positive semidefinite.
+pub const E0240_NOT_CONVEX: Code = Code::new("E0240", "objective not convex");
+/// An objective and its floor that speak of both the weak and the strong robustness.
+pub const E0241_TWO_VIEWS: Code = Code::new("E0241", "two robustness views in one objective");
 
 // ---- E03xx: analyses (owned by `analysis`) ----
 

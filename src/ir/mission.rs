@@ -253,6 +253,9 @@ pub struct Mission {
     /// Relay output components (ascending) that the `service` distance ‖y₀ − ŷᵢ‖ compares, from
     /// `service over [..];`; `None` means all of them.
     pub service_axes: Option<Spanned<Vec<usize>>>,
+    /// The declared objective (`objective ..;` and `require ..;`); `None`: the planners' default,
+    /// Σ‖u‖₁.
+    pub objective: Option<Spanned<super::Objective>>,
 }
 
 impl Mission {

@@ -10,9 +10,11 @@
 pub mod formula;
 pub mod ids;
 pub mod mission;
+pub mod objective;
 pub mod print;
 pub mod walk;
 
 pub use formula::*;
 pub use ids::*;
 pub use mission::*;
+pub use objective::{Floor, Norm, Objective, Term, View, Weighted};

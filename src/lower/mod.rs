@@ -16,6 +16,7 @@ mod decls;
 mod eval;
 mod formula;
 mod names;
+mod objective;
 mod suggest;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -25,6 +26,7 @@ use crate::ir;
 use crate::syntax::ast;
 
 pub use formula::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE};
+pub use objective::{objective_source, override_objective, require_source};
 pub use suggest::did_you_mean;
 
 /// A lowered mission and the warnings found on the way.
@@ -99,6 +101,25 @@ struct Ctx {
 }
 
 impl Ctx {
+    /// An empty context.
+    fn new() -> Self {
+        Ctx {
+            names: BTreeMap::new(),
+            consts: BTreeMap::new(),
+            params: BTreeMap::new(),
+            models: BTreeMap::new(),
+            explorers: BTreeMap::new(),
+            signals: BTreeMap::new(),
+            regions: BTreeMap::new(),
+            lets: BTreeMap::new(),
+            failed: BTreeSet::new(),
+            relay_declared: false,
+            measures: ir::walk::Table::new(),
+            mission: ir::Mission::default(),
+            diags: Diagnostics::new(),
+        }
+    }
+
     /// Records an error, unless it is [`already_reported`].
     fn error(&mut self, d: Diagnostic) {
         if !d.message.is_empty() {
@@ -116,26 +137,13 @@ fn already_reported() -> Diagnostic {
 /// Lowers a parsed mission to the IR; on failure returns every diagnostic found (errors and
 /// warnings, in the order they were found).
 pub fn lower(ast: &ast::Mission) -> Result<Lowered, Diagnostics> {
-    let mut cx = Ctx {
-        names: BTreeMap::new(),
-        consts: BTreeMap::new(),
-        params: BTreeMap::new(),
-        models: BTreeMap::new(),
-        explorers: BTreeMap::new(),
-        signals: BTreeMap::new(),
-        regions: BTreeMap::new(),
-        lets: BTreeMap::new(),
-        failed: BTreeSet::new(),
-        relay_declared: false,
-        measures: ir::walk::Table::new(),
-        mission: ir::Mission::default(),
-        diags: Diagnostics::new(),
-    };
+    let mut cx = Ctx::new();
     names::register(&mut cx, ast);
     decls::constants(&mut cx, ast);
     decls::structure(&mut cx, ast);
     decls::explorers(&mut cx, ast);
     formula::specs(&mut cx, ast);
+    objective::objectives(&mut cx, ast);
     let mut all = cx.diags.into_vec();
     all.sort_by_key(|d| d.labels.first().map_or(usize::MAX, |l| l.span.start));
     let mut diags = Diagnostics::new();

@@ -23,7 +23,11 @@ pub(super) fn register(cx: &mut Ctx, ast: &ast::Mission) {
             Decl::Region { name, .. } => add(cx, name, Kind::Region),
             Decl::Let { name, .. } => add(cx, name, Kind::Let),
             Decl::Spec { name, .. } => add(cx, name, Kind::Spec),
-            Decl::Param { .. } | Decl::Goal { .. } | Decl::ServiceAxes { .. } => {}
+            Decl::Param { .. }
+            | Decl::Goal { .. }
+            | Decl::ServiceAxes { .. }
+            | Decl::Objective(_)
+            | Decl::Require(_) => {}
         }
     }
 }

@@ -402,6 +402,90 @@ pub enum Decl {
         /// The whole declaration.
         span: Span,
     },
+    /// `objective minimize ..;`
+    Objective(Objective),
+    /// `require robustness >= ..;`
+    Require(Require),
+}
+
+/// The norm named in `effort(NORM, ..)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormName {
+    /// `1`
+    One,
+    /// `2`
+    Two,
+    /// `inf`
+    Inf,
+}
+
+/// A weight matrix of `quadratic(..)`: a matrix literal or `diag [..]`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WeightMatrix {
+    /// `[a, b; c, d]`
+    Full(Matrix),
+    /// `diag [a, b]`
+    Diag(Vector),
+}
+
+/// The kind of an objective term.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObjectiveTermKind {
+    /// `effort`, `effort(NORM)` or `effort(NORM, weights [..])`.
+    Effort {
+        /// The norm, default 1.
+        norm: Option<NormName>,
+        /// Per-input weights, default all 1.
+        weights: Option<Vector>,
+    },
+    /// `quadratic(Q = .., R = ..)`.
+    Quadratic {
+        /// State weights.
+        q: WeightMatrix,
+        /// Input weights.
+        r: WeightMatrix,
+    },
+    /// `robustness`, `weak robustness` or `strong robustness`.
+    Robustness {
+        /// `Some(true)` for `strong`, `Some(false)` for `weak`, `None` when not written.
+        strong: Option<bool>,
+    },
+}
+
+/// One signed, optionally scaled term of an objective.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectiveTerm {
+    /// Whether the term is subtracted.
+    pub negated: bool,
+    /// The coefficient, if written (`0.1 * ..`).
+    pub coefficient: Option<Expr>,
+    /// The term.
+    pub kind: ObjectiveTermKind,
+    /// The term's text.
+    pub span: Span,
+}
+
+/// An objective: `objective (minimize | maximize) term (± term)*;` (the body is also what
+/// `--objective` takes).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Objective {
+    /// `maximize` rather than `minimize`.
+    pub maximize: bool,
+    /// The terms.
+    pub terms: Vec<ObjectiveTerm>,
+    /// The whole declaration.
+    pub span: Span,
+}
+
+/// A robustness floor: `require [strong|weak] robustness >= expr;`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Require {
+    /// As in [`ObjectiveTermKind::Robustness`].
+    pub strong: Option<bool>,
+    /// ρ_min.
+    pub min: Expr,
+    /// The whole declaration.
+    pub span: Span,
 }
 
 /// A parsed mission file: its declarations in source order.

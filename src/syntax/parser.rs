@@ -159,6 +159,38 @@ fn decl(p: Pair<'_, Rule>) -> Res<Decl> {
                 }
             }
         }
+        Rule::objective_decl => {
+            let mut maximize = false;
+            let mut terms = None;
+            for q in it {
+                match q.as_rule() {
+                    Rule::sense => maximize = q.as_str().starts_with("max"),
+                    Rule::objective_sum => terms = Some(objective_terms(q)?),
+                    _ => {}
+                }
+            }
+            Decl::Objective(Objective {
+                maximize,
+                terms: terms.ok_or_else(|| bug(sp, "objective terms"))?,
+                span: sp,
+            })
+        }
+        Rule::require_decl => {
+            let mut strong = None;
+            let mut min = None;
+            for q in it {
+                match q.as_rule() {
+                    Rule::view => strong = Some(q.as_str() == "strong"),
+                    Rule::expr => min = Some(expr(q)?),
+                    _ => {}
+                }
+            }
+            Decl::Require(Require {
+                strong,
+                min: min.ok_or_else(|| bug(sp, "floor"))?,
+                span: sp,
+            })
+        }
         Rule::relay_decl | Rule::model_decl | Rule::explorer_decl => {
             let kind = match rule {
                 Rule::relay_decl => BlockKind::Relay,
@@ -236,6 +268,85 @@ fn item(p: Pair<'_, Rule>) -> Res<Item> {
             }
         }
         _ => return Err(bug(sp, "block item")),
+    })
+}
+
+/// The signed terms of an `objective_sum`.
+fn objective_terms(p: Pair<'_, Rule>) -> Res<Vec<ObjectiveTerm>> {
+    let mut out = Vec::new();
+    let mut negated = false;
+    for q in inner(p) {
+        match q.as_rule() {
+            Rule::term_sign => negated = q.as_str() == "-",
+            _ => {
+                out.push(objective_term(q, negated)?);
+                negated = false;
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn objective_term(p: Pair<'_, Rule>, negated: bool) -> Res<ObjectiveTerm> {
+    let sp = span(&p);
+    let mut coefficient = None;
+    let mut kind = None;
+    for q in inner(p) {
+        let qsp = span(&q);
+        match q.as_rule() {
+            Rule::coefficient => coefficient = Some(expr(q)?),
+            Rule::mul => {}
+            Rule::effort_term => {
+                let mut norm = None;
+                let mut weights = None;
+                for a in inner(q) {
+                    match a.as_rule() {
+                        Rule::norm_name => {
+                            norm = Some(match a.as_str() {
+                                "1" => NormName::One,
+                                "2" => NormName::Two,
+                                _ => NormName::Inf,
+                            });
+                        }
+                        Rule::vector => weights = Some(vector(a)?),
+                        _ => {}
+                    }
+                }
+                kind = Some(ObjectiveTermKind::Effort { norm, weights });
+            }
+            Rule::quadratic_term => {
+                let mut mats = Vec::new();
+                for a in inner(q) {
+                    if a.as_rule() == Rule::weight_matrix {
+                        let m = inner(a)
+                            .find(|x| matches!(x.as_rule(), Rule::matrix | Rule::vector))
+                            .ok_or_else(|| bug(qsp, "weight matrix"))?;
+                        mats.push(if m.as_rule() == Rule::matrix {
+                            WeightMatrix::Full(matrix(m)?)
+                        } else {
+                            WeightMatrix::Diag(vector(m)?)
+                        });
+                    }
+                }
+                let mut mats = mats.into_iter();
+                let q = mats.next().ok_or_else(|| bug(qsp, "Q"))?;
+                let r = mats.next().ok_or_else(|| bug(qsp, "R"))?;
+                kind = Some(ObjectiveTermKind::Quadratic { q, r });
+            }
+            Rule::robustness_term => {
+                let strong = inner(q)
+                    .find(|a| a.as_rule() == Rule::view)
+                    .map(|a| a.as_str() == "strong");
+                kind = Some(ObjectiveTermKind::Robustness { strong });
+            }
+            _ => return Err(bug(qsp, "objective term")),
+        }
+    }
+    Ok(ObjectiveTerm {
+        negated,
+        coefficient,
+        kind: kind.ok_or_else(|| bug(sp, "objective term"))?,
+        span: sp,
     })
 }
 
@@ -322,7 +433,7 @@ fn expr(p: Pair<'_, Rule>) -> Res<Expr> {
             }
             Ok(acc)
         }
-        Rule::primary => {
+        Rule::primary | Rule::coefficient => {
             let q = next(&mut inner(p), sp, "primary")?;
             match q.as_rule() {
                 Rule::number => {

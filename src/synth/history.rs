@@ -2,7 +2,8 @@
 //!
 //! Consumes: a mission and a trace (the simulator's [`sim::Trace`], or [`Samples`] from a CSV).
 //! Produces: the encoder's history `history[atom][j]` for j = 0..=ℓ through
-//! [`semantics::atoms::truth`](crate::semantics::atoms::truth), and a [`sim::Trace`] of a plan
+//! [`semantics::atoms::truth`](crate::semantics::atoms::truth) (and the atoms' robustness
+//! `history_rho[atom][j]`), and a [`sim::Trace`] of a plan
 //! (relay outputs and inputs, explorers' predicted estimates) in the trace format, so the same
 //! checker reads plans, simulations and user traces.
 
@@ -63,6 +64,27 @@ pub fn history_truth(mission: &Mission, samples: &Samples) -> Result<Vec<Vec<boo
         out.push(atoms::truth(&atom.kind, &mission.regions, samples)?);
     }
     Ok(out)
+}
+
+/// `history_rho[atom][j]`: the robustness of every atom at every sample of `samples`.
+pub fn history_robustness(
+    mission: &Mission,
+    samples: &Samples,
+) -> Result<Vec<Vec<f64>>, Diagnostics> {
+    let mut out = Vec::with_capacity(mission.formulas.atoms().len());
+    for atom in mission.formulas.atoms() {
+        out.push(atoms::robustness(&atom.kind, &mission.regions, samples)?);
+    }
+    Ok(out)
+}
+
+/// [`history_robustness`] of the simulator's trace so far.
+pub fn history_robustness_of_trace(
+    mission: &Mission,
+    trace: &sim::Trace,
+) -> Result<Vec<Vec<f64>>, Diagnostics> {
+    let samples = samples_of(mission, trace)?;
+    history_robustness(mission, &samples)
 }
 
 /// [`history_truth`] of the simulator's trace so far.

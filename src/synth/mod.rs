@@ -29,7 +29,10 @@ use crate::milp::encode::{self, EncodeInput, EncodeOptions, EncodeStats, Encoded
 use crate::semantics::{SpecReport, check::check_samples};
 use crate::sim;
 
-pub use history::{history_of_trace, history_truth, plan_trace, samples_of};
+pub use history::{
+    history_of_trace, history_robustness, history_robustness_of_trace, history_truth, plan_trace,
+    samples_of,
+};
 pub use html::report_html;
 pub use planner::MissionPlanner;
 pub use report::{ExplorerVerdict, SimulationReport};
@@ -298,6 +301,8 @@ pub struct EncodeAt {
     pub x0: DVector<f64>,
     /// Atom truth values over rows 0..=ℓ.
     pub history: Vec<Vec<bool>>,
+    /// Atom robustness over rows 0..=ℓ.
+    pub history_rho: Vec<Vec<f64>>,
     /// Predicted estimates ŷᵢ^{ℓ+q}, q = 0..=N.
     pub estimates: Vec<Vec<DVector<f64>>>,
 }
@@ -318,10 +323,12 @@ pub fn initial_state(analysed: &Analysed, n: usize) -> Result<EncodeAt, Diagnost
     let first: Vec<DVector<f64>> = estimates.iter().map(|e| e[0].clone()).collect();
     let trace = plan_trace(m, 0.0, &[y0], &[], &[first])?;
     let history = history_of_trace(m, &trace)?;
+    let history_rho = history_robustness_of_trace(m, &trace)?;
     Ok(EncodeAt {
         step: 0,
         x0: relay.x0.clone(),
         history,
+        history_rho,
         estimates,
     })
 }
@@ -344,6 +351,7 @@ pub fn encode_at(
         horizon: Some(u32::try_from(n).unwrap_or(u32::MAX)),
         x0: &at.x0,
         history: &at.history,
+        history_rho: &at.history_rho,
         estimates: &at.estimates,
     };
     encode::encode(&input, opts)
@@ -549,6 +557,7 @@ pub fn situation_at(
         .into());
     }
     let history = history_truth(m, &samples.prefix(step + 1))?;
+    let history_rho = history_robustness(m, &samples.prefix(step + 1))?;
     let relay = m.relay.as_ref().ok_or_else(|| {
         Diagnostics::from(
             Diagnostic::error(codes::E0401_NO_RELAY, "the mission declares no relay agent")
@@ -594,6 +603,7 @@ pub fn situation_at(
         step,
         x0,
         history,
+        history_rho,
         estimates,
     })
 }

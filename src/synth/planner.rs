@@ -160,10 +160,13 @@ impl sim::Planner for MissionPlanner<'_> {
         let mission = &self.analysed.mission;
         let history =
             history_of_trace(mission, req.trace).map_err(|d| encode_failure(mission, &d))?;
+        let history_rho = super::history_robustness_of_trace(mission, req.trace)
+            .map_err(|d| encode_failure(mission, &d))?;
         let at = EncodeAt {
             step: req.step,
             x0: req.relay_state.clone(),
             history,
+            history_rho,
             estimates: req.predicted.to_vec(),
         };
         let enc = encode_at(

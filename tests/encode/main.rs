@@ -11,7 +11,7 @@ use mtlc::ir::{
     SignalRef, SpecId,
 };
 use mtlc::milp::encode::{
-    DistanceEncoding, EncodeInput, EncodeOptions, Encoded, Encoding, Lit, Norm, ObjectiveKind,
+    DistanceEncoding, EncodeInput, EncodeOptions, Encoded, Encoding, Lit, Norm, Objective, View,
     check_point, encode,
 };
 use mtlc::milp::{Model, Role, Sense, VarKind};
@@ -206,6 +206,7 @@ impl Case {
     ) -> Result<Encoded, mtlc::diag::Diagnostics> {
         let xs = simulate(&self.ad, &self.bd, pre);
         let history = self.history(&xs);
+        let history_rho = self.history_rho(&xs);
         let x0 = xs[pre.len()].clone();
         let est: Vec<Vec<DVector<f64>>> = Vec::new();
         encode(
@@ -218,10 +219,35 @@ impl Case {
                 horizon: Some(n),
                 x0: &x0,
                 history: &history,
+                history_rho: &history_rho,
                 estimates: &est,
             },
             opts,
         )
+    }
+
+    /// The atoms' robustness on the relay outputs of `xs`, by the checker's semantics.
+    fn history_rho(&self, xs: &[DVector<f64>]) -> Vec<Vec<f64>> {
+        let Some(relay) = self.m.relay.as_ref() else {
+            return vec![vec![0.0; xs.len()]; self.m.formulas.atoms().len()];
+        };
+        let c = &relay.model.c;
+        let mut s = mtlc::semantics::Samples::new(xs.len());
+        for k in 0..c.nrows() {
+            let col = xs.iter().map(|x| (c * x)[k]).collect();
+            s.insert(SignalRef::Relay(k), col)
+                .expect("one value per sample");
+        }
+        self.m
+            .formulas
+            .atoms()
+            .iter()
+            .map(|a| {
+                // Atoms over other signals cannot be planned; the encoder reports them (E0403).
+                mtlc::semantics::atoms::robustness(&a.kind, &self.m.regions, &s)
+                    .unwrap_or_else(|_| vec![0.0; xs.len()])
+            })
+            .collect()
     }
 
     fn history(&self, xs: &[DVector<f64>]) -> Vec<Vec<bool>> {
@@ -267,7 +293,7 @@ fn check_iff(case: &Case, pre: &[f64], n: u32, encoding: Encoding) -> (usize, us
         pre,
         n,
         &EncodeOptions {
-            objective: ObjectiveKind::Feasibility,
+            objective: Some(Objective::feasibility()),
             encoding,
             ..EncodeOptions::default()
         },
@@ -653,6 +679,7 @@ fn paper_input<'a>(
         horizon: Some(n),
         x0,
         history: hist,
+        history_rho: &[],
         estimates: est,
     }
 }
@@ -705,7 +732,7 @@ fn paper_spec_encodes_with_cones_and_polyhedra() {
         let e = encode(
             &input,
             &EncodeOptions {
-                objective: ObjectiveKind::InputNorm(norm),
+                objective: Some(Objective::effort(norm)),
                 ..EncodeOptions::default()
             },
         )
@@ -744,6 +771,7 @@ fn polyhedral_ball_is_inside_the_ball() {
         horizon: Some(2),
         x0: &x0,
         history: &hist,
+        history_rho: &[],
         estimates: &est,
     };
     let enc = encode(
@@ -795,52 +823,101 @@ fn polyhedral_ball_is_inside_the_ball() {
     assert!(inside > 100, "the approximation is not empty: {inside}");
 }
 
+/// The checker's robustness pair of spec 0 on the relay outputs of `xs`.
+fn checker_robustness(case: &Case, xs: &[DVector<f64>]) -> mtlc::semantics::Robustness {
+    let c = &case.m.relay.as_ref().expect("a relay").model.c;
+    let mut s = mtlc::semantics::Samples::new(xs.len());
+    for k in 0..c.nrows() {
+        let col = xs.iter().map(|x| (c * x)[k]).collect();
+        s.insert(SignalRef::Relay(k), col)
+            .expect("one value per sample");
+    }
+    mtlc::semantics::Evaluator::new(&case.m.formulas, &case.m.regions, &s)
+        .robustness(case.m.specs[0].root)
+        .expect("relay atoms only")
+}
+
+/// For every input sequence, spec case, history prefix and view: with the inputs fixed, the
+/// robustness model admits r = ρ (the checker's robustness of the whole trace, in that view)
+/// and no r above it — maximising r gives ρ exactly — and it is infeasible iff ρ < 0 (the floor).
 #[test]
-fn robustness_margin_is_bounded_and_widens_big_m() {
-    let (mut m, ad, bd) = mission_1d();
-    let mut b = Build { m: &mut m };
-    let p = lin(&mut b, 1.0, Cmp::Ge, 0.4);
-    let f = b.ev(Interval::bounded(1, 3), p);
-    b.spec("s", f);
-    let case = Case { m, ad, bd };
-    let o = EncodeOptions {
-        objective: ObjectiveKind::Robustness,
-        ..EncodeOptions::default()
-    };
-    let enc = case.encode(&[], 3, &o).expect("encodes");
-    let r = enc.robustness.expect("r");
-    assert_eq!(enc.model.objective.linear.terms(), &[(r, -1.0)]);
-    let rmax = enc.model.var(r).hi;
-    assert!(rmax.is_finite() && rmax > 0.0);
-    // inputs (1, 1, 1): y = 0.5, 2, 4.5; choose the last index: margin 4.1
-    let xs = simulate(&case.ad, &case.bd, &[1.0, 1.0, 1.0]);
-    let mut x = vec![0.0; enc.model.vars.len()];
-    for q in 0..3 {
-        x[enc.u[q][0].index()] = 1.0;
-        for k in 0..2 {
-            x[enc.x[q][k].index()] = xs[q + 1][k];
+fn robustness_is_encoded_exactly() {
+    let mut counts = [0usize; 3];
+    for (i, case) in spec_cases().iter().enumerate() {
+        for pre in [vec![], vec![1.0, 0.0], vec![-1.0]] {
+            for view in [View::Weak, View::Strong] {
+                let n = 3u32;
+                let opts = EncodeOptions {
+                    objective: Some(Objective::max_robustness(view)),
+                    ..EncodeOptions::default()
+                };
+                let enc = match case.encode(&pre, n, &opts) {
+                    Ok(e) => e,
+                    Err(d) => {
+                        let d: Vec<_> = d.into_iter().collect();
+                        assert_eq!(d[0].code, codes::E0405_VIOLATED, "{d:?}");
+                        for us in all_inputs(n as usize) {
+                            let xs = simulate(&case.ad, &case.bd, &[&pre[..], &us].concat());
+                            let rho = checker_robustness(case, &xs);
+                            let rho = if view == View::Weak {
+                                rho.weak
+                            } else {
+                                rho.strong
+                            };
+                            assert!(rho < 0.0, "E0405 but {us:?} has robustness {rho}");
+                        }
+                        counts[2] += 1;
+                        continue;
+                    }
+                };
+                let r = enc.robustness.expect("a robustness variable");
+                let rmax = enc.model.var(r).hi;
+                for us in all_inputs(n as usize) {
+                    let full = [&pre[..], &us].concat();
+                    let xs = simulate(&case.ad, &case.bd, &full);
+                    let rho = checker_robustness(case, &xs);
+                    let rho = if view == View::Weak {
+                        rho.weak
+                    } else {
+                        rho.strong
+                    };
+                    let mut fixed = Vec::new();
+                    for (q, u) in enc.u.iter().enumerate() {
+                        fixed.push((u[0].index(), us[q]));
+                    }
+                    for q in 0..n as usize {
+                        let xq = &xs[pre.len() + q + 1];
+                        for (k, v) in enc.x[q].iter().enumerate() {
+                            fixed.push((v.index(), xq[k]));
+                        }
+                        fixed.push((enc.y[q][0].index(), xq[0]));
+                    }
+                    let with_r = |v: f64| {
+                        let mut f = fixed.clone();
+                        f.push((r.index(), v));
+                        feasible_with(&enc.model, &f)
+                    };
+                    let what =
+                        format!("case {i}, {view:?}, inputs {us:?} after {pre:?}: ρ = {rho}");
+                    if rho < 0.0 {
+                        assert!(!with_r(0.0), "{what}: feasible");
+                        counts[1] += 1;
+                        continue;
+                    }
+                    let best = rho.min(rmax);
+                    assert!(with_r(best), "{what}: r = {best} infeasible (r̄ = {rmax})");
+                    if best < rmax {
+                        assert!(!with_r(best + 1e-3), "{what}: r above ρ feasible");
+                    }
+                    counts[0] += 1;
+                }
+            }
         }
-        x[enc.y[q][0].index()] = xs[q + 1][0];
     }
-    let lits: Vec<_> = (0..enc.model.vars.len())
-        .filter(|i| enc.model.vars[*i].kind == VarKind::Binary)
-        .collect();
-    for i in &lits {
-        x[*i] = f64::from(enc.model.vars[*i].name.ends_with("t3"));
-    }
-    for (i, v) in enc.model.vars.iter().enumerate() {
-        if v.kind == VarKind::Continuous && v.name.starts_with("z_n") {
-            x[i] = 1.0;
-        }
-    }
-    x[r.index()] = 4.1f64.min(rmax);
     assert!(
-        check_point(&enc.model, &x, TOL).is_empty(),
-        "{:?}",
-        check_point(&enc.model, &x, TOL)
+        counts[0] > 100 && counts[1] > 100,
+        "both outcomes exercised: {counts:?}"
     );
-    x[r.index()] = 4.2f64.min(rmax) + 1e-3;
-    assert!(!check_point(&enc.model, &x, TOL).is_empty());
 }
 
 /// A 2-D relay and one explorer whose estimate rests at (1.0, 0.5); specs over their distance.
@@ -895,10 +972,11 @@ fn distance_atoms_against_reference() {
             horizon: Some(3),
             x0: &x0,
             history: &hist,
+            history_rho: &[],
             estimates: &est,
         };
         let opts = EncodeOptions {
-            objective: ObjectiveKind::Feasibility,
+            objective: Some(Objective::feasibility()),
             distance,
             ..EncodeOptions::default()
         };
@@ -957,7 +1035,16 @@ fn quadratic_objective_is_diagonal_and_checked() {
     b.spec("s", g);
     let case = Case { m, ad, bd };
     let quad = |q: Vec<f64>, r: Vec<f64>| EncodeOptions {
-        objective: ObjectiveKind::Quadratic { q, r },
+        objective: Some(Objective {
+            terms: vec![mtlc::ir::Weighted {
+                weight: 1.0,
+                term: mtlc::ir::Term::Quadratic {
+                    q: DMatrix::from_diagonal(&DVector::from_vec(q)),
+                    r: DMatrix::from_diagonal(&DVector::from_vec(r)),
+                },
+            }],
+            floor: None,
+        }),
         ..EncodeOptions::default()
     };
     let enc = case

@@ -5,6 +5,14 @@
 //! to its operands. A *required* literal (reached from the root through conjunctions and `G`
 //! windows only) is enforced directly — its rows carry no big-M and no variable stands for it —
 //! and folds to `Const(true)`.
+//!
+//! With robustness in the objective or a floor, the same skeleton encodes "φ holds at j with
+//! margin r" for one variable r ∈ [ρ_min, r̄]: every predicate row gets `+ scale·r`, known atoms
+//! (history, estimates) become rows `r ≤ ρ`, literals beyond the trace are those of the view
+//! (ρ_W: +∞, true; ρ_S: −∞, false), and a half-space is dropped only when its least margin on
+//! the output box is at least r̄. In negation normal form robustness is a max/min of atom
+//! margins, so a plan has robustness ≥ r iff this skeleton is satisfiable with r: maximising r
+//! gives the robustness exactly (up to r̄, the largest margin any atom can have).
 
 use std::collections::BTreeSet;
 
@@ -12,7 +20,7 @@ use super::bigm::{self, linear_range};
 use super::nnf::{NKind, Nnf};
 use super::predicate::{self, Half, Pred};
 use super::{
-    EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, Memo, ObjectiveKind, Setup,
+    EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, Memo, Objective, Setup, View,
     bug, lit_var, node_var, time,
 };
 use crate::diag::{Diagnostic, codes};
@@ -25,6 +33,8 @@ use crate::milp::{
 pub(crate) struct Enc<'a> {
     pub(crate) input: EncodeInput<'a>,
     pub(crate) opts: EncodeOptions,
+    /// The objective, resolved against the mission.
+    pub(crate) objective: Objective,
     pub(crate) setup: Setup<'a>,
     nnf: Nnf,
     root: usize,
@@ -42,11 +52,16 @@ pub(crate) struct Enc<'a> {
     tight_atoms: BTreeSet<usize>,
     memo: Memo,
     stats: EncodeStats,
-    /// The robustness variable, its big-M rows and cones to widen, and its upper bound.
-    pub(crate) rob: Option<VarId>,
-    rob_rows: Vec<(usize, VarId)>,
-    rob_cones: Vec<(usize, VarId)>,
-    rob_max: f64,
+    /// The robustness variable and its range, in robustness mode.
+    pub(crate) rob: Option<Rob>,
+}
+
+/// The robustness variable r ∈ [floor, hi].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rob {
+    pub(crate) var: VarId,
+    floor: f64,
+    hi: f64,
 }
 
 fn origin(role: Role, node: FormulaId, j: usize) -> RowOrigin {
@@ -61,9 +76,12 @@ impl<'a> Enc<'a> {
     pub(crate) fn new(
         input: &EncodeInput<'a>,
         opts: &EncodeOptions,
+        objective: Objective,
         setup: Setup<'a>,
     ) -> Result<Self, Diagnostic> {
-        let mut nnf = Nnf::default();
+        let view = objective.robustness_view();
+        let floor = objective.floor.map_or(0.0, |f| f.min);
+        let mut nnf = Nnf::new(view != Some(View::Strong));
         let root = nnf.build(&input.mission.formulas, setup.spec.root, false)?;
         let work = nnf.work(setup.ell + setup.n);
         let max = crate::limits::MAX_ENCODING_WORK;
@@ -94,6 +112,7 @@ impl<'a> Enc<'a> {
         let mut enc = Enc {
             input: *input,
             opts: opts.clone(),
+            objective,
             h: setup.ell + setup.n,
             setup,
             nnf,
@@ -108,21 +127,87 @@ impl<'a> Enc<'a> {
             memo: Memo::default(),
             stats: EncodeStats::default(),
             rob: None,
-            rob_rows: Vec::new(),
-            rob_cones: Vec::new(),
-            rob_max: 0.0,
         };
         enc.intersect_required_regions();
         enc.add_dynamics();
-        if opts.objective == ObjectiveKind::Robustness {
-            enc.rob = Some(enc.model.add_var_from(
+        if view.is_some() {
+            let hi = enc.robustness_bound()?.max(floor);
+            let var = enc.model.add_var_from(
                 "r",
                 VarKind::Continuous,
-                (0.0, f64::INFINITY),
+                (floor, hi),
                 VarOrigin::at(Stands::Robustness, None),
-            ));
+            );
+            enc.rob = Some(Rob { var, floor, hi });
         }
         Ok(enc)
+    }
+    /// r̄: the largest robustness any atom (either polarity) can have at any index of the trace
+    /// — the history's values, known atoms, and the largest margin over the reachable output
+    /// boxes. The spec's robustness is one atom's at one index (or ±∞), so r ≤ r̄ loses no
+    /// finite robustness. E0404 when an output box is unbounded.
+    fn robustness_bound(&self) -> Result<f64, Diagnostic> {
+        let m = self.input.mission;
+        let mut best = f64::NEG_INFINITY;
+        for (a, atom) in m.formulas.atoms().iter().enumerate() {
+            for j in 0..=self.h {
+                for neg in [false, true] {
+                    let sign = if neg { -1.0 } else { 1.0 };
+                    let v = if j < self.setup.first {
+                        self.input
+                            .history_rho
+                            .get(a)
+                            .and_then(|h| h.get(j))
+                            .map(|v| sign * v)
+                            .ok_or_else(|| bug(format!("no history robustness for atom {a}")))?
+                    } else {
+                        let q = j - self.setup.ell;
+                        let pred = predicate::classify(
+                            m,
+                            atom,
+                            neg,
+                            self.input.estimates,
+                            q,
+                            self.opts.distance,
+                        )?;
+                        let boxy = &self.reach[j - self.setup.first];
+                        let most = |h: &Half| {
+                            let r = linear_range(&h.terms, boxy);
+                            if h.scale > 0.0 {
+                                (h.rhs - r.lo) / h.scale
+                            } else {
+                                f64::NEG_INFINITY
+                            }
+                        };
+                        match pred {
+                            Pred::Known { rho, .. } => rho,
+                            Pred::Conj(hs) => hs.iter().map(most).fold(f64::INFINITY, f64::min),
+                            Pred::Disj(hs) => hs.iter().map(most).fold(f64::NEG_INFINITY, f64::max),
+                            Pred::Ball { center, radius } => {
+                                radius - bigm::distance_range(&center, boxy).lo
+                            }
+                        }
+                    };
+                    if v.is_finite() {
+                        best = best.max(v);
+                    } else if v == f64::INFINITY && j >= self.setup.first {
+                        return Err(Diagnostic::error(
+                            codes::E0404_UNBOUNDED,
+                            format!(
+                                "the relay's reachable output at step {j} is unbounded, so the \
+                                 robustness has no bound"
+                            ),
+                        )
+                        .with_label(atom.span, "its margin is unbounded")
+                        .with_help(
+                            "give input bounds (and state bounds) for the relay so its outputs \
+                             stay bounded",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(if best.is_finite() { best } else { 0.0 })
     }
 
     /// Encodes the root, the objective and the statistics.
@@ -130,9 +215,6 @@ impl<'a> Enc<'a> {
         let root = self.lit(self.root, 0, true)?;
         if root == Lit::Const(false) {
             return Err(self.violated());
-        }
-        if let Some(r) = self.rob {
-            self.widen_for_robustness(r);
         }
         self.add_objective()?;
         let m = &self.model;
@@ -147,7 +229,7 @@ impl<'a> Enc<'a> {
             x: std::mem::take(&mut self.x),
             y: std::mem::take(&mut self.y),
             root,
-            robustness: self.rob,
+            robustness: self.rob.map(|r| r.var),
             stats: self.stats.clone(),
         })
     }
@@ -473,6 +555,24 @@ impl<'a> Enc<'a> {
     ) -> Result<Lit, Diagnostic> {
         let ell = self.setup.ell;
         if j < self.setup.first {
+            if self.rob.is_some() {
+                let rho = self
+                    .input
+                    .history_rho
+                    .get(atom.index())
+                    .and_then(|h| h.get(j))
+                    .ok_or_else(|| {
+                        bug(format!("no history robustness for atom {} at {j}", atom.0))
+                    })?;
+                let rho = if neg { -rho } else { *rho };
+                let base = format!("a{}{}_t{j}", atom.0, if neg { "n" } else { "" });
+                let whole = AtomLiteral {
+                    atom,
+                    negated: neg,
+                    facet: 0,
+                };
+                return self.known(src, whole, j, &base, rho, req);
+            }
             self.stats.const_literals += 1;
             let v = self
                 .input
@@ -499,9 +599,12 @@ impl<'a> Enc<'a> {
             facet: 0,
         };
         let l = match pred {
-            Pred::Const(b) => {
+            Pred::Known { rho, .. } if self.rob.is_some() => {
+                self.known(src, whole, j, &base, rho, req)?
+            }
+            Pred::Known { holds, .. } => {
                 self.stats.const_literals += 1;
-                Lit::Const(b)
+                Lit::Const(holds)
             }
             Pred::Conj(halves) => self.halves(whole, j, &base, &halves, o, req)?,
             Pred::Disj(halves) => {
@@ -576,8 +679,31 @@ impl<'a> Enc<'a> {
         )
     }
 
+    /// A known atom value ρ (history, estimates) in robustness mode: the literal "ρ ≥ r", a row
+    /// over r alone unless the range of r decides it.
+    fn known(
+        &mut self,
+        src: FormulaId,
+        lit: AtomLiteral,
+        j: usize,
+        base: &str,
+        rho: f64,
+        req: bool,
+    ) -> Result<Lit, Diagnostic> {
+        let half = Half {
+            terms: Vec::new(),
+            rhs: rho,
+            scale: 1.0,
+        };
+        let o = origin(Role::Predicate, src, j);
+        self.halves(lit, j, base, std::slice::from_ref(&half), o, req)
+    }
+
     /// A conjunction of half-spaces sharing one literal: a·y − b ≤ M(1 − z) with
     /// M = max over the output box of a·y − b; half-spaces true on the whole box are dropped.
+    /// In robustness mode each row is a·y + scale·r ≤ b: M covers r ≤ r̄, a half-space is
+    /// dropped when its least margin is at least scale·r̄ and false when its largest margin is
+    /// below scale·ρ_min.
     fn halves(
         &mut self,
         lit: AtomLiteral,
@@ -588,17 +714,24 @@ impl<'a> Enc<'a> {
         req: bool,
     ) -> Result<Lit, Diagnostic> {
         let atom = lit.atom;
-        let boxy = self.boxy(atom, j)?;
+        let rob = self.rob;
+        let (floor, rhi) = rob.map_or((0.0, 0.0), |r| (r.floor, r.hi));
+        let reads_y = halves.iter().any(|h| !h.terms.is_empty());
+        let boxy: Vec<Range> = if reads_y {
+            self.boxy(atom, j)?.to_vec()
+        } else {
+            Vec::new()
+        };
         let mut live = Vec::new();
         for (f, h) in halves.iter().enumerate() {
-            let r = linear_range(&h.terms, boxy);
-            if r.lo - h.rhs > 0.0 {
+            let r = linear_range(&h.terms, &boxy);
+            if r.lo - h.rhs + h.scale * floor > 0.0 {
                 self.stats.const_literals += 1;
                 return Ok(Lit::Const(false));
             }
-            let big_m = r.hi - h.rhs;
+            let big_m = r.hi - h.rhs + h.scale * rhi;
             if big_m > 0.0 {
-                live.push((f, h, big_m, h.rhs - r.lo));
+                live.push((f, h, big_m));
             }
         }
         if live.is_empty() {
@@ -608,28 +741,26 @@ impl<'a> Enc<'a> {
         let z = if req {
             None
         } else {
-            if live.iter().any(|(_, _, m, _)| !m.is_finite()) {
+            if live.iter().any(|(_, _, m)| !m.is_finite()) {
                 return Err(self.unbounded(atom, j));
             }
             let kind = self.literal_kind();
             let origin = VarOrigin::at(Stands::Atom(lit), time(j));
             Some(lit_var(&mut self.model, format!("z_{base}"), kind, origin))
         };
-        for (f, h, big_m, margin) in live {
-            let mut e = self.y_expr(j, &h.terms);
+        for (f, h, big_m) in live {
+            let mut e = if h.terms.is_empty() {
+                LinExpr::new()
+            } else {
+                self.y_expr(j, &h.terms)
+            };
             let mut rhs = h.rhs - self.opts.margin * (1.0 + h.rhs.abs());
-            if let Some(r) = self.rob {
-                e.add_term(r, 1.0);
-                if margin.is_finite() {
-                    self.rob_max = self.rob_max.max(margin);
-                }
+            if let Some(r) = rob {
+                e.add_term(r.var, h.scale);
             }
             if let Some(z) = z {
                 e.add_term(z, big_m);
                 rhs += big_m;
-                if self.rob.is_some() {
-                    self.rob_rows.push((self.model.rows.len(), z));
-                }
             }
             self.model
                 .add_row(format!("pred_{base}_f{f}"), o.clone(), e, Sense::Le, rhs);
@@ -637,7 +768,8 @@ impl<'a> Enc<'a> {
         Ok(z.map_or(Lit::Const(true), Lit::Var))
     }
 
-    /// ‖(y − c)‖₂ ≤ r + M(1 − z), M = max over the box of ‖y − c‖ − r.
+    /// ‖(y − c)‖₂ ≤ radius + M(1 − z), M = max over the box of ‖y − c‖ − radius; in robustness
+    /// mode ‖(y − c)‖₂ ≤ radius − r + M(1 − z) with M covering r ≤ r̄.
     #[allow(
         clippy::too_many_arguments,
         reason = "one call site, all parts of the cone"
@@ -653,16 +785,18 @@ impl<'a> Enc<'a> {
         req: bool,
     ) -> Result<Lit, Diagnostic> {
         let atom = lit.atom;
+        let rob = self.rob;
+        let (floor, rhi) = rob.map_or((0.0, 0.0), |r| (r.floor, r.hi));
         let d = bigm::distance_range(center, self.boxy(atom, j)?);
-        if d.lo > radius {
+        if d.lo > radius - floor {
             self.stats.const_literals += 1;
             return Ok(Lit::Const(false));
         }
-        if d.hi <= radius {
+        if d.hi <= radius - rhi {
             self.stats.const_literals += 1;
             return Ok(Lit::Const(true));
         }
-        let big_m = d.hi - radius;
+        let big_m = d.hi - radius + rhi;
         let mut t = LinExpr::constant(radius - self.opts.margin * (1.0 + radius.abs()));
         let z = if req {
             None
@@ -677,12 +811,8 @@ impl<'a> Enc<'a> {
             t.add_term(z, -big_m);
             Some(z)
         };
-        if let Some(r) = self.rob {
-            t.add_term(r, -1.0);
-            self.rob_max = self.rob_max.max(radius);
-            if let Some(z) = z {
-                self.rob_cones.push((self.model.cones.len(), z));
-            }
+        if let Some(r) = rob {
+            t.add_term(r.var, -1.0);
         }
         let xs = center
             .iter()
@@ -694,23 +824,6 @@ impl<'a> Enc<'a> {
             .collect();
         self.model.add_cone(format!("cone_{base}"), o, t, xs);
         Ok(z.map_or(Lit::Const(true), Lit::Var))
-    }
-
-    /// Bounds r by the largest margin any predicate row can have and widens every big-M by it,
-    /// so a row whose literal is 0 stays slack for every r.
-    fn widen_for_robustness(&mut self, r: VarId) {
-        let rm = self.rob_max;
-        self.model.vars[r.index()].hi = rm;
-        for (i, z) in std::mem::take(&mut self.rob_rows) {
-            let row = &mut self.model.rows[i];
-            row.expr.add_term(z, rm);
-            row.rhs += rm;
-        }
-        for (i, z) in std::mem::take(&mut self.rob_cones) {
-            let cone = &mut self.model.cones[i];
-            cone.t.add_constant(rm);
-            cone.t.add_term(z, -rm);
-        }
     }
 }
 

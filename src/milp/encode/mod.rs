@@ -58,38 +58,14 @@ pub struct EncodeInput<'a> {
     pub x0: &'a DVector<f64>,
     /// Atom truth values on the recorded trace, `history[atom][j]` for j = 0..=ℓ.
     pub history: &'a [Vec<bool>],
+    /// Atom robustness on the recorded trace, `history_rho[atom][j]` for j = 0..=ℓ; read only
+    /// when the objective or a floor involves robustness (may be empty otherwise).
+    pub history_rho: &'a [Vec<f64>],
     /// Predicted estimated outputs, `estimates[explorer][q]` = ŷᵢ at index ℓ+q, q = 0..=N.
     pub estimates: &'a [Vec<DVector<f64>>],
 }
 
-/// The norm of the input-effort objective Σⱼ ‖u^j‖.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Norm {
-    /// ‖·‖₁ (linear epigraph per component).
-    L1,
-    /// ‖·‖₂ (one second-order cone per step).
-    L2,
-    /// ‖·‖∞ (linear epigraph per step).
-    LInf,
-}
-
-/// What the model minimises.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ObjectiveKind {
-    /// Nothing (a feasibility model).
-    Feasibility,
-    /// Σⱼ ‖u^j‖ over the horizon (the paper's objective with [`Norm::L1`]).
-    InputNorm(Norm),
-    /// Maximise a common margin r of every relay predicate chosen true.
-    Robustness,
-    /// Σ x^jᵀ Q x^j + u^jᵀ R u^j with diagonal Q and R.
-    Quadratic {
-        /// Diagonal of Q, one weight per relay state.
-        q: Vec<f64>,
-        /// Diagonal of R, one weight per relay input.
-        r: Vec<f64>,
-    },
-}
+pub use crate::ir::{Floor, Norm, Objective, Term, View, Weighted};
 
 /// How distance and ball atoms are encoded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,8 +90,9 @@ pub enum Encoding {
 /// Options of the encoder.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EncodeOptions {
-    /// Objective. Default: [`ObjectiveKind::InputNorm`] with [`Norm::L1`].
-    pub objective: ObjectiveKind,
+    /// Objective and robustness floor; `None` (the default): the mission's `objective` and
+    /// `require` declarations, else Σⱼ ‖u^j‖₁ ([`Objective::effort`]).
+    pub objective: Option<Objective>,
     /// Distance atoms. Default: [`DistanceEncoding::Cone`].
     pub distance: DistanceEncoding,
     /// Disjunctions. Default: [`Encoding::Standard`].
@@ -129,13 +106,24 @@ pub struct EncodeOptions {
     pub margin: f64,
 }
 
+impl EncodeOptions {
+    /// The objective encoded for `mission`: the option, else the mission's declaration, else
+    /// Σⱼ ‖u^j‖₁.
+    pub fn objective_for(&self, mission: &ir::Mission) -> Objective {
+        self.objective
+            .clone()
+            .or_else(|| mission.objective.as_ref().map(|o| o.value.clone()))
+            .unwrap_or_else(|| Objective::effort(Norm::L1))
+    }
+}
+
 /// The margin the planners (`mtlc synth`, the closed loop, `mtlc emit`) use.
 pub const PLAN_MARGIN: f64 = 1e-6;
 
 impl Default for EncodeOptions {
     fn default() -> Self {
         Self {
-            objective: ObjectiveKind::InputNorm(Norm::L1),
+            objective: None,
             distance: DistanceEncoding::Cone,
             encoding: Encoding::Standard,
             margin: 0.0,
@@ -176,7 +164,9 @@ pub struct Encoded {
     pub y: Vec<Vec<VarId>>,
     /// The spec's literal at index 0 (forced true in the model, or `Const(true)`).
     pub root: Lit,
-    /// The robustness variable r, with [`ObjectiveKind::Robustness`].
+    /// The robustness variable r, when the objective or a floor involves robustness: in every
+    /// feasible point r is at most the spec's robustness (in the objective's view) of the
+    /// planned trace, and at the maximum of r they are equal (capped at r's upper bound).
     pub robustness: Option<VarId>,
     /// Counts.
     pub stats: EncodeStats,
@@ -188,8 +178,9 @@ pub struct Encoded {
 /// signals, true explorer positions), unbounded reachable outputs where a big-M is needed, and a
 /// spec already violated by the history.
 pub fn encode(input: &EncodeInput, opts: &EncodeOptions) -> Result<Encoded, Diagnostics> {
-    let setup = Setup::new(input, opts)?;
-    let mut enc = formula::Enc::new(input, opts, setup).map_err(Diagnostics::from)?;
+    let objective = opts.objective_for(input.mission);
+    let setup = Setup::new(input, opts, &objective)?;
+    let mut enc = formula::Enc::new(input, opts, objective, setup).map_err(Diagnostics::from)?;
     enc.run().map_err(Diagnostics::from)
 }
 
@@ -219,7 +210,11 @@ impl Setup<'_> {
 }
 
 impl<'a> Setup<'a> {
-    fn new(input: &EncodeInput<'a>, opts: &EncodeOptions) -> Result<Self, Diagnostics> {
+    fn new(
+        input: &EncodeInput<'a>,
+        opts: &EncodeOptions,
+        objective: &Objective,
+    ) -> Result<Self, Diagnostics> {
         let m = input.mission;
         let mut errs = Diagnostics::new();
         let spec = m.specs.get(input.spec.index());
@@ -270,14 +265,20 @@ impl<'a> Setup<'a> {
                 ell + 1
             },
         };
-        setup.check_shapes(input, opts, &mut errs);
+        setup.check_shapes(input, opts, objective, &mut errs);
         if errs.has_errors() {
             return Err(errs);
         }
         Ok(setup)
     }
 
-    fn check_shapes(&self, input: &EncodeInput, opts: &EncodeOptions, errs: &mut Diagnostics) {
+    fn check_shapes(
+        &self,
+        input: &EncodeInput,
+        opts: &EncodeOptions,
+        objective: &Objective,
+        errs: &mut Diagnostics,
+    ) {
         let model = &self.relay.model;
         let (ns, ni, no) = (model.n_states(), model.n_inputs(), model.n_outputs());
         let mut shape = |ok: bool, what: String| {
@@ -330,10 +331,27 @@ impl<'a> Setup<'a> {
                 self.n + 1
             ),
         );
-        if let ObjectiveKind::Quadratic { q, r } = &opts.objective {
+        for t in &objective.terms {
+            match &t.term {
+                Term::Quadratic { q, r } => shape(
+                    q.shape() == (ns, ns) && r.shape() == (ni, ni),
+                    "the quadratic weights".into(),
+                ),
+                Term::Effort { weights, .. } => shape(
+                    weights.is_empty() || weights.len() == ni,
+                    "the effort weights".into(),
+                ),
+                Term::Robustness(_) => {}
+            }
+        }
+        if objective.robustness_view().is_some() {
             shape(
-                q.len() == ns && r.len() == ni,
-                "the quadratic weights".into(),
+                input.history_rho.len() == atoms
+                    && input.history_rho.iter().all(|h| h.len() > self.ell),
+                format!(
+                    "the history's robustness ({atoms} atoms by {} samples expected)",
+                    self.ell + 1
+                ),
             );
         }
         let max = crate::limits::MAX_FACETS;

@@ -2,8 +2,9 @@
 //!
 //! Consumes: a formula of the IR arena. Produces: a local arena in which negation only sits on
 //! atoms (as a polarity), `¬(φ U ψ)` became a release, `¬F` a `G` and `¬G` an `F`; nodes are
-//! shared by (formula, polarity). Each node also carries its *tail* value: its weak truth value at
-//! any index beyond the trace, where every literal is weakly true.
+//! shared by (formula, polarity). Each node also carries its *tail* value: its truth value at
+//! any index beyond the trace, where every literal is true in the weak view (the default) and
+//! false in the strong one.
 
 use std::collections::HashMap;
 
@@ -58,13 +59,24 @@ impl NNode {
 }
 
 /// The arena.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub(crate) struct Nnf {
     pub(crate) nodes: Vec<NNode>,
     memo: HashMap<(FormulaId, bool), usize>,
+    /// The value of every literal beyond the trace: true (weak view) or false (strong).
+    lit_tail: bool,
 }
 
 impl Nnf {
+    /// An empty arena whose literals beyond the trace are `lit_tail`.
+    pub(crate) fn new(lit_tail: bool) -> Self {
+        Self {
+            nodes: Vec::new(),
+            memo: HashMap::new(),
+            lit_tail,
+        }
+    }
+
     /// Converts the formula `root` (negated when `neg`) and returns its node. The pairs
     /// (formula, polarity) reachable from the root are visited once each, in post-order
     /// ([`walk::post_order_by`]), so depth and sharing cost no stack and no re-expansion.
@@ -213,12 +225,12 @@ impl Nnf {
             })
     }
 
-    /// The weak value of a node at an index beyond the trace.
+    /// The value of a node at an index beyond the trace.
     fn tail(&self, kind: &NKind) -> bool {
         let t = |n: &usize| self.nodes[*n].tail;
         match kind {
             NKind::Const(b) => *b,
-            NKind::Lit { .. } => true,
+            NKind::Lit { .. } => self.lit_tail,
             NKind::And(cs) => cs.iter().all(t),
             NKind::Or(cs) => cs.iter().any(t),
             NKind::Ev { body, .. } | NKind::Al { body, .. } => t(body),

@@ -1,7 +1,7 @@
 //! Atoms at one planned index, as sets of half-spaces or a ball over the relay's output.
 //!
 //! Consumes: an atom, its polarity and the explorers' estimates at that index. Produces: a
-//! [`Pred`] — a constant (the atom does not read the relay), a conjunction of closed half-spaces
+//! [`Pred`] — a known value and robustness (the atom does not read the relay), a conjunction of closed half-spaces
 //! (linear atoms, boxes, polytopes, polyhedral inner balls), a disjunction of closed half-spaces
 //! (complements; strict comparisons are encoded closed, so a point on the boundary satisfies both
 //! an atom and its complement), or a ball (distance atoms, cone encoding).
@@ -13,19 +13,25 @@ use nalgebra::DVector;
 use super::DistanceEncoding;
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{self, AtomKind, Cmp, PosRef, RegionKind, SignalRef};
+use crate::semantics::atoms::{self, Samples};
 
-/// Σ a_k y_k ≤ rhs over the relay's output components.
+/// Σ a_k y_k ≤ rhs over the relay's output components. `scale` converts robustness into the
+/// row's units: the half-space holds with margin r iff Σ a_k y_k + scale·r ≤ rhs (1 for
+/// linear atoms and box faces, ‖H_k‖ for a polytope facet, so that r is the checker's
+/// robustness; less than the exact value for the approximations of balls).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Half {
     pub(crate) terms: Vec<(usize, f64)>,
     pub(crate) rhs: f64,
+    pub(crate) scale: f64,
 }
 
 /// An atom at one index.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Pred {
-    /// Known value.
-    Const(bool),
+    /// Known value (the atom does not read the relay) and its robustness, as the checker
+    /// computes them.
+    Known { holds: bool, rho: f64 },
     /// All half-spaces hold (one binary for all).
     Conj(Vec<Half>),
     /// Some half-space holds (one literal per half-space).
@@ -35,15 +41,6 @@ pub(crate) enum Pred {
         center: Vec<(usize, f64)>,
         radius: f64,
     },
-}
-
-fn holds(v: f64, cmp: Cmp, rhs: f64) -> bool {
-    match cmp {
-        Cmp::Lt => v < rhs,
-        Cmp::Le => v <= rhs,
-        Cmp::Gt => v > rhs,
-        Cmp::Ge => v >= rhs,
-    }
 }
 
 fn is_upper(cmp: Cmp) -> bool {
@@ -59,6 +56,43 @@ fn unplannable(atom: &ir::Atom, what: &str) -> Diagnostic {
     .with_help(
         "planned specs may read only the relay's output and the explorers' estimates `est(e)`",
     )
+}
+
+/// The value and robustness of an atom that does not read the relay's (planned) output, by the
+/// checker's own atom semantics on one sample of the estimates (the relay's components, read
+/// only by a distance of the relay to itself, are 0 there).
+fn known_value(
+    m: &ir::Mission,
+    atom: &ir::Atom,
+    neg: bool,
+    est: &[Vec<DVector<f64>>],
+    q: usize,
+) -> Result<Pred, Diagnostic> {
+    let mut s = Samples::new(1);
+    for sig in atoms::signals_of(&atom.kind, &m.regions) {
+        let v = match sig {
+            SignalRef::Relay(_) => 0.0,
+            SignalRef::Est(e, k) => est
+                .get(e.index())
+                .and_then(|v| v.get(q))
+                .and_then(|y| y.get(k))
+                .copied()
+                .ok_or_else(|| super::bug(format!("no estimate `{}`({k})", e.0)))?,
+            SignalRef::True(..) => return Err(unplannable(atom, "a true explorer position")),
+            SignalRef::Plain(_) => return Err(unplannable(atom, "a plain signal")),
+        };
+        s.insert(sig, vec![v])?;
+    }
+    let holds = atoms::truth(&atom.kind, &m.regions, &s)?[0];
+    let rho = atoms::robustness(&atom.kind, &m.regions, &s)?[0];
+    Ok(if neg {
+        Pred::Known {
+            holds: !holds,
+            rho: -rho,
+        }
+    } else {
+        Pred::Known { holds, rho }
+    })
 }
 
 /// The point a position reference stands for at the index: `None` for the relay's (variable)
@@ -111,13 +145,14 @@ pub(crate) fn classify(
                 }
             }
             if ys.is_empty() {
-                return Ok(Pred::Const(holds(known, *cmp, *rhs) != neg));
+                return known_value(m, atom, neg, est, q);
             }
             let upper = is_upper(*cmp) != neg;
             let sign = if upper { 1.0 } else { -1.0 };
             Ok(Pred::Conj(vec![Half {
                 terms: ys.iter().map(|(k, c)| (*k, sign * c)).collect(),
                 rhs: sign * (rhs - known),
+                scale: 1.0,
             }]))
         }
         AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
@@ -130,13 +165,7 @@ pub(crate) fn classify(
             // encoded exactly as a negated `in`.
             let outside = matches!(atom.kind, AtomKind::Outside { .. });
             match point(atom, *pos, est, q)? {
-                Some(p) => Ok(Pred::Const(
-                    (if outside {
-                        off_interior(&reg.kind, p)
-                    } else {
-                        in_region(&reg.kind, p)
-                    }) != neg,
-                )),
+                Some(_) => known_value(m, atom, neg, est, q),
                 None => Ok(region_pred(&reg.kind, neg != outside, distance)),
             }
         }
@@ -150,19 +179,7 @@ pub(crate) fn classify(
             let pa = point(atom, *a, est, q)?;
             let pb = point(atom, *b, est, q)?;
             let center = match (pa, pb) {
-                (None, None) => return Ok(Pred::Const(holds(0.0, *cmp, *bound) != neg)),
-                (Some(pa), Some(pb)) => {
-                    let d = axes
-                        .iter()
-                        .map(|k| {
-                            let v = pa.get(*k).copied().unwrap_or(0.0)
-                                - pb.get(*k).copied().unwrap_or(0.0);
-                            v * v
-                        })
-                        .sum::<f64>()
-                        .sqrt();
-                    return Ok(Pred::Const(holds(d, *cmp, *bound) != neg));
-                }
+                (None, None) | (Some(_), Some(_)) => return known_value(m, atom, neg, est, q),
                 (Some(p), None) | (None, Some(p)) => p,
             };
             let center: Vec<(usize, f64)> = axes
@@ -171,47 +188,6 @@ pub(crate) fn classify(
                 .collect();
             Ok(ball_pred(center, *bound, is_upper(*cmp) == neg, distance))
         }
-    }
-}
-
-fn in_region(kind: &RegionKind, p: &DVector<f64>) -> bool {
-    match kind {
-        RegionKind::Box { lo, hi } => lo.iter().zip(hi.iter()).enumerate().all(|(k, (l, h))| {
-            let v = p.get(k).copied().unwrap_or(0.0);
-            *l <= v && v <= *h
-        }),
-        RegionKind::Ball { center, radius } => {
-            let d: f64 = (0..center.len())
-                .map(|k| (p.get(k).copied().unwrap_or(0.0) - center[k]).powi(2))
-                .sum();
-            d.sqrt() <= *radius
-        }
-        RegionKind::Polytope { h, rhs } => rhs.iter().enumerate().take(h.nrows()).all(|(i, b)| {
-            let v: f64 = (0..h.ncols())
-                .map(|k| h[(i, k)] * p.get(k).copied().unwrap_or(0.0))
-                .sum();
-            v <= *b
-        }),
-    }
-}
-
-/// Whether the point lies in the closed complement of the region (off its interior).
-fn off_interior(kind: &RegionKind, p: &DVector<f64>) -> bool {
-    let v = |k: usize| p.get(k).copied().unwrap_or(0.0);
-    match kind {
-        RegionKind::Box { lo, hi } => lo
-            .iter()
-            .zip(hi.iter())
-            .enumerate()
-            .any(|(k, (l, h))| v(k) <= *l || v(k) >= *h),
-        RegionKind::Ball { center, radius } => {
-            let d: f64 = (0..center.len()).map(|k| (v(k) - center[k]).powi(2)).sum();
-            d.sqrt() >= *radius
-        }
-        RegionKind::Polytope { h, rhs } => rhs.iter().enumerate().take(h.nrows()).any(|(i, b)| {
-            let hy: f64 = (0..h.ncols()).map(|k| h[(i, k)] * v(k)).sum();
-            hy >= *b
-        }),
     }
 }
 
@@ -224,12 +200,14 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
                     halves.push(Half {
                         terms: vec![(k, -1.0)],
                         rhs: -l,
+                        scale: 1.0,
                     });
                 }
                 if h.is_finite() {
                     halves.push(Half {
                         terms: vec![(k, 1.0)],
                         rhs: *h,
+                        scale: 1.0,
                     });
                 }
             }
@@ -246,6 +224,7 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
                         .filter(|(_, a)| *a != 0.0)
                         .collect(),
                     rhs: *b,
+                    scale: h.row(i).norm(),
                 })
                 .collect();
             halves_pred(halves, neg)
@@ -270,6 +249,7 @@ fn halves_pred(halves: Vec<Half>, neg: bool) -> Pred {
             .map(|h| Half {
                 terms: h.terms.iter().map(|(k, a)| (*k, -a)).collect(),
                 rhs: -h.rhs,
+                scale: h.scale,
             })
             .collect(),
     )
@@ -286,10 +266,12 @@ fn ball_pred(center: Vec<(usize, f64)>, r: f64, outside: bool, distance: Distanc
                     Half {
                         terms: vec![(*k, 1.0)],
                         rhs: c - r,
+                        scale: 1.0,
                     },
                     Half {
                         terms: vec![(*k, -1.0)],
                         rhs: -(c + r),
+                        scale: 1.0,
                     },
                 ]
             })
@@ -304,10 +286,12 @@ fn ball_pred(center: Vec<(usize, f64)>, r: f64, outside: bool, distance: Distanc
 
 /// An inner approximation of the ball: the axes are split into pairs (and one singleton for an
 /// odd count); each of the g groups gets radius r/√g (so the product lies in the ball), a pair
-/// the inscribed regular K-gon, a singleton the interval.
+/// the inscribed regular K-gon, a singleton the interval. Shrinking every group's radius by
+/// ρ/√g shrinks the ball by ρ, hence the scales (a lower bound of the robustness).
 fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
     let groups: Vec<&[(usize, f64)]> = center.chunks(2).collect();
-    let rho = r / (groups.len().max(1) as f64).sqrt();
+    let root_g = (groups.len().max(1) as f64).sqrt();
+    let rho = r / root_g;
     let mut out = Vec::new();
     for g in groups {
         match g {
@@ -327,6 +311,7 @@ fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
                     out.push(Half {
                         terms,
                         rhs: off + c * ca + s * cb,
+                        scale: (PI / f64::from(k)).cos() / root_g,
                     });
                 }
             }
@@ -334,10 +319,12 @@ fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
                 out.push(Half {
                     terms: vec![(*a, 1.0)],
                     rhs: ca + rho,
+                    scale: 1.0 / root_g,
                 });
                 out.push(Half {
                     terms: vec![(*a, -1.0)],
                     rhs: rho - ca,
+                    scale: 1.0 / root_g,
                 });
             }
             _ => {}
