@@ -505,7 +505,7 @@ fn setup_from_a_lowered_mission_runs() {
     assert_eq!(
         msgs,
         vec![
-            "the simulation needs the parameter `ts`",
+            "the simulation needs the parameter `Ts`",
             "the simulation needs the parameter `eta`"
         ]
     );

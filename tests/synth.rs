@@ -353,7 +353,7 @@ fn option_values_are_checked() {
 
 #[cfg(not(feature = "highs"))]
 #[test]
-fn highs_without_the_feature_is_a_solver_failure() {
+fn highs_without_the_feature_is_a_usage_error() {
     let spec = root().join("specs/reach_avoid.mtl");
     let (exit, _, err) = mtlc(&[
         "synth",
@@ -363,6 +363,6 @@ fn highs_without_the_feature_is_a_solver_failure() {
         "--solver",
         "highs",
     ]);
-    assert_eq!(exit, Exit::SolverFailure, "{err}");
+    assert_eq!(exit, Exit::Usage, "{err}");
     assert!(err.contains("E0674"), "{err}");
 }

@@ -40,6 +40,9 @@ pub enum Exit {
     Infeasible,
     /// 5: the solver stopped without a plan (limits, numerical trouble).
     SolverFailure,
+    /// 6: the closed loop ran to its end, but its spec is violated on the realised trajectory
+    /// or every solve failed (possible with `--on-failure keep`).
+    Unmet,
     /// 130: the closed loop was interrupted (SIGINT, SIGTERM); its results so far were written.
     Interrupted,
 }
@@ -54,6 +57,7 @@ impl Exit {
             Exit::Internal => 3,
             Exit::Infeasible => 4,
             Exit::SolverFailure => 5,
+            Exit::Unmet => 6,
             Exit::Interrupted => 130,
         }
     }
@@ -88,7 +92,8 @@ pub enum Color {
     version,
     about,
     after_help = "Exit codes: 0 valid, 1 invalid input, 2 usage error, 3 internal error, \
-                  4 infeasible (no plan), 5 solver failure, 130 interrupted."
+                  4 infeasible (no plan), 5 solver failure, 6 closed loop finished with its spec \
+                  violated or every solve failed, 130 interrupted."
 )]
 pub struct Cli {
     /// How diagnostics are rendered.

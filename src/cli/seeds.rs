@@ -214,6 +214,6 @@ impl Job<'_> {
             started.elapsed().as_secs_f64()
         );
         let _ = tx.send(line);
-        Ok(run_exit(&output.result))
+        Ok(run_exit(&output.result, &output.verdicts))
     }
 }

@@ -195,6 +195,16 @@ pub(super) fn run(
             &format!("`--margin {}` is not a non-negative number", a.margin),
         );
     }
+    if a.solver == SolverArg::Highs && !cfg!(feature = "highs") {
+        // A choice of the command line this build cannot honour: a usage error (2).
+        let d = Diagnostic::error(
+            codes::E0674_NO_HIGHS,
+            "this `mtlc` was built without the HiGHS backend (`--solver highs`)",
+        )
+        .with_help("rebuild with `cargo build --features highs` or use `--solver bnb`");
+        err.write_all(r.render(&d.into(), "", "").as_bytes())?;
+        return Ok(Exit::Usage);
+    }
     // `-q` drops the loader's warnings and notes, but not its errors.
     let mut held = Vec::new();
     let loaded = if a.quiet {
@@ -581,8 +591,10 @@ pub(super) fn run_output(
 }
 
 /// The exit status of a run: 130 when interrupted, 4 or 5 when it ended in a planner failure,
-/// 5 when the simulation diverged (E0655: a state or a recorded value stopped being finite).
-pub(super) fn run_exit(result: &sim::SimResult) -> Exit {
+/// 5 when the simulation diverged (E0655: a state or a recorded value stopped being finite);
+/// for a run that reached its end, 6 when every solve failed or the spec is not weakly
+/// satisfied on the realised trajectory (`verdicts`), else 0.
+pub(super) fn run_exit(result: &sim::SimResult, verdicts: &SimulationReport) -> Exit {
     match result.stop {
         StopReason::Interrupted { .. } => Exit::Interrupted,
         StopReason::Diverged { .. } => Exit::SolverFailure,
@@ -597,6 +609,8 @@ pub(super) fn run_exit(result: &sim::SimResult) -> Exit {
                 Exit::SolverFailure
             }
         }
+        _ if verdicts.solves > 0 && verdicts.failed_solves == verdicts.solves => Exit::Unmet,
+        _ if !verdicts.weakly_satisfied => Exit::Unmet,
         _ => Exit::Valid,
     }
 }
@@ -666,5 +680,5 @@ fn closed_loop(
             Err(d) => return report(&d.into(), &l.src, r, err),
         }
     }
-    Ok(run_exit(&output.result))
+    Ok(run_exit(&output.result, &output.verdicts))
 }

@@ -69,6 +69,13 @@ pub const E0108_TOO_DEEP: Code = Code::new("E0108", "nesting too deep");
 /// A mission file that is not UTF-8 text.
 pub const E0109_NOT_UTF8: Code = Code::new("E0109", "not UTF-8");
 
+/// An operator of another STL/MTL tool (`&&`, `==`, `X`, `eventually`, ...) that mtlc spells
+/// differently or does not support.
+pub const E0110_FOREIGN_OPERATOR: Code = Code::new("E0110", "operator of another tool");
+
+/// A misspelled keyword (`relya`, `spce`, `regoin`).
+pub const E0111_UNKNOWN_KEYWORD: Code = Code::new("E0111", "unknown keyword");
+
 /// The codes of this section.
 pub const SYNTAX: &[Code] = &[
     E0101_UNEXPECTED,
@@ -80,6 +87,8 @@ pub const SYNTAX: &[Code] = &[
     E0107_INVALID_CHAR,
     E0108_TOO_DEEP,
     E0109_NOT_UTF8,
+    E0110_FOREIGN_OPERATOR,
+    E0111_UNKNOWN_KEYWORD,
 ];
 
 // ---- E02xx: names, types and dimensions (owned by `lower`) ----
@@ -420,6 +429,8 @@ pub const E0678_NO_RUNS: Code = Code::new("E0678", "no closed-loop run in the fo
 /// A closed-loop run folder's files cannot be read.
 pub const E0679_BAD_RUN_FOLDER: Code =
     Code::new("E0679", "a closed-loop run folder cannot be read");
+/// A plan satisfies a liveness obligation only because its window reaches past the horizon.
+pub const W0680_DEFERRED: Code = Code::new("W0680", "an obligation is met only past the horizon");
 
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[
@@ -447,6 +458,7 @@ pub const SOLVE: &[Code] = &[
     E0677_FEEDTHROUGH_LOOP,
     E0678_NO_RUNS,
     E0679_BAD_RUN_FOLDER,
+    W0680_DEFERRED,
 ];
 
 /// Every declared code, section by section.

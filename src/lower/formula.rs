@@ -481,6 +481,22 @@ impl Ctx {
     }
 
     fn time(&mut self, t: &ast::Time) -> Option<Time> {
+        if let ast::ExprKind::Name(id) = &t.value.kind {
+            let infinite = ["inf", "Inf", "infinity", "oo"].contains(&id.name.as_str());
+            if infinite && !self.names.contains_key(&id.name) {
+                self.error(
+                    Diagnostic::error(
+                        codes::E0208_BAD_STEP,
+                        format!("`{}` is not an interval end", id.name),
+                    )
+                    .with_label(t.span, "an unbounded window has no interval")
+                    .with_help(
+                        "write `F φ` (or `G φ`, `a U b`) without an interval for the window [0, ∞)",
+                    ),
+                );
+                return None;
+            }
+        }
         let v = self.constant(&t.value)?;
         if v < 0.0 {
             self.error(

@@ -20,7 +20,7 @@
 
 use std::fmt::Write;
 
-use super::model::{LinExpr, Model, Sense, VarKind};
+use super::model::{LinExpr, Model, Role, Sense, VarKind};
 use crate::diag::{Diagnostic, codes};
 
 /// Terms per line before an expression continues on the next line.
@@ -116,8 +116,23 @@ pub(crate) fn refuse_cones(model: &Model, format: &str) -> Result<(), Diagnostic
                 cone.name
             ),
         )
-        .with_help("use the polyhedral distance encoding (`--distance polyhedral`) or `--format json`")),
+        .with_help(cone_help(model))),
     }
+}
+
+/// What removes the cones: the distance cones come from `--distance cone`, the objective's from a
+/// 2-norm effort (`--norm 2`), so the help names whichever the model has.
+fn cone_help(model: &Model) -> String {
+    let from_objective = model.cones.iter().any(|c| c.origin.role == Role::Objective);
+    let from_distance = model.cones.iter().any(|c| c.origin.role != Role::Objective);
+    let fix = match (from_distance, from_objective) {
+        (true, true) => "use `--distance polyhedral` and a 1-norm or ∞-norm effort (`--norm 1`)",
+        (false, true) => {
+            "the cones are the 2-norm effort's: use `--norm 1` or `--norm inf` (or an objective without `effort(2)`)"
+        }
+        _ => "use the polyhedral distance encoding (`--distance polyhedral`)",
+    };
+    format!("{fix}, or `--format json`")
 }
 
 /// The name of the objective row: `obj`, or the first of `obj_1`, `obj_2`, … that no row uses.

@@ -254,6 +254,38 @@ impl Trace {
         self.header.iter().map(|(n, _)| n.as_str())
     }
 
+    /// E0502 for the column `name` the header lacks: a header name close to it is underlined
+    /// as its likely misspelling, else the header line is.
+    fn missing_column(&self, name: &str) -> Diagnostic {
+        let names = self.header.iter().map(|(n, _)| n.as_str());
+        match crate::lower::did_you_mean(name, names) {
+            Some(close) => {
+                let at = self
+                    .header
+                    .iter()
+                    .find(|(n, _)| n == close)
+                    .map_or(self.header_line, |(_, sp)| *sp);
+                Diagnostic::error(
+                    codes::E0502_MISSING_COLUMN,
+                    format!("the trace has no column `{name}`"),
+                )
+                .with_label(at, format!("did you mean `{name}`?"))
+                .with_help(format!(
+                    "rename the column `{}` to `{name}` (see docs/trace-format.md)",
+                    echo(close)
+                ))
+            }
+            None => Diagnostic::error(
+                codes::E0502_MISSING_COLUMN,
+                format!("the trace has no column `{name}`"),
+            )
+            .with_label(self.header_line, format!("header lacks `{name}`"))
+            .with_help(format!(
+                "add a `{name}` column with one value per sample (see docs/trace-format.md)"
+            )),
+        }
+    }
+
     /// The values of column `name`: E0502 if the header lacks it, E0504/E0505 for its first
     /// bad cell; a column that was not asked for when reading is a bug of the caller.
     pub fn values(&self, name: &str) -> Result<Vec<f64>, Diagnostic> {
@@ -264,7 +296,7 @@ impl Trace {
             .header
             .iter()
             .position(|(n, _)| n == name)
-            .ok_or_else(|| missing(&self.header_line, name, "this column"))?;
+            .ok_or_else(|| self.missing_column(name))?;
         match self.columns.get(&col) {
             Some(Ok(v)) => Ok(v.clone()),
             Some(Err(d)) => Err(d.clone()),

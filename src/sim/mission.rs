@@ -24,12 +24,25 @@ use crate::ir::{Mission, RegionKind, Spanned};
 /// Step limit used when the mission sets none.
 pub const DEFAULT_MAX_STEPS: usize = 1000;
 
+/// E0650 for a parameter (or the goal) the closed loop needs: `name` is spelled as in the
+/// language (`Ts`, `N`, `Rf`, `goal`).
 fn missing(name: &str) -> Diagnostic {
-    Diagnostic::error(
-        codes::E0650_SIM_INVALID_PARAMETER,
-        format!("the simulation needs the parameter `{name}`"),
-    )
-    .with_help(format!("declare `{name}` among the mission parameters"))
+    let (what, help) = if name == "goal" {
+        (
+            "the simulation needs the explorers' goal state `goal`".to_string(),
+            "declare it with `goal = [..];`, one entry per state of the explorer models"
+                .to_string(),
+        )
+    } else {
+        let or_flag = if name == "N" { " or pass `-N`" } else { "" };
+        (
+            format!("the simulation needs the parameter `{name}`"),
+            format!(
+                "declare it with `param {name} = ...;`{or_flag} (see docs/language.md, \"Parameters\")"
+            ),
+        )
+    };
+    Diagnostic::error(codes::E0650_SIM_INVALID_PARAMETER, what).with_help(help)
 }
 
 fn required<T: Copy>(p: Option<&Spanned<T>>, name: &str, errs: &mut Vec<Diagnostic>) -> Option<T> {
@@ -85,8 +98,8 @@ pub fn setup_from_mission(
 ) -> Result<SimSetup, Vec<Diagnostic>> {
     let mut errs = Vec::new();
     let pr = &mission.params;
-    let ts = required(pr.ts.as_ref(), "ts", &mut errs);
-    let horizon = required(pr.horizon.as_ref(), "horizon", &mut errs);
+    let ts = required(pr.ts.as_ref(), "Ts", &mut errs);
+    let horizon = required(pr.horizon.as_ref(), "N", &mut errs);
     // A mission without explorers is a single-agent receding-horizon loop: the explorer
     // parameters are not needed there (R = R_f = 1, η = 0 stand in, unused).
     let alone = mission.explorers.is_empty();
@@ -98,7 +111,7 @@ pub fn setup_from_mission(
         }
     };
     let comm_radius = explorer_param(pr.comm_radius.as_ref(), "R", &mut errs);
-    let goal_radius = explorer_param(pr.goal_radius.as_ref(), "R_f", &mut errs);
+    let goal_radius = explorer_param(pr.goal_radius.as_ref(), "Rf", &mut errs);
     let eta = explorer_param(pr.eta.as_ref(), "eta", &mut errs);
     let Some(relay) = &mission.relay else {
         errs.push(

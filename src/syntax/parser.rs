@@ -40,20 +40,73 @@ pub fn parse(src: &str) -> Result<Mission, Diagnostics> {
 /// Stack of the parser thread, in bytes.
 const PARSER_STACK: usize = 64 << 20;
 
+/// Most syntax errors reported for one file.
+pub const MAX_SYNTAX_ERRORS: usize = 50;
+
+/// Parses, recovering from each syntax error at the next declaration: the failed declaration is
+/// blanked out (bytes replaced by spaces, line breaks kept, so later spans stay right) and the
+/// file parsed again, until it parses or [`MAX_SYNTAX_ERRORS`] are found. Errors of the whole
+/// file (an unterminated comment, unbalanced delimiters) stop at the first.
 fn parse_unbounded(src: &str) -> Result<Mission, Diagnostics> {
-    let mut pairs = match MissionParser::parse(Rule::file, src) {
-        Ok(p) => p,
-        Err(e) => return Err(errors::from_pest(src, &e).into()),
-    };
-    let file = pairs.next().ok_or_else(|| bug(Span::default(), "file"))?;
-    let mut decls = Vec::new();
-    for pair in inner(file) {
-        if pair.as_rule() == Rule::EOI {
-            break;
-        }
-        decls.push(decl(pair)?);
+    if let Some(d) = errors::whole_file(src) {
+        return Err(d.into());
     }
-    Ok(Mission { decls })
+    let mut text = src.to_string();
+    let mut diags = Diagnostics::new();
+    loop {
+        match MissionParser::parse(Rule::file, &text) {
+            Ok(mut pairs) => {
+                let file = pairs.next().ok_or_else(|| bug(Span::default(), "file"))?;
+                let mut decls = Vec::new();
+                for pair in inner(file) {
+                    if pair.as_rule() == Rule::EOI {
+                        break;
+                    }
+                    match decl(pair) {
+                        Ok(d) => decls.push(d),
+                        Err(d) => diags.push(d),
+                    }
+                }
+                return if diags.is_empty() {
+                    Ok(Mission { decls })
+                } else {
+                    Err(in_source_order(diags))
+                };
+            }
+            Err(e) => {
+                diags.push(errors::from_pest(&text, &e));
+                let pos = errors::position(&text, &e);
+                let Some(skip) = errors::recovery(&text, pos) else {
+                    return Err(in_source_order(diags));
+                };
+                if diags.len() >= MAX_SYNTAX_ERRORS {
+                    return Err(in_source_order(diags));
+                }
+                blank(&mut text, skip);
+            }
+        }
+    }
+}
+
+/// The diagnostics ordered by the start of their primary label (the grammar's errors are found
+/// before the number literals' of the declarations that parsed).
+fn in_source_order(diags: Diagnostics) -> Diagnostics {
+    let mut v = diags.into_vec();
+    v.sort_by_key(|d| d.labels.first().map_or(0, |l| l.span.start));
+    v.into_iter().collect()
+}
+
+/// Replaces the bytes of `range` by spaces, keeping line breaks (`range` lies on character
+/// boundaries, so the text stays UTF-8).
+fn blank(text: &mut String, range: std::ops::Range<usize>) {
+    let blanked: String = text[range.clone()]
+        .chars()
+        .flat_map(|c| {
+            let fill = if c == '\n' { '\n' } else { ' ' };
+            std::iter::repeat_n(fill, c.len_utf8())
+        })
+        .collect();
+    text.replace_range(range, &blanked);
 }
 
 fn span(p: &Pair<'_, Rule>) -> Span {

@@ -231,6 +231,17 @@ pub fn closed_loop_setup(
             })?;
         p.push(care.p.clone());
     }
+    // `-N` stands in for a missing `param N`.
+    let with_horizon;
+    let m = match opts.horizon {
+        Some(n) if m.params.horizon.is_none() => {
+            let mut copy = m.clone();
+            copy.params.horizon = Some(crate::ir::Spanned::new(n, crate::diag::Span::default()));
+            with_horizon = copy;
+            &with_horizon
+        }
+        _ => m,
+    };
     let mut setup = sim::setup_from_mission(m, a_d, b_d, &p)
         .map_err(|v| v.into_iter().collect::<Diagnostics>())?;
     if let Some(n) = opts.horizon {
@@ -448,7 +459,15 @@ pub fn plan_once(
     let solved = solve_model(&enc.model, opts, None);
     let mut diagnostics = Diagnostics::new();
     let plan = match &solved.x {
-        Some(x) => Some(trajectory(analysed, spec, &enc, x, &at, n)?),
+        Some(x) => Some(trajectory(
+            analysed,
+            spec,
+            &enc,
+            x,
+            &at,
+            n,
+            &mut diagnostics,
+        )?),
         None => {
             if let Some(d) = solved.diagnostic.clone() {
                 diagnostics.push(d);
@@ -466,6 +485,8 @@ pub fn plan_once(
     })
 }
 
+/// The plan of the solution `x`, re-checked; W0680 for each obligation it meets only past the
+/// horizon goes into `warnings`.
 fn trajectory(
     analysed: &Analysed,
     spec: SpecId,
@@ -473,6 +494,7 @@ fn trajectory(
     x: &[f64],
     at: &EncodeAt,
     n: usize,
+    warnings: &mut Diagnostics,
 ) -> Result<PlannedTrajectory, Diagnostics> {
     let m = &analysed.mission;
     let (a_d, b_d) = relay_discrete(analysed)?;
@@ -502,6 +524,12 @@ fn trajectory(
         .next()
         .ok_or_else(|| Diagnostics::from(bug("the checker returned no verdict".into())))?;
     let satisfied = within_tol(&check);
+    if let Some(s) = specs.first() {
+        let found = crate::semantics::deferred(&m.formulas, &m.regions, &samples, s.root)?;
+        for d in found {
+            warnings.push(deferred_warning(m, &d, n));
+        }
+    }
     Ok(PlannedTrajectory {
         inputs,
         outputs,
@@ -509,6 +537,68 @@ fn trajectory(
         check,
         satisfied,
     })
+}
+
+/// W0680 for the obligation `d` of a plan over steps 0..=`n`: the sub-formula, its window, the
+/// horizon that decides it (its step + window end + L of its operands), or for an unbounded
+/// window that none does.
+pub fn deferred_warning(m: &Mission, d: &crate::semantics::Deferred, n: usize) -> Diagnostic {
+    use crate::analysis::horizon::{Horizon, necessary_length};
+    use crate::ir::FormulaKind;
+    let text = crate::ir::print::formula(m, d.node);
+    let shown = if d.negated {
+        format!("!({text})")
+    } else {
+        text
+    };
+    let node = m.formulas.node(d.node);
+    let operands = m
+        .formulas
+        .children(d.node)
+        .map(|c| necessary_length(&m.formulas, c))
+        .fold(Horizon::Finite(0), Horizon::max);
+    let kind = match &node.kind {
+        FormulaKind::Until { .. } => "`U`",
+        FormulaKind::Always { .. } => "`!G`",
+        _ => "`F`",
+    };
+    let window = match d.window {
+        (lo, Some(hi)) => format!("[{lo}, {hi}]"),
+        (lo, None) => format!("[{lo}, ∞)"),
+    };
+    let label = format!(
+        "evaluated at step {}: its window is {window}, the plan ends at step {n}",
+        d.step
+    );
+    let help = match (d.window.1, operands) {
+        (Some(hi), Horizon::Finite(l)) => {
+            let needs = hi.saturating_add(l);
+            let met = if d.window.0 > n as u64 {
+                "its window opens after the plan ends, so no plan has to meet it"
+            } else {
+                "the plan does not meet it within the horizon and need not"
+            };
+            let max = u64::from(crate::limits::MAX_HORIZON);
+            if needs > max {
+                format!(
+                    "{met} (doing nothing satisfies it weakly); only a horizon N >= {needs} decides it, beyond the largest one, {max}: shorten the window"
+                )
+            } else {
+                format!(
+                    "{met} (doing nothing satisfies it weakly); a horizon N >= {needs} decides it (`-N {needs}` or `param N = {needs};`)"
+                )
+            }
+        }
+        _ => format!(
+            "an unbounded {kind} never has to be met within a horizon, so the plan may postpone it forever; bound its window (e.g. `F[0, {n}]`) to make the plan meet it"
+        ),
+    };
+    Diagnostic::warning(
+        codes::W0680_DEFERRED,
+        format!("`{shown}` holds only because its window reaches past the horizon"),
+    )
+    .with_label(node.span, label)
+    .with_help(help)
 }
 
 /// Weak satisfaction, or weak robustness at least `−CHECK_TOL`.

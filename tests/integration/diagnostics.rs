@@ -152,7 +152,8 @@ fn errors_accumulate() {
 fn syntax_errors_have_specific_codes() {
     expect_err("param Ts = 0.5\nparam N = 1;", "E0103", "");
     expect_err("signal x;\nspec s = G (x > 0;", "E0104", "(");
-    expect_err("signal x;\nspec s = G (x > 0) ~;", "E0107", "~");
+    expect_err("signal x;\nspec s = G (x > 0) @;", "E0107", "@");
+    expect_err("signal x;\nspec s = G (x > 0) & ~(x > 1);", "E0110", "~");
     expect_err("signal G;", "E0106", "G");
     expect_err("param Ts 0.5;", "E0101", "0");
     let d = diagnose("param Ts 0.5;");
