@@ -16,7 +16,7 @@ use crate::analysis::{self, Analysed};
 use crate::diag::Diagnostics;
 use crate::ir::SpecId;
 use crate::ir::{self, Objective, Term};
-use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoding, Norm, PLAN_MARGIN};
+use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoded, Encoding, Norm, PLAN_MARGIN};
 use crate::milp::{json, lp, mps, print};
 use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
 
@@ -299,19 +299,21 @@ pub(super) fn report(
     Ok(failure(d))
 }
 
-pub(super) fn run(
+/// The model `a` asks for: the mission read, lowered and analysed, its spec encoded at step
+/// `--at` (default 0) with the encoder options of [`ModelArgs`] — what `mtlc synth` solves at
+/// that step. On failure the diagnostics are rendered on `err` and the exit status returned.
+pub(super) fn model(
     a: &EmitArgs,
     r: &Renderer,
-    out: &mut dyn Write,
     err: &mut dyn Write,
-) -> io::Result<Exit> {
+) -> io::Result<Result<(Encoded, Source), Exit>> {
     let loaded = match load(&a.file, a.model.spec.as_deref(), r, err)? {
         Ok(l) => l,
-        Err(e) => return Ok(e),
+        Err(e) => return Ok(Err(e)),
     };
     let encode = match a.model.encode_options(&loaded.analysed.mission, r, err)? {
         Ok(o) => o,
-        Err(e) => return Ok(e),
+        Err(e) => return Ok(Err(e)),
     };
     let opts = SynthOptions {
         encode,
@@ -325,27 +327,39 @@ pub(super) fn run(
     } = loaded;
     let n = match synth::horizon(&analysed.mission, &opts) {
         Ok(n) => n,
-        Err(d) => return report(&d.into(), &src, r, err),
+        Err(d) => return report(&d.into(), &src, r, err).map(Err),
     };
     let situation = match &a.trace {
         Some(path) => {
             let (file, trace) = match TraceFile::read(path, &analysed.mission, r, err)? {
                 Ok(t) => t,
-                Err(e) => return Ok(e),
+                Err(e) => return Ok(Err(e)),
             };
             match synth::situation_at(&analysed, &trace, a.at.unwrap_or(0), n) {
                 Ok(s) => s,
-                Err(d) => return file.report(&d, r, err),
+                Err(d) => return file.report(&d, r, err).map(Err),
             }
         }
         None => match synth::initial_state(&analysed, n) {
             Ok(s) => s,
-            Err(d) => return report(&d, &src, r, err),
+            Err(d) => return report(&d, &src, r, err).map(Err),
         },
     };
-    let enc = match synth::encode_at(&analysed, spec, &situation, n, &opts.encode) {
-        Ok(e) => e,
-        Err(d) => return report(&d, &src, r, err),
+    match synth::encode_at(&analysed, spec, &situation, n, &opts.encode) {
+        Ok(e) => Ok(Ok((e, src))),
+        Err(d) => report(&d, &src, r, err).map(Err),
+    }
+}
+
+pub(super) fn run(
+    a: &EmitArgs,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    let (enc, src) = match model(a, r, err)? {
+        Ok(m) => m,
+        Err(e) => return Ok(e),
     };
     let text = match a.format {
         ModelFormat::Text => Ok(print::to_text(&enc.model)),

@@ -171,6 +171,40 @@ where
     }
 }
 
+/// The model `mtlc emit ARGS` writes, for benchmarks and tests that must solve exactly that
+/// model (it is what `mtlc synth` solves at the same step): `args` are those after `emit`, e.g.
+/// `["specs/paper.mtl", "--spec", "s1_phi1", "-N", "20"]` (`--format` is ignored). A usage
+/// error or a failing stage is rendered on `err` as plain text, as `mtlc` would, and its exit
+/// status returned.
+pub fn emitted_model<I, T>(
+    args: I,
+    err: &mut dyn Write,
+) -> Result<crate::milp::encode::Encoded, Exit>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let argv = ["mtlc", "emit"]
+        .into_iter()
+        .map(OsString::from)
+        .chain(args.into_iter().map(Into::into));
+    let cli = match Cli::try_parse_from(argv) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = write!(err, "{}", e.render());
+            return Err(Exit::Usage);
+        }
+    };
+    let Command::Emit(a) = &cli.command else {
+        return Err(Exit::Usage);
+    };
+    let renderer = Renderer::new(ErrorFormat::Plain, Color::Never);
+    match emit::model(a, &renderer, err) {
+        Ok(m) => m.map(|(enc, _)| enc),
+        Err(_) => Err(Exit::Usage),
+    }
+}
+
 /// Runs `body` (the whole of `mtlc`) so that a panic — a bug in mtlc — becomes a short report on
 /// `err` and exit status 3, as `docs/cli.md` promises, instead of Rust's default message and
 /// status 101. The panic message is kept from the default hook on this thread for the
