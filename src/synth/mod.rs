@@ -11,6 +11,7 @@
 //! (the built-in branch-and-bound or HiGHS behind one interface), [`planner`] (the receding
 //! horizon planner), [`report`] (closed-loop verdicts) and [`html`] (the run's `report.html`).
 
+pub mod explain;
 pub mod history;
 pub mod html;
 pub mod planner;
@@ -469,8 +470,13 @@ pub fn plan_once(
             &mut diagnostics,
         )?),
         None => {
-            if let Some(d) = solved.diagnostic.clone() {
-                diagnostics.push(d);
+            let conflict = (solved.verdict == SolveVerdict::Infeasible)
+                .then(|| explain::explain(analysed, spec, &at, n, opts))
+                .flatten();
+            match (conflict, solved.diagnostic.clone()) {
+                (Some(c), _) => diagnostics.push(explain::infeasible_diagnostic(m, &spec_name, &c)),
+                (None, Some(d)) => diagnostics.push(d),
+                (None, None) => {}
             }
             None
         }

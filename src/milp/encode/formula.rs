@@ -269,11 +269,17 @@ impl<'a> Enc<'a> {
         )
         .with_label(
             node.span,
-            "this conjunct is already violated by the history",
+            if self.setup.ell == 0 {
+                "no output the relay can reach within the horizon satisfies this conjunct"
+            } else {
+                "this conjunct is already violated by the history or unreachable"
+            },
         )
-        .with_help(
-            "the recorded trace or the horizon's reachable outputs falsify it; relax the spec",
-        )
+        .with_help(if self.setup.ell == 0 {
+            "the relay's reachable outputs (from `x0`, the dynamics and the bounds) falsify it: widen the input bounds or relax the spec (e.g. a longer window)"
+        } else {
+            "the recorded trace or the horizon's reachable outputs falsify it; relax the spec"
+        })
     }
 
     /// Intersects the output boxes with the box of every top-level `G_I (relay in D)`: those
