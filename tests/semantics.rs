@@ -349,3 +349,135 @@ fn root_body(f: &Formulas, root: mtlc::ir::FormulaId) -> mtlc::ir::FormulaId {
         other => panic!("expected G, found {other:?}"),
     }
 }
+
+/// A mission with the plain signals `x`, `y` and one spec `s` rooted at `t`.
+fn monitored(t: &T) -> mtlc::ir::Mission {
+    let mut m = mtlc::ir::Mission::default();
+    for name in ["x", "y"] {
+        m.signals.push(mtlc::ir::Signal {
+            name: mtlc::ir::Spanned::new(name.to_string(), Span::default()),
+        });
+    }
+    let root = build(&mut m.formulas, t);
+    m.specs.push(mtlc::ir::Spec {
+        name: mtlc::ir::Spanned::new("s".to_string(), Span::default()),
+        root,
+        span: Span::default(),
+    });
+    m
+}
+
+fn longer_trace() -> impl Strategy<Value = Vec<(i8, i8)>> {
+    prop::collection::vec((-1i8..=1, -1i8..=1), 0..40)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The verdicts streamed by the online monitor, polled after arbitrary runs of appended
+    /// samples, are the offline evaluator's at every index of the whole trace; every index is
+    /// reported once, in order; an index reported before the end is decided; and a bounded
+    /// formula never keeps more than L(φ) samples after a poll.
+    #[test]
+    fn streamed_verdicts_equal_the_offline_ones(
+        t in tree(),
+        tr in longer_trace(),
+        cuts in prop::collection::vec(0usize..6, 40),
+    ) {
+        let m = monitored(&t);
+        let specs: Vec<&mtlc::ir::Spec> = m.specs.iter().collect();
+        let mut mon = mtlc::semantics::Monitor::new(&m, &specs).unwrap();
+        let names: Vec<String> = mon.columns().to_vec();
+        prop_assert!(names.iter().all(|c| c == "x" || c == "y"));
+        let offline = Evaluator::new(&m.formulas, &[], &samples(&tr))
+            .verdicts(m.specs[0].root)
+            .unwrap();
+        let bound = necessary_length(&t);
+        let mut seen = Vec::new();
+        let mut cut = cuts.iter().cycle();
+        let mut until_poll = *cut.next().unwrap_or(&0);
+        for (k, (x, y)) in tr.iter().enumerate() {
+            let row: Vec<f64> = names
+                .iter()
+                .map(|c| f64::from(if c == "x" { *x } else { *y }))
+                .collect();
+            mon.append(&row).unwrap();
+            if until_poll == 0 || k + 1 == tr.len() {
+                let d = mon.poll().unwrap();
+                prop_assert_eq!(d.first, seen.len());
+                for (j, v) in d.rows() {
+                    prop_assert!(v[0] != Verdict::Undetermined, "index {} reported undecided", j);
+                    seen.push(v[0]);
+                }
+                if let Some(l) = bound {
+                    prop_assert!(mon.retained() <= l, "{} held, L = {}", mon.retained(), l);
+                }
+                until_poll = *cut.next().unwrap_or(&0);
+            } else {
+                until_poll -= 1;
+            }
+        }
+        let rest = mon.finish().unwrap();
+        prop_assert_eq!(rest.first, seen.len());
+        seen.extend(rest.rows().map(|(_, v)| v[0]));
+        prop_assert_eq!(&seen[..], offline.values());
+    }
+}
+
+#[test]
+fn monitor_rejects_bad_rows_with_codes() {
+    let body = T::And(
+        Box::new(T::Atom(0, Cmp::Gt, 0)),
+        Box::new(T::Atom(1, Cmp::Lt, 1)),
+    );
+    let m = monitored(&T::F(0, Some(2), Box::new(body)));
+    let specs: Vec<&mtlc::ir::Spec> = m.specs.iter().collect();
+    let mut mon = mtlc::semantics::Monitor::new(&m, &specs).unwrap();
+    assert_eq!(mon.columns(), ["x", "y"]);
+    let short = mon.append(&[1.0]).unwrap_err();
+    assert_eq!(short.code.as_str(), "E0503");
+    let nan = mon.append(&[1.0, f64::NAN]).unwrap_err();
+    assert_eq!(nan.code.as_str(), "E0505");
+    assert!(nan.message.contains("`y`"), "{}", nan.message);
+    assert!(mon.is_empty(), "a rejected row is not kept");
+    let d = mon.push(&[1.0, 0.0]).unwrap();
+    assert_eq!(
+        d.rows().collect::<Vec<_>>(),
+        [(0, &[Verdict::Satisfied][..])]
+    );
+}
+
+/// The CSV path: the rows streamed for a trace are the offline verdicts, whatever the
+/// mission's specs, and each row is written once.
+#[test]
+fn monitor_csv_writes_every_index_once() {
+    let src = "signal x, y;\nspec a = G[0, 3] (x > 0);\nspec b = x > 0 U[1, 2] y < 0;\n";
+    let analysed = mtlc::compile(src).unwrap();
+    let m = &analysed.mission;
+    let mut csv = String::from("time,y,x\n");
+    let xs = [1.0, 2.0, -1.0, 3.0, 1.0, 1.0, 0.5, 2.0];
+    let ys = [1.0, -1.0, 1.0, -2.0, 1.0, 1.0, -1.0, 1.0];
+    for (k, (x, y)) in xs.iter().zip(&ys).enumerate() {
+        csv.push_str(&format!("{k},{y},{x}\n"));
+    }
+    let specs: Vec<&mtlc::ir::Spec> = m.specs.iter().collect();
+    let mut out = Vec::new();
+    let summary = mtlc::semantics::monitor_csv(csv.as_bytes(), m, &specs, &mut out)
+        .unwrap()
+        .unwrap();
+    assert_eq!(summary.samples, xs.len());
+    let text = String::from_utf8(out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("index,time,a,b"));
+    let trace = mtlc::semantics::Trace::parse(&csv).unwrap();
+    let s = trace.samples(m).unwrap();
+    let ev = Evaluator::new(&m.formulas, &m.regions, &s);
+    let (va, vb) = (
+        ev.verdicts(m.specs[0].root).unwrap(),
+        ev.verdicts(m.specs[1].root).unwrap(),
+    );
+    let expected: Vec<String> = (0..xs.len())
+        .map(|j| format!("{j},{j},{},{}", va.at(j).as_str(), vb.at(j).as_str()))
+        .collect();
+    assert_eq!(lines.collect::<Vec<_>>(), expected);
+}

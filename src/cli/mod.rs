@@ -8,6 +8,7 @@ mod check;
 mod debug;
 mod emit;
 mod interrupt;
+mod monitor;
 mod progress;
 pub mod render;
 mod seeds;
@@ -127,6 +128,8 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// One table of closed-loop runs from their `--out` folders.
     Summarize(summarize::SummarizeArgs),
+    /// Monitor a trace streamed on standard input (CSV), writing each index's verdicts once decided.
+    Monitor(monitor::MonitorArgs),
 }
 
 /// Runs `mtlc` with `args` (including the program name), writing to `out` and `err`.
@@ -157,6 +160,7 @@ where
         Command::Emit(a) => emit::run(a, &renderer, out, err),
         Command::Synth(a) => synth::run(a, &command, &renderer, out, err),
         Command::Summarize(a) => summarize::run(a, &renderer, out, err),
+        Command::Monitor(a) => monitor::run(a, std::io::stdin().lock(), &renderer, out, err),
     }
     .and_then(|exit| out.flush().map(|()| exit));
     match result {

@@ -90,74 +90,28 @@ impl Trace {
 
     /// Reads CSV from `source` in one pass; checks the shape, the `time` column (increasing,
     /// and on the period if one is given), the uniqueness of names and the UTF-8 of each line.
-    pub fn read(mut source: impl BufRead, opts: &ReadOptions) -> Result<Trace, Diagnostic> {
-        let mut buf = Vec::new();
-        let mut offset = 0usize;
-        let mut no = 0usize;
-        let mut header: Option<(Vec<(String, Span)>, Span)> = None;
-        let mut time_col = 0usize;
-        let mut kept: Vec<Column> = Vec::new();
-        let mut time: Vec<f64> = Vec::new();
-        let mut len = 0usize;
-        loop {
-            buf.clear();
-            let n = source.read_until(b'\n', &mut buf).map_err(|e| {
-                Diagnostic::error(
-                    codes::E0501_EMPTY_TRACE,
-                    format!("the trace cannot be read: {e}"),
-                )
-                .with_label(Span::new(offset, offset), "reading stopped here")
-                .with_help("check that the file is readable")
-            })?;
-            if n == 0 {
-                break;
-            }
-            no += 1;
-            let start = offset;
-            offset += n;
-            let line = std::str::from_utf8(&buf).map_err(|e| {
-                let at = start + e.valid_up_to();
-                Diagnostic::error(
-                    codes::E0109_NOT_UTF8,
-                    format!("line {no} of the trace is not UTF-8 text"),
-                )
-                .with_label(Span::new(at, at + 1), "invalid byte")
-                .with_help("save the trace as UTF-8")
-            })?;
-            let body = line.trim_end_matches(['\n', '\r']);
-            if body.trim().is_empty() {
-                continue;
-            }
-            let Some((names, _)) = &header else {
-                let h = header_of(body, start)?;
-                time_col =
-                    h.0.iter()
-                        .position(|(n, _)| n == "time")
-                        .ok_or_else(|| missing(&h.1, "time", "the sample times"))?;
-                kept =
-                    h.0.iter()
-                        .enumerate()
-                        .filter(|(i, (n, _))| {
-                            *i != time_col && opts.columns.as_ref().is_none_or(|c| c.contains(n))
-                        })
-                        .map(|(i, (n, _))| Column {
-                            index: i,
-                            name: n.clone(),
-                            values: Ok(Vec::new()),
-                        })
-                        .collect();
-                header = Some(h);
-                continue;
-            };
+    pub fn read(source: impl BufRead, opts: &ReadOptions) -> Result<Trace, Diagnostic> {
+        let mut lines = Lines::new(source);
+        let Some(head) = Header::read(&mut lines)? else {
+            return Err(no_header(lines.offset));
+        };
+        let mut kept: Vec<Column> = head
+            .names
+            .iter()
+            .enumerate()
+            .filter(|(i, (n, _))| {
+                *i != head.time_col && opts.columns.as_ref().is_none_or(|c| c.contains(n))
+            })
+            .map(|(i, (n, _))| Column {
+                index: i,
+                name: n.clone(),
+                values: Ok(Vec::new()),
+            })
+            .collect();
+        let mut clock = Clock::new(opts.period);
+        while let Some((no, start, body)) = lines.next_line()? {
             let mut next = 0usize;
-            let mut count = 0usize;
-            let mut t = None;
-            for (i, cell) in cell_spans(body, start).enumerate() {
-                count += 1;
-                let text = &body[cell.start - start..cell.end - start];
-                if i == time_col {
-                    t = Some((parse_cell(text, "time", no, cell)?, cell));
-                }
+            let t = head.scan_row(no, start, body, |i, text, cell| {
                 while let Some(c) = kept.get_mut(next) {
                     if c.index > i {
                         break;
@@ -172,64 +126,15 @@ impl Trace {
                     }
                     next += 1;
                 }
-            }
-            if count != names.len() {
-                return Err(Diagnostic::error(
-                    codes::E0503_RAGGED_ROW,
-                    format!(
-                        "line {no} has {count} cells but the header has {}",
-                        names.len()
-                    ),
-                )
-                .with_label(Span::new(start, start + body.len()), "this row")
-                .with_help("every row needs one cell per header column"));
-            }
-            if let Some((v, sp)) = t {
-                if let Some(prev) = time.last()
-                    && v <= *prev
-                {
-                    return Err(Diagnostic::error(
-                        codes::E0506_TIME_NOT_INCREASING,
-                        format!("time on line {no} is not after the previous sample"),
-                    )
-                    .with_label(sp, format!("{v} follows {prev}"))
-                    .with_help("the `time` column must be strictly increasing"));
-                }
-                if let (Some(ts), Some(t0)) = (opts.period, time.first()) {
-                    let expected = t0 + len as f64 * ts;
-                    if (v - expected).abs() > PERIOD_TOLERANCE * ts {
-                        return Err(Diagnostic::error(
-                            codes::E0509_TIME_NOT_ON_PERIOD,
-                            format!(
-                                "sample {len} on line {no} is at t = {v} s, but with Ts = {ts} s it should be at {expected} s"
-                            ),
-                        )
-                        .with_label(sp, format!("expected {expected}"))
-                        .with_help(
-                            "the mission's intervals count samples of `Ts` seconds: record one sample every `Ts`, or set `Ts` to the trace's period",
-                        ));
-                    }
-                }
-                time.push(v);
-            }
-            len += 1;
+                Ok(())
+            })?;
+            clock.tick(t, no)?;
         }
-        let Some((header, header_line)) = header else {
-            return Err(Diagnostic::error(
-                codes::E0501_EMPTY_TRACE,
-                "the trace has no header line",
-            )
-            .with_label(
-                Span::new(0, offset),
-                "expected a header such as `time,relay.x`",
-            )
-            .with_help("the first line names the columns, see docs/trace-format.md"));
-        };
         Ok(Trace {
-            header,
-            header_line,
-            len,
-            time,
+            header: head.names,
+            header_line: head.line,
+            len: clock.len,
+            time: clock.times,
             columns: kept.into_iter().map(|c| (c.index, c.values)).collect(),
         })
     }
@@ -330,6 +235,345 @@ impl Trace {
             Err(errors)
         }
     }
+}
+
+/// A diagnostic from a stream whose text is not kept: its labels are moved onto the one line
+/// they point into, which comes with it (`None` when it has no label in the stream).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Located {
+    /// The diagnostic, its labels relative to `line`.
+    pub diagnostic: Diagnostic,
+    /// The line's number (1-based) and text (invalid UTF-8 replaced).
+    pub line: Option<Box<(usize, String)>>,
+}
+
+impl From<Diagnostic> for Located {
+    fn from(diagnostic: Diagnostic) -> Self {
+        Located {
+            diagnostic,
+            line: None,
+        }
+    }
+}
+
+/// A trace read row by row, for monitoring a stream: the header when created, then one sample
+/// per [`Rows::next_row`]. Only the columns asked for are parsed, and every defect (a missing
+/// column, a bad cell, a ragged row, a time off the clock) is reported as soon as its line is
+/// read, with the same codes and byte-offset labels as [`Trace::read`]. Nothing is kept per row.
+pub struct Rows<R> {
+    lines: Lines<R>,
+    head: Header,
+    /// For every header column: its slot in a row, when asked for.
+    slots: Vec<Option<usize>>,
+    names: Vec<String>,
+    clock: Clock,
+    /// The last row's `time` cell, as written.
+    time_text: String,
+}
+
+impl<R: BufRead> Rows<R> {
+    /// Reads the header of `source`; rows will hold `columns` in that order. E0501 without a
+    /// header, E0502 for a missing `time` or a missing column of `columns`, E0507 for a name
+    /// given twice; `period` is the mission's `Ts`, which `time` must follow.
+    pub fn new(source: R, columns: &[String], period: Option<f64>) -> Result<Self, Located> {
+        let mut lines = Lines::new(source);
+        let head = match Header::read(&mut lines) {
+            Ok(Some(h)) => h,
+            Ok(None) => return Err(lines.locate(no_header(lines.offset))),
+            Err(d) => return Err(lines.locate(d)),
+        };
+        let mut slots = vec![None; head.names.len()];
+        for (slot, name) in columns.iter().enumerate() {
+            match head.names.iter().position(|(n, _)| n == name) {
+                Some(i) => slots[i] = Some(slot),
+                None => return Err(lines.locate(missing(&head.line, name, "this column"))),
+            }
+        }
+        let mut clock = Clock::new(period);
+        clock.keep = false;
+        Ok(Self {
+            lines,
+            head,
+            slots,
+            names: columns.to_vec(),
+            clock,
+            time_text: String::new(),
+        })
+    }
+
+    /// Reads the next sample into `row` (one value per column asked for, in that order) and
+    /// returns its time, or `None` at the end of the stream.
+    pub fn next_row(&mut self, row: &mut [f64]) -> Result<Option<f64>, Located> {
+        self.read_row(row).map_err(|d| self.lines.locate(d))
+    }
+
+    fn read_row(&mut self, row: &mut [f64]) -> Result<Option<f64>, Diagnostic> {
+        if row.len() != self.names.len() {
+            return Err(atoms::bug(format!(
+                "a row of {} cells for {} columns",
+                row.len(),
+                self.names.len()
+            )));
+        }
+        let Some((no, start, body)) = self.lines.next_line()? else {
+            return Ok(None);
+        };
+        let (slots, names, time_col) = (&self.slots, &self.names, self.head.time_col);
+        let time_text = &mut self.time_text;
+        let t = self.head.scan_row(no, start, body, |i, text, cell| {
+            if let Some(Some(slot)) = slots.get(i) {
+                row[*slot] = parse_cell(text, &names[*slot], no, cell)?;
+            }
+            if i == time_col {
+                time_text.clear();
+                time_text.push_str(text);
+            }
+            Ok(())
+        })?;
+        self.clock.tick(t, no)?;
+        t.map(|(v, _)| Some(v))
+            .ok_or_else(|| atoms::bug(format!("line {no} has no time cell")))
+    }
+
+    /// The `time` cell of the last row read, as written (trimmed).
+    pub fn time_text(&self) -> &str {
+        &self.time_text
+    }
+
+    /// Samples read so far.
+    pub fn len(&self) -> usize {
+        self.clock.len
+    }
+
+    /// Whether no sample has been read yet.
+    pub fn is_empty(&self) -> bool {
+        self.clock.len == 0
+    }
+
+    /// The reader underneath (e.g. to see whether its buffer is drained).
+    pub fn get_ref(&self) -> &R {
+        &self.lines.source
+    }
+}
+
+/// The lines of a CSV stream with their byte offsets and 1-based numbers; blank lines skipped.
+struct Lines<R> {
+    source: R,
+    buf: Vec<u8>,
+    /// Bytes read so far.
+    offset: usize,
+    /// Lines read so far.
+    no: usize,
+}
+
+impl<R: BufRead> Lines<R> {
+    fn new(source: R) -> Self {
+        Self {
+            source,
+            buf: Vec::new(),
+            offset: 0,
+            no: 0,
+        }
+    }
+
+    /// `d` with its labels moved onto the last line read (labels elsewhere are dropped).
+    fn locate(&self, mut d: Diagnostic) -> Located {
+        if d.labels.is_empty() || self.no == 0 {
+            return d.into();
+        }
+        let start = self.offset - self.buf.len();
+        let text = String::from_utf8_lossy(&self.buf)
+            .trim_end_matches(['\n', '\r'])
+            .to_string();
+        d.labels.retain(|l| l.span.start >= start);
+        for l in &mut d.labels {
+            let mut a = (l.span.start - start).min(text.len());
+            let mut b = l.span.end.saturating_sub(start).clamp(a, text.len());
+            while !text.is_char_boundary(a) {
+                a -= 1;
+            }
+            while !text.is_char_boundary(b) {
+                b += 1;
+            }
+            l.span = Span::new(a, b);
+        }
+        Located {
+            diagnostic: d,
+            line: Some(Box::new((self.no, text))),
+        }
+    }
+
+    /// The next non-blank line as (line number, start offset, text without its line end).
+    fn next_line(&mut self) -> Result<Option<(usize, usize, &str)>, Diagnostic> {
+        loop {
+            self.buf.clear();
+            let offset = self.offset;
+            let n = self.source.read_until(b'\n', &mut self.buf).map_err(|e| {
+                Diagnostic::error(
+                    codes::E0501_EMPTY_TRACE,
+                    format!("the trace cannot be read: {e}"),
+                )
+                .with_label(Span::new(offset, offset), "reading stopped here")
+                .with_help("check that the file is readable")
+            })?;
+            if n == 0 {
+                return Ok(None);
+            }
+            self.no += 1;
+            self.offset += n;
+            // Blank: only ASCII whitespace (the common case, no UTF-8 pass), or valid UTF-8
+            // that trims to nothing.
+            let blank = self.buf.iter().all(u8::is_ascii_whitespace)
+                || (!self.buf.is_ascii()
+                    && std::str::from_utf8(&self.buf).is_ok_and(|l| l.trim().is_empty()));
+            if !blank {
+                break;
+            }
+        }
+        let (no, start) = (self.no, self.offset - self.buf.len());
+        let line = std::str::from_utf8(&self.buf).map_err(|e| {
+            let at = start + e.valid_up_to();
+            Diagnostic::error(
+                codes::E0109_NOT_UTF8,
+                format!("line {no} of the trace is not UTF-8 text"),
+            )
+            .with_label(Span::new(at, at + 1), "invalid byte")
+            .with_help("save the trace as UTF-8")
+        })?;
+        Ok(Some((no, start, line.trim_end_matches(['\n', '\r']))))
+    }
+}
+
+/// The header of a trace: its names with their spans, the line's span and the `time` column.
+struct Header {
+    names: Vec<(String, Span)>,
+    line: Span,
+    time_col: usize,
+}
+
+impl Header {
+    /// The first non-blank line as the header (`None` for a stream without one).
+    fn read<R: BufRead>(lines: &mut Lines<R>) -> Result<Option<Header>, Diagnostic> {
+        let Some((_, start, body)) = lines.next_line()? else {
+            return Ok(None);
+        };
+        let (names, line) = header_of(body, start)?;
+        let time_col = names
+            .iter()
+            .position(|(n, _)| n == "time")
+            .ok_or_else(|| missing(&line, "time", "the sample times"))?;
+        Ok(Some(Header {
+            names,
+            line,
+            time_col,
+        }))
+    }
+
+    /// Walks the cells of data line `no` (at byte `start`): `cell(i, text, span)` for each, the
+    /// row's `time` parsed on the way; E0503 when the count differs from the header's.
+    fn scan_row(
+        &self,
+        no: usize,
+        start: usize,
+        body: &str,
+        mut cell: impl FnMut(usize, &str, Span) -> Result<(), Diagnostic>,
+    ) -> Result<Option<(f64, Span)>, Diagnostic> {
+        let mut count = 0usize;
+        let mut t = None;
+        for (i, sp) in cell_spans(body, start).enumerate() {
+            count += 1;
+            let text = &body[sp.start - start..sp.end - start];
+            if i == self.time_col {
+                t = Some((parse_cell(text, "time", no, sp)?, sp));
+            }
+            cell(i, text, sp)?;
+        }
+        if count != self.names.len() {
+            return Err(Diagnostic::error(
+                codes::E0503_RAGGED_ROW,
+                format!(
+                    "line {no} has {count} cells but the header has {}",
+                    self.names.len()
+                ),
+            )
+            .with_label(Span::new(start, start + body.len()), "this row")
+            .with_help("every row needs one cell per header column"));
+        }
+        Ok(t)
+    }
+}
+
+/// The checks of the `time` column: strictly increasing and, with a period, on t₀ + k·Ts.
+struct Clock {
+    period: Option<f64>,
+    first: Option<f64>,
+    prev: Option<f64>,
+    /// Samples seen.
+    len: usize,
+    /// Every sample time, when kept ([`Trace::read`]).
+    times: Vec<f64>,
+    keep: bool,
+}
+
+impl Clock {
+    fn new(period: Option<f64>) -> Self {
+        Self {
+            period,
+            first: None,
+            prev: None,
+            len: 0,
+            times: Vec::new(),
+            keep: true,
+        }
+    }
+
+    /// Counts one sample with time `t` (at its cell's span), read on line `no`.
+    fn tick(&mut self, t: Option<(f64, Span)>, no: usize) -> Result<(), Diagnostic> {
+        if let Some((v, sp)) = t {
+            if let Some(prev) = self.prev
+                && v <= prev
+            {
+                return Err(Diagnostic::error(
+                    codes::E0506_TIME_NOT_INCREASING,
+                    format!("time on line {no} is not after the previous sample"),
+                )
+                .with_label(sp, format!("{v} follows {prev}"))
+                .with_help("the `time` column must be strictly increasing"));
+            }
+            if let (Some(ts), Some(t0)) = (self.period, self.first) {
+                let len = self.len;
+                let expected = t0 + len as f64 * ts;
+                if (v - expected).abs() > PERIOD_TOLERANCE * ts {
+                    return Err(Diagnostic::error(
+                        codes::E0509_TIME_NOT_ON_PERIOD,
+                        format!(
+                            "sample {len} on line {no} is at t = {v} s, but with Ts = {ts} s it should be at {expected} s"
+                        ),
+                    )
+                    .with_label(sp, format!("expected {expected}"))
+                    .with_help(
+                        "the mission's intervals count samples of `Ts` seconds: record one sample every `Ts`, or set `Ts` to the trace's period",
+                    ));
+                }
+            }
+            self.first.get_or_insert(v);
+            self.prev = Some(v);
+            if self.keep {
+                self.times.push(v);
+            }
+        }
+        self.len += 1;
+        Ok(())
+    }
+}
+
+fn no_header(len: usize) -> Diagnostic {
+    Diagnostic::error(codes::E0501_EMPTY_TRACE, "the trace has no header line")
+        .with_label(
+            Span::new(0, len),
+            "expected a header such as `time,relay.x`",
+        )
+        .with_help("the first line names the columns, see docs/trace-format.md")
 }
 
 /// The header line's names (trimmed) and span; E0507 for a name given twice.

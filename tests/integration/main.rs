@@ -10,6 +10,7 @@ mod cli;
 mod corpus;
 mod diagnostics;
 mod limits;
+mod monitor;
 mod newcomer;
 mod no_panic;
 mod robust;
