@@ -11,9 +11,13 @@
 //! docs/experiments.md. Every row is written as JSON to `LOOP_JSON` (default
 //! `target/closed_loop.json`) and the markdown table printed is rendered from that JSON:
 //! `LOOP_TABLE=file.json cargo bench --bench closed_loop` re-renders a table without running
-//! anything (how the tables in README.md and docs/experiments.md are made). The target is a
-//! whole run under 10 s.
+//! anything; with `BENCH_DOCS=1` the table also replaces the one between the
+//! `bench:closed_loop` markers of README.md and docs/experiments.md (`benches/common`). The
+//! target is a whole run under 10 s.
 
+mod common;
+
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use mtlc::ir::SpecId;
@@ -40,6 +44,9 @@ fn median(mut v: Vec<f64>) -> f64 {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
 }
+
+/// Documents that show the table.
+const DOCS: [&str; 2] = ["README.md", "docs/experiments.md"];
 
 /// The markdown table of the JSON rows.
 fn table(rows: &[Value]) -> String {
@@ -73,10 +80,12 @@ fn table(rows: &[Value]) -> String {
 
 fn main() -> Result<(), String> {
     if let Ok(path) = std::env::var("LOOP_TABLE") {
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
-        let rows: Vec<Value> = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
-        print!("{}", table(&rows));
-        return Ok(());
+        let path = PathBuf::from(path);
+        let rows = common::read_json(&path)?;
+        let rows = rows.as_array().ok_or("the JSON is not a list of rows")?;
+        let t = table(rows);
+        print!("{t}");
+        return common::publish("closed_loop", &DOCS, &t, &path);
     }
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/paper.mtl");
     let src = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
@@ -180,12 +189,16 @@ fn main() -> Result<(), String> {
             }
         }
     }
-    let out = std::env::var("LOOP_JSON").unwrap_or_else(|_| {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/target/closed_loop.json").to_owned()
-    });
-    let text = serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?;
-    std::fs::write(&out, text + "\n").map_err(|e| format!("{out}: {e}"))?;
-    println!("rows written to {out}; limit {limit} s per solve, settled:10");
-    print!("{}", table(&rows));
-    Ok(())
+    let out = std::env::var("LOOP_JSON").map_or_else(
+        |_| common::root().join("target/closed_loop.json"),
+        PathBuf::from,
+    );
+    common::write_json(&out, &Value::Array(rows.clone()))?;
+    println!(
+        "rows written to {}; limit {limit} s per solve, settled:10",
+        out.display()
+    );
+    let t = table(&rows);
+    print!("{t}");
+    common::publish("closed_loop", &DOCS, &t, &out)
 }

@@ -1,0 +1,60 @@
+//! Shared by the benches whose tables appear in the docs (`closed_loop`, `paper`).
+//!
+//! A run writes everything it measured as one JSON file, and every table shown is rendered from
+//! such a file. With `BENCH_DOCS=1` the rendered markdown replaces the text between the markers
+//! `<!-- bench:KEY:begin -->` and `<!-- bench:KEY:end -->` in the documents that show it, and
+//! the JSON is copied to `docs/bench/KEY.json`, so a table in the docs is always what a run
+//! measured and can be re-rendered from the file next to it.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+/// The crate's root directory.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Writes `value` as pretty JSON to `path`, creating its directory.
+pub fn write_json(path: &Path, value: &Value) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
+    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads the JSON file at `path`.
+pub fn read_json(path: &Path) -> Result<Value, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// With `BENCH_DOCS=1`: puts `table` between the markers of `key` in each of `docs` (paths
+/// relative to the crate root; a document without both markers is an error) and copies the
+/// JSON at `json` to `docs/bench/KEY.json`. Without it, does nothing.
+pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(), String> {
+    if std::env::var("BENCH_DOCS").map_or(true, |v| v != "1") {
+        return Ok(());
+    }
+    let begin = format!("<!-- bench:{key}:begin -->");
+    let end = format!("<!-- bench:{key}:end -->");
+    for doc in docs {
+        let path = root().join(doc);
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{doc}: {e}"))?;
+        let (Some(b), Some(e)) = (text.find(&begin), text.find(&end)) else {
+            return Err(format!("{doc}: no `{begin}` … `{end}` markers"));
+        };
+        if e < b {
+            return Err(format!("{doc}: `{end}` comes before `{begin}`"));
+        }
+        let spliced = format!("{}{begin}\n{table}{}", &text[..b], &text[e..]);
+        std::fs::write(&path, spliced).map_err(|e| format!("{doc}: {e}"))?;
+        println!("table `{key}` written into {doc}");
+    }
+    let copy = root().join("docs/bench").join(format!("{key}.json"));
+    let value = read_json(json)?;
+    write_json(&copy, &value)?;
+    println!("{} copied to {}", json.display(), copy.display());
+    Ok(())
+}
