@@ -132,7 +132,7 @@ fn feedthrough_lets_predicates_read_the_inputs() {
     assert!(out.contains("weakly satisfied within"), "{out}");
     let inputs: Vec<f64> = out
         .lines()
-        .skip_while(|l| !l.starts_with("inputs:"))
+        .skip_while(|l| !l.starts_with("inputs ["))
         .skip(1)
         .filter_map(|l| l.split('[').nth(1))
         .filter_map(|l| l.split(',').next())

@@ -177,7 +177,7 @@ fn unsatisfiable_spec_exits_infeasible() {
     assert_eq!(exit, Exit::Infeasible, "{out}\n{err}");
     assert_eq!(exit.code(), 4);
     assert!(out.contains("status: infeasible"), "{out}");
-    assert!(!out.contains("inputs:"), "{out}");
+    assert!(!out.contains("inputs ["), "{out}");
     assert!(!dir.join("plan.csv").exists());
 }
 

@@ -12,7 +12,7 @@ use crate::{analysis, semantics};
 /// Arguments of `mtlc check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
-    /// The mission file.
+    /// The mission file (`-` reads standard input).
     pub file: PathBuf,
     /// Check only this spec.
     #[arg(long)]
@@ -46,12 +46,10 @@ pub(super) fn run(
     };
     let lowered = match front(&src.text) {
         Ok(l) => l,
-        Err(d) => {
-            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
-            return Ok(failure(&d));
-        }
+        Err(d) => return invalid(a, &src, &d, r, out, err),
     };
     err.write_all(r.render(&lowered.warnings, &src.name, &src.text).as_bytes())?;
+    let mut warnings = lowered.warnings;
     let mut mission = lowered.mission;
     if let Some(name) = &a.spec {
         if let Err(d) = select_spec(&mut mission, name) {
@@ -61,10 +59,7 @@ pub(super) fn run(
     }
     let analysed = match analysis::analyse(mission) {
         Ok(x) => x,
-        Err(d) => {
-            err.write_all(r.render(&d, &src.name, &src.text).as_bytes())?;
-            return Ok(failure(&d));
-        }
+        Err(d) => return invalid(a, &src, &d, r, out, err),
     };
     err.write_all(
         r.render(&analysed.warnings, &src.name, &src.text)
@@ -116,11 +111,13 @@ pub(super) fn run(
             }
         }
         ReportFormat::Json => {
+            warnings.extend(analysed.warnings.clone());
             let mut doc = serde_json::json!({
                 "file": src.name,
                 "valid": true,
                 "specs": specs,
                 "report": analysed.report,
+                "diagnostics": super::render::json_values(&warnings, &src.name, &src.text),
             });
             if let (Some(t), Some(obj)) = (&trace_report, doc.as_object_mut()) {
                 obj.insert(
@@ -133,4 +130,28 @@ pub(super) fn run(
         }
     }
     Ok(Exit::Valid)
+}
+
+/// An invalid mission: its diagnostics on standard error, and with `--format json` also a JSON
+/// document `{"file", "valid": false, "diagnostics": [..]}` on standard output (the objects of
+/// `--error-format json`), so a script reading the report always gets one document.
+fn invalid(
+    a: &CheckArgs,
+    src: &Source,
+    d: &crate::diag::Diagnostics,
+    r: &Renderer,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> io::Result<Exit> {
+    err.write_all(r.render(d, &src.name, &src.text).as_bytes())?;
+    if a.format == ReportFormat::Json {
+        let doc = serde_json::json!({
+            "file": src.name,
+            "valid": false,
+            "diagnostics": super::render::json_values(d, &src.name, &src.text),
+        });
+        let text = serde_json::to_string_pretty(&doc).map_err(io::Error::other)?;
+        writeln!(out, "{text}")?;
+    }
+    Ok(failure(d))
 }

@@ -203,7 +203,7 @@ pub enum ModelFormat {
 /// Arguments of `mtlc emit`.
 #[derive(Debug, Args)]
 pub struct EmitArgs {
-    /// The mission file.
+    /// The mission file (`-` reads standard input).
     pub file: PathBuf,
     /// Encoder options.
     #[command(flatten)]

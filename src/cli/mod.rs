@@ -295,15 +295,33 @@ pub struct Source {
 }
 
 impl Source {
-    /// Reads `path`; on failure writes a message to `err` and returns the exit status
-    /// (usage error if the file cannot be read, invalid input if it is not UTF-8 text).
+    /// Reads `path` (`-`: standard input, shown as `<stdin>`); on failure writes a message to
+    /// `err` and returns the exit status (usage error if the file cannot be read, invalid input
+    /// if it is not UTF-8 text). A UTF-8 byte-order mark at the start becomes three spaces, so
+    /// the text parses and every span still points at the same bytes.
     fn read(
         path: &Path,
         r: &Renderer,
         err: &mut dyn Write,
     ) -> std::io::Result<Result<Source, Exit>> {
-        let name = path.display().to_string();
-        let bytes = match std::fs::read(path) {
+        let stdin = path.as_os_str() == "-";
+        let name = if stdin {
+            "<stdin>".to_string()
+        } else {
+            path.display().to_string()
+        };
+        let read = if stdin {
+            let mut b = Vec::new();
+            std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut b).map(|_| b)
+        } else {
+            std::fs::read(path)
+        };
+        let bytes = match read.map(|mut b| {
+            if b.starts_with(&[0xef, 0xbb, 0xbf]) {
+                b[..3].fill(b' ');
+            }
+            b
+        }) {
             Ok(b) => b,
             Err(e) => {
                 writeln!(err, "error: cannot read `{name}`: {e}")?;

@@ -50,7 +50,7 @@ impl Renderer {
         let mut out = String::new();
         if self.format == ErrorFormat::Json {
             for d in diags {
-                out.push_str(&json(d, name));
+                out.push_str(&json(d, name, text));
                 out.push('\n');
             }
             return out;
@@ -191,10 +191,20 @@ fn prepare(d: &Diagnostic, text: &str) -> (Diagnostic, bool) {
     (out, false)
 }
 
+/// Every diagnostic of `diags` as a JSON value (the objects `--error-format json` prints), for
+/// documents that carry their diagnostics (`check --format json` on an invalid file).
+pub fn json_values(diags: &Diagnostics, name: &str, text: &str) -> Vec<serde_json::Value> {
+    diags
+        .iter()
+        .filter_map(|d| serde_json::from_str(&json(d, name, text)).ok())
+        .collect()
+}
+
 /// One diagnostic as a JSON object, in the layout of miette's JSON handler (`filename` only
 /// when there is a label; a label's text only when not empty), but with every string escaped by
-/// `serde_json`: control characters in a message stay valid JSON.
-fn json(d: &Diagnostic, name: &str) -> String {
+/// `serde_json`: control characters in a message stay valid JSON. A label's span carries its
+/// 1-based `line` and `column` (in characters) in `text` besides the byte offset.
+fn json(d: &Diagnostic, name: &str, text: &str) -> String {
     let q = |s: &str| serde_json::to_string(s).unwrap_or_else(|_| "\"\"".to_string());
     let severity = match d.severity {
         crate::diag::Severity::Advice => "advice",
@@ -221,9 +231,10 @@ fn json(d: &Diagnostic, name: &str) -> String {
         if !l.text.is_empty() {
             let _ = write!(out, "\"label\": {},", q(&l.text));
         }
+        let (line, column, _) = line_of(text, l.span.start);
         let _ = write!(
             out,
-            "\"span\": {{\"offset\": {},\"length\": {}}}}}",
+            "\"span\": {{\"offset\": {},\"length\": {},\"line\": {line},\"column\": {column}}}}}",
             l.span.start,
             l.span.end.saturating_sub(l.span.start)
         );

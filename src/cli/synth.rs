@@ -67,7 +67,7 @@ pub enum OnFailureArg {
 /// Arguments of `mtlc synth`.
 #[derive(Debug, Args)]
 pub struct SynthArgs {
-    /// The mission file.
+    /// The mission file (`-` reads standard input).
     pub file: PathBuf,
     /// Encoder options.
     #[command(flatten)]
@@ -95,7 +95,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = PLAN_MARGIN, value_parser = non_negative)]
     pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
-    #[arg(long)]
+    #[arg(short = 'o', long)]
     pub out: Option<PathBuf>,
     /// Output format of the report.
     #[arg(long, value_enum, default_value = "text")]

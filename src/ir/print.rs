@@ -208,6 +208,34 @@ pub fn interval(i: &Interval) -> String {
     }
 }
 
+/// A number for a message: at most 9 significant digits, trailing zeros dropped (`0.6`, not
+/// `0.6000000000000001`; `0.2`, not `0.19999999999999996`), `-0` as `0`, very large or small
+/// magnitudes in exponent form (`1.5e-12`).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return number(v);
+    }
+    let trim = |s: String| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    let magnitude = v.abs();
+    if (1e-4..1e9).contains(&magnitude) {
+        let digits = 8 - magnitude.log10().floor() as i32;
+        let s = trim(format!("{v:.*}", digits.max(0) as usize));
+        if s == "-0" { "0".into() } else { s }
+    } else {
+        let s = format!("{v:.8e}");
+        match s.split_once('e') {
+            Some((mantissa, exp)) => format!("{}e{exp}", trim(mantissa.to_string())),
+            None => s,
+        }
+    }
+}
+
 /// A number as the shortest text that parses back to the same `f64` (`3`, `0.1`, `1e-7`,
 /// `-2.5`; `-0` as `0`; `inf`, `-inf` and `NaN` as themselves).
 pub fn number(v: f64) -> String {
@@ -579,6 +607,18 @@ pub fn spec(m: &Mission, s: &Spec) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_numbers_are_rounded_for_display() {
+        assert_eq!(short(0.6000000000000001), "0.6");
+        assert_eq!(short(0.19999999999999996), "0.2");
+        assert_eq!(short(-0.0), "0");
+        assert_eq!(short(-1e-20), "-1e-20");
+        assert_eq!(short(12.5), "12.5");
+        assert_eq!(short(1234567.0), "1234567");
+        assert_eq!(short(1.5e-12), "1.5e-12");
+        assert_eq!(short(f64::INFINITY), "inf");
+    }
 
     #[test]
     fn numbers_have_fixed_precision_and_no_negative_zero() {

@@ -21,6 +21,7 @@ use std::io::BufRead;
 
 use super::atoms::{self, Samples};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
+use crate::ir::print::short;
 use crate::ir::{Mission, SignalRef};
 
 /// Longest cell text a message quotes, in characters.
@@ -457,6 +458,11 @@ impl Header {
         let Some((_, start, body)) = lines.next_line()? else {
             return Ok(None);
         };
+        // A UTF-8 byte-order mark before the header (spreadsheets write one) is skipped.
+        let (body, start) = match (start, body.strip_prefix('\u{feff}')) {
+            (0, Some(rest)) => (rest, '\u{feff}'.len_utf8()),
+            _ => (body, start),
+        };
         let (names, line) = header_of(body, start)?;
         let time_col = names
             .iter()
@@ -547,10 +553,13 @@ impl Clock {
                     return Err(Diagnostic::error(
                         codes::E0509_TIME_NOT_ON_PERIOD,
                         format!(
-                            "sample {len} on line {no} is at t = {v} s, but with Ts = {ts} s it should be at {expected} s"
+                            "sample {len} on line {no} is at t = {} s, but with Ts = {} s it should be at {} s",
+                            short(v),
+                            short(ts),
+                            short(expected)
                         ),
                     )
-                    .with_label(sp, format!("expected {expected}"))
+                    .with_label(sp, format!("expected {}", short(expected)))
                     .with_help(
                         "the mission's intervals count samples of `Ts` seconds: record one sample every `Ts`, or set `Ts` to the trace's period",
                     ));

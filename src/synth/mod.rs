@@ -121,8 +121,10 @@ pub struct PlanReport {
     pub solve: Solved,
     /// The plan, when the solver found a feasible point.
     pub plan: Option<PlannedTrajectory>,
-    /// Why there is no plan (infeasible, limits, numerical trouble), for the user.
+    /// Why there is no plan (infeasible, limits, numerical trouble), and W0680, for the user.
     pub diagnostics: Diagnostics,
+    /// The relay's input names (the columns of the plan's inputs).
+    pub input_names: Vec<String>,
 }
 
 impl PlanReport {
@@ -151,9 +153,9 @@ impl PlanReport {
                 fmt_num(r.robustness.strong),
                 fmt_num(r.robustness.weak)
             );
-            let _ = writeln!(s, "inputs:");
+            let _ = writeln!(s, "inputs [{}]:", self.input_names.join(", "));
             for (q, u) in p.inputs.iter().enumerate() {
-                let cells: Vec<String> = u.iter().map(|v| format!("{v:.4}")).collect();
+                let cells: Vec<String> = u.iter().map(|v| crate::ir::print::num(*v)).collect();
                 let _ = writeln!(s, "  {q:>3}: [{}]", cells.join(", "));
             }
         }
@@ -180,7 +182,7 @@ impl PlanReport {
 /// A number at 4 decimals, infinities as `+inf`/`-inf` (the synth reports' one format).
 pub(crate) fn fmt_num(x: f64) -> String {
     if x.is_finite() {
-        format!("{x:.4}")
+        crate::ir::print::num(x)
     } else if x > 0.0 {
         "+inf".to_owned()
     } else {
@@ -442,6 +444,11 @@ pub fn plan_once(
             Diagnostics::from(bug(format!("spec index {} out of range", spec.index())))
         })?;
     let n = horizon(m, opts)?;
+    let input_names: Vec<String> = m
+        .relay
+        .as_ref()
+        .map(|r| r.model.inputs.iter().map(|u| u.value.clone()).collect())
+        .unwrap_or_default();
     let at = initial_state(analysed, n)?;
     let enc = match encode_at(analysed, spec, &at, n, &opts.encode) {
         Ok(e) => e,
@@ -453,6 +460,7 @@ pub fn plan_once(
                 solve: Solved::infeasible_by_encoder(),
                 plan: None,
                 diagnostics: d,
+                input_names,
             });
         }
         Err(d) => return Err(d),
@@ -488,6 +496,7 @@ pub fn plan_once(
         solve: solved,
         plan,
         diagnostics,
+        input_names,
     })
 }
 

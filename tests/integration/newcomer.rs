@@ -8,7 +8,7 @@
 fn fixtures() {
     insta::glob!("../fixtures/newcomer", "*.mtl", |path| {
         let src = std::fs::read_to_string(path).unwrap();
-        let mut lines = src.lines();
+        let mut lines = src.trim_start_matches('\u{feff}').lines();
         let command = lines
             .next()
             .and_then(|l| l.strip_prefix("// mtlc "))
