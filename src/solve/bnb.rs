@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use crate::solve::Progress;
 use crate::solve::heuristics::{DiveBudget, Incumbent, fix_and_propagate, polish};
 use crate::solve::presolve::Propagator;
-use crate::solve::relaxation::{RelaxStatus, Relaxation};
+use crate::solve::relaxation::{RelaxStatus, Relaxation, WarmStart};
 use crate::solve::settings::{Branching, NodeSelection, Settings};
 use crate::solve::status::Status;
 
@@ -79,6 +79,8 @@ pub struct SearchOutcome {
     pub nodes: u64,
     /// Relaxations solved by heuristics.
     pub heuristic_solves: u64,
+    /// Iteration-limited child solves of strong branching.
+    pub strong_solves: u64,
     /// Time from `started` to the first incumbent.
     pub time_to_first_incumbent: Option<Duration>,
     /// Relaxations solved only to reduced accuracy.
@@ -101,6 +103,7 @@ impl SearchOutcome {
             bound: f64::NEG_INFINITY,
             nodes,
             heuristic_solves,
+            strong_solves: 0,
             time_to_first_incumbent: None,
             inaccurate_solves: inaccurate,
             failed_solves: failed,
@@ -117,6 +120,8 @@ struct Node {
     id: u64,
     fixings: Vec<(usize, bool)>,
     branched: Option<Branched>,
+    /// The parent's final basis, for relaxations that warm-start.
+    warm: Option<WarmStart>,
 }
 
 /// How a node was created, for pseudo-cost updates.
@@ -215,7 +220,7 @@ fn choose(
         let f = v - v.floor();
         let score = match settings.branching {
             Branching::MostFractional => f.min(1.0 - f),
-            Branching::PseudoCost => {
+            Branching::PseudoCost | Branching::Reliability => {
                 let down = f * costs.estimate(pos, 0, averages[0]);
                 let up = (1.0 - f) * costs.estimate(pos, 1, averages[1]);
                 down.max(1e-6) * up.max(1e-6)
@@ -294,6 +299,7 @@ impl Search<'_> {
         fix: (usize, bool),
         branched: Option<Branched>,
         bound: f64,
+        warm: Option<WarmStart>,
     ) -> Node {
         let mut fixings = parent.fixings.clone();
         fixings.push(fix);
@@ -303,8 +309,119 @@ impl Search<'_> {
             id: self.next_id,
             fixings,
             branched,
+            warm,
         }
     }
+}
+
+/// The branching choice of reliability branching and the work it cost.
+struct StrongChoice {
+    /// `(position, value, down bound, up bound)` of the chosen binary (bounds from strong
+    /// branching, or −∞ when it was not strong-branched); `None` when no binary is fractional.
+    pick: Option<(usize, f64, f64, f64)>,
+    iterations: u64,
+    solves: u64,
+}
+
+/// Reliability branching: pseudo-cost scores, with strong branching (both children solved
+/// for a few dual iterations from the node's basis) for binaries whose pseudo-costs have too
+/// few observations. Strong-branching results are recorded as pseudo-cost observations. A
+/// child proven infeasible gets bound +∞, so the caller creates only the other child.
+fn strong_choose<R: Relaxation>(
+    relax: &mut R,
+    (lo, hi): (&[f64], &[f64]),
+    problem: &Problem<'_>,
+    fractional: &[(usize, f64)],
+    costs: &mut PseudoCosts,
+    parent: f64,
+    settings: &Settings,
+) -> StrongChoice {
+    let observed = |c: &PseudoCosts, pos: usize| c.count[pos][0].min(c.count[pos][1]);
+    let averages = [costs.average(0), costs.average(1)];
+    let score = |down: f64, up: f64| down.max(1e-6) * up.max(1e-6);
+    let mut ranked: Vec<(f64, usize, f64)> = fractional
+        .iter()
+        .map(|&(pos, v)| {
+            let f = v - v.floor();
+            let down = f * costs.estimate(pos, 0, averages[0]);
+            let up = (1.0 - f) * costs.estimate(pos, 1, averages[1]);
+            (score(down, up), pos, v)
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut out = StrongChoice {
+        pick: None,
+        iterations: 0,
+        solves: 0,
+    };
+    let mut best_score = f64::NEG_INFINITY;
+    let mut since_best = 0;
+    let mut strong = 0;
+    let mut remembered = false;
+    let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
+    for &(pc_score, pos, v) in &ranked {
+        let f = v - v.floor();
+        let reliable = observed(costs, pos) >= settings.reliability;
+        let (this, down_bound, up_bound) = if reliable || strong >= settings.max_strong {
+            (pc_score, f64::NEG_INFINITY, f64::NEG_INFINITY)
+        } else {
+            strong += 1;
+            if !remembered {
+                relax.remember();
+                remembered = true;
+            }
+            let j = problem.binaries[pos];
+            let mut side = |l: &mut [f64], h: &mut [f64], up: bool| {
+                if up {
+                    l[j] = 1.0;
+                } else {
+                    h[j] = 0.0;
+                }
+                let r = relax.solve_limited(l, h, settings.strong_iterations);
+                l[j] = lo[j];
+                h[j] = hi[j];
+                relax.recall();
+                out.iterations += r.iterations;
+                out.solves += 1;
+                match r.status {
+                    RelaxStatus::Optimal | RelaxStatus::IterationLimit => r.objective.max(parent),
+                    RelaxStatus::Infeasible => f64::INFINITY,
+                    _ => parent,
+                }
+            };
+            let down = side(&mut l, &mut h, false);
+            let up = side(&mut l, &mut h, true);
+            for (bound, up_side, distance) in [(down, false, f), (up, true, 1.0 - f)] {
+                if bound.is_finite() {
+                    costs.record(
+                        Branched {
+                            pos,
+                            up: up_side,
+                            distance,
+                            parent_objective: parent,
+                        },
+                        bound,
+                    );
+                }
+            }
+            if !down.is_finite() || !up.is_finite() {
+                out.pick = Some((pos, v, down, up));
+                return out;
+            }
+            (score(down - parent, up - parent), down, up)
+        };
+        if this > best_score {
+            best_score = this;
+            out.pick = Some((pos, v, down_bound, up_bound));
+            since_best = 0;
+        } else {
+            since_best += 1;
+            if since_best >= settings.strong_lookahead {
+                break;
+            }
+        }
+    }
+    out
 }
 
 /// Runs branch-and-bound on `relax` from the root bounds of `problem`; `start` is a first
@@ -337,6 +454,7 @@ pub fn search<R: Relaxation>(
         id: 0,
         fixings: Vec::new(),
         branched: None,
+        warm: None,
     });
     let mut lost_bound = f64::INFINITY;
     let mut nodes = 0u64;
@@ -344,6 +462,7 @@ pub fn search<R: Relaxation>(
     let mut inaccurate = 0u64;
     let mut failed = 0u64;
     let mut lp_iterations = 0u64;
+    let mut strong_solves = 0u64;
     let mut root_done = false;
     let mut improved = false;
     let mut limit: Option<Status> = None;
@@ -409,6 +528,9 @@ pub fn search<R: Relaxation>(
             }
         }
 
+        if let Some(w) = &node.warm {
+            relax.set_warm(w);
+        }
         let out = relax.solve(&lo, &hi);
         nodes += 1;
         s.nodes = nodes;
@@ -433,8 +555,8 @@ pub fn search<R: Relaxation>(
                 match free {
                     Some(pos) => {
                         let bound = node.bound;
-                        let down = s.child(&node, (pos, false), None, bound);
-                        let up = s.child(&node, (pos, true), None, bound);
+                        let down = s.child(&node, (pos, false), None, bound, None);
+                        let up = s.child(&node, (pos, true), None, bound, None);
                         open.push(down);
                         open.push(up);
                     }
@@ -452,6 +574,7 @@ pub fn search<R: Relaxation>(
                 continue;
             }
             RelaxStatus::Optimal => {}
+            RelaxStatus::IterationLimit => unreachable!("full solves have no caller limit"),
         }
         let objective = out.objective.max(node.bound);
         if let Some(b) = node.branched {
@@ -476,7 +599,28 @@ pub fn search<R: Relaxation>(
             .map(|(pos, &j)| (pos, out.x[j]))
             .filter(|(_, v)| (v - v.round()).abs() > tol)
             .collect();
-        let Some((pos, v)) = choose(settings, &fractional, &costs) else {
+        let warm = relax.warm();
+        let strong = if settings.branching == Branching::Reliability && relax.warm_starts() {
+            let st = strong_choose(
+                relax,
+                (&lo, &hi),
+                problem,
+                &fractional,
+                &mut costs,
+                objective,
+                settings,
+            );
+            lp_iterations += st.iterations;
+            strong_solves += st.solves;
+            Some(st)
+        } else {
+            None
+        };
+        let picked = match &strong {
+            Some(st) => st.pick.map(|(pos, v, _, _)| (pos, v)),
+            None => choose(settings, &fractional, &costs),
+        };
+        let Some((pos, v)) = picked else {
             let mut x = out.x;
             for &j in &problem.binaries {
                 x[j] = x[j].round().clamp(lo[j], hi[j]);
@@ -528,18 +672,35 @@ pub fn search<R: Relaxation>(
             distance: 1.0 - f,
             ..down
         };
-        let down = s.child(&node, (pos, false), Some(down), objective);
-        let up = s.child(&node, (pos, true), Some(up), objective);
+        let (down_bound, up_bound) = strong
+            .as_ref()
+            .and_then(|st| st.pick)
+            .map_or((objective, objective), |(_, _, d, u)| {
+                (d.max(objective), u.max(objective))
+            });
+        let cutoff = s.cutoff();
+        let down = (down_bound < cutoff)
+            .then(|| s.child(&node, (pos, false), Some(down), down_bound, warm.clone()));
+        let up = (up_bound < cutoff)
+            .then(|| s.child(&node, (pos, true), Some(up), up_bound, warm.clone()));
         let (first, second) = if f >= DIVE_UP_FROM {
             (up, down)
         } else {
             (down, up)
         };
-        match settings.node_selection {
-            NodeSelection::BestBoundWithDives => dive = Some(first),
-            NodeSelection::BestBound => open.push(first),
+        let (first, second) = match (first, second) {
+            (Some(a), b) => (Some(a), b),
+            (None, b) => (b, None),
+        };
+        if let Some(first) = first {
+            match settings.node_selection {
+                NodeSelection::BestBoundWithDives => dive = Some(first),
+                NodeSelection::BestBound => open.push(first),
+            }
         }
-        open.push(second);
+        if let Some(second) = second {
+            open.push(second);
+        }
     }
 
     let open_bound = open.peek().map_or(f64::INFINITY, |n| n.bound);
@@ -569,6 +730,7 @@ pub fn search<R: Relaxation>(
         bound,
         nodes,
         heuristic_solves,
+        strong_solves,
         time_to_first_incumbent: s.time_to_first_incumbent,
         inaccurate_solves: inaccurate,
         failed_solves: failed,

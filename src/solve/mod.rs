@@ -17,6 +17,7 @@ pub mod clarabel;
 pub mod fixtures;
 pub mod heuristics;
 pub mod lns;
+pub mod lp;
 pub mod presolve;
 pub mod relaxation;
 pub mod settings;
@@ -54,6 +55,8 @@ pub struct Outcome {
     pub nodes: u64,
     /// Relaxations solved by heuristics and polishing.
     pub heuristic_solves: u64,
+    /// Iteration-limited child solves of strong branching.
+    pub strong_solves: u64,
     /// Wall-clock time of the whole solve.
     pub time: Duration,
     /// Time until the first feasible point was known.
@@ -93,6 +96,7 @@ impl Outcome {
             gap: f64::INFINITY,
             nodes: 0,
             heuristic_solves: 0,
+            strong_solves: 0,
             time: started.elapsed(),
             time_to_first_incumbent: None,
             presolve: PresolveStats::default(),
@@ -263,17 +267,35 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
             ..Outcome::without_point(Status::Optimal, started)
         };
     }
-    let mut relax = match clarabel::ClarabelRelaxation::new(
-        &pre.model,
-        settings.tree_tol,
-        settings.max_ipm_iterations,
-    ) {
-        Ok(r) => r,
-        Err(d) => {
-            let what = d.message;
-            return Outcome::without_point(Status::NumericalTrouble { what }, started);
+    if pre.model.is_linear() {
+        match lp::Simplex::new(&pre.model) {
+            Ok(relax) => run(model, &pre, relax, settings, start, started),
+            Err(what) => Outcome::without_point(Status::NumericalTrouble { what }, started),
         }
-    };
+    } else {
+        match clarabel::ClarabelRelaxation::new(
+            &pre.model,
+            settings.tree_tol,
+            settings.max_ipm_iterations,
+        ) {
+            Ok(relax) => run(model, &pre, relax, settings, start, started),
+            Err(d) => {
+                let what = d.message;
+                Outcome::without_point(Status::NumericalTrouble { what }, started)
+            }
+        }
+    }
+}
+
+/// The search after presolve, on the relaxation engine `relax` chosen for the model's class.
+fn run<R: Relaxation>(
+    model: &Model,
+    pre: &Presolved,
+    mut relax: R,
+    settings: &Settings,
+    start: Option<&[f64]>,
+    started: Instant,
+) -> Outcome {
     let propagator = Propagator::new(&pre.model);
     let order = heuristics::time_order(&pre.model);
     let deadline = settings.time_limit.and_then(|t| started.checked_add(t));
@@ -321,7 +343,7 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
     let out = bnb::search(&mut relax, &problem, settings, first, started);
     let incumbent = out
         .incumbent
-        .map(|inc| final_polish(&pre, &problem, settings, inc, &mut heuristic_solves));
+        .map(|inc| final_polish(pre, &problem, settings, inc, &mut heuristic_solves));
     let x = incumbent.map(|inc| pre.expand(&inc.x));
     let objective = x
         .as_ref()
@@ -340,6 +362,7 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
         gap,
         nodes: out.nodes,
         heuristic_solves: heuristic_solves + out.heuristic_solves,
+        strong_solves: out.strong_solves,
         time: started.elapsed(),
         time_to_first_incumbent: out.time_to_first_incumbent,
         presolve: pre.stats,
@@ -390,21 +413,28 @@ fn final_polish(
     inc: Incumbent,
     solves: &mut u64,
 ) -> Incumbent {
-    let Ok(mut tight) = clarabel::ClarabelRelaxation::new(
-        &pre.model,
-        settings.final_tol,
-        settings.max_ipm_iterations,
-    ) else {
-        return inc;
-    };
-    *solves += 1;
     let mut lo = problem.lo.clone();
     let mut hi = problem.hi.clone();
     for &j in &problem.binaries {
         lo[j] = inc.x[j];
         hi[j] = inc.x[j];
     }
-    let out = tight.solve(&lo, &hi);
+    let out = if pre.model.is_linear() {
+        let Ok(mut exact) = lp::Simplex::new(&pre.model) else {
+            return inc;
+        };
+        exact.solve(&lo, &hi)
+    } else {
+        let Ok(mut tight) = clarabel::ClarabelRelaxation::new(
+            &pre.model,
+            settings.final_tol,
+            settings.max_ipm_iterations,
+        ) else {
+            return inc;
+        };
+        tight.solve(&lo, &hi)
+    };
+    *solves += 1;
     let slack = gap_slack(settings, inc.objective);
     if out.status == RelaxStatus::Optimal && out.objective <= inc.objective + slack {
         let mut x = out.x;

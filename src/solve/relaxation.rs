@@ -13,7 +13,10 @@ pub enum RelaxStatus {
     Infeasible,
     /// Unbounded below under the given bounds.
     Unbounded,
-    /// The solver gave up (iteration limit, numerical error); nothing is proven.
+    /// The caller's iteration limit of [`Relaxation::solve_limited`] stopped the solve;
+    /// `objective` is a valid lower bound on the relaxation's optimum (−∞ when none is known).
+    IterationLimit,
+    /// The solver gave up (its own iteration limit, numerical error); nothing is proven.
     Failed(String),
 }
 
@@ -52,4 +55,37 @@ pub trait Relaxation {
 
     /// Solves with the bounds `lo ≤ x ≤ hi` (both of length [`Relaxation::n_vars`]).
     fn solve(&mut self, lo: &[f64], hi: &[f64]) -> RelaxOutcome;
+
+    /// Like [`Relaxation::solve`], but an engine that can stop early after about
+    /// `max_iterations` iterations and still prove a bound does so
+    /// ([`RelaxStatus::IterationLimit`]). Engines without that ability solve fully.
+    fn solve_limited(&mut self, lo: &[f64], hi: &[f64], max_iterations: u64) -> RelaxOutcome {
+        let _ = max_iterations;
+        self.solve(lo, hi)
+    }
+
+    /// Whether the engine restarts cheaply from a saved state ([`Relaxation::remember`],
+    /// [`Relaxation::warm`]); the search only pays for strong branching and saved bases then.
+    fn warm_starts(&self) -> bool {
+        false
+    }
+
+    /// Saves the engine's state, to come back to with [`Relaxation::recall`].
+    fn remember(&mut self) {}
+
+    /// Returns to the state saved by the last [`Relaxation::remember`].
+    fn recall(&mut self) {}
+
+    /// The warm-start state after the last solve (a simplex basis), if the engine has one.
+    fn warm(&self) -> Option<WarmStart> {
+        None
+    }
+
+    /// Starts the next solve from `state` (as returned by [`Relaxation::warm`]).
+    fn set_warm(&mut self, state: &WarmStart) {
+        let _ = state;
+    }
 }
+
+/// A saved simplex basis, to restart a node's solve from its parent's.
+pub type WarmStart = std::rc::Rc<crate::solve::lp::Basis>;

@@ -14,6 +14,13 @@ pub enum Branching {
     /// from earlier branchings (most-fractional until a binary has been branched on; ties:
     /// lowest index).
     PseudoCost,
+    /// Pseudo-cost branching whose estimates are initialised by strong branching: a binary
+    /// whose down or up side has fewer than [`Settings::reliability`] observations is scored
+    /// by solving both children for at most [`Settings::strong_iterations`] dual simplex
+    /// iterations (at most [`Settings::max_strong`] binaries per node, stopping after
+    /// [`Settings::strong_lookahead`] binaries without a better score). Falls back to
+    /// [`Branching::PseudoCost`] on relaxations without warm starts (cones).
+    Reliability,
 }
 
 /// How the search picks the next open node.
@@ -37,9 +44,17 @@ pub struct Settings {
     pub node_limit: u64,
     /// Wall-clock limit of the whole solve. Default `None` (no limit).
     pub time_limit: Option<Duration>,
-    /// Branching rule. Default [`Branching::MostFractional`] (faster on the N = 20 relay-like
-    /// benchmark, see `docs/solver.md`).
+    /// Branching rule. Default [`Branching::Reliability`] (see `docs/solver.md` for the
+    /// models it was chosen on).
     pub branching: Branching,
+    /// Observations per side after which a binary's pseudo-cost is trusted. Default `4`.
+    pub reliability: u32,
+    /// Dual simplex iterations per strong-branching child. Default `40`.
+    pub strong_iterations: u64,
+    /// Binaries strong-branched per node at most. Default `24`.
+    pub max_strong: usize,
+    /// Strong branching stops after this many binaries without a better score. Default `8`.
+    pub strong_lookahead: usize,
     /// Node selection rule. Default [`NodeSelection::BestBoundWithDives`].
     pub node_selection: NodeSelection,
     /// A binary counts as integral within this distance of 0 or 1. Default `1e-5`.
@@ -73,7 +88,11 @@ impl Default for Settings {
             rel_gap: 1e-4,
             node_limit: 100_000,
             time_limit: None,
-            branching: Branching::MostFractional,
+            branching: Branching::Reliability,
+            reliability: 4,
+            strong_iterations: 40,
+            max_strong: 24,
+            strong_lookahead: 8,
             node_selection: NodeSelection::BestBoundWithDives,
             integrality_tol: 1e-5,
             tree_tol: 1e-7,

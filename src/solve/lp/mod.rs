@@ -1,0 +1,939 @@
+//! A bounded dual simplex for the linear relaxations of the search.
+//!
+//! Consumes: a linear [`Model`] (rows, bounds, linear objective; binaries relaxed to `[0, 1]`).
+//! Produces: a [`Simplex`] that keeps its basis between solves, so a node whose bounds differ
+//! from the previous solve's in a few binaries is re-optimised in a handful of dual pivots.
+//!
+//! Form: every row `i` gets a logical variable `sᵢ = aᵢᵀx` bounded by the row's sides, so the
+//! constraints read `A x − s = 0` with bounds on all `n + m` variables. The data are scaled by
+//! powers of two (geometric row/column scaling) and the costs by one power of two; results are
+//! unscaled before they leave. A solve is: place the nonbasic variables at their (new) bounds,
+//! make the reduced costs dual feasible (bound flips for boxed variables, cost shifts for the
+//! others), run the dual simplex (dual steepest-edge pricing, bound-flipping ratio test with a
+//! Harris tolerance), then remove the shifts and let the primal simplex clean up what they hid
+//! (this is also where unboundedness is found). The basis is factorised by [`lu::Factor`] and
+//! refactorised every [`REFACTOR_EVERY`] updates; a solve that fails numerically is retried
+//! once from the slack basis, and that recovery is counted in [`LpStats`].
+
+pub mod lu;
+#[cfg(test)]
+mod tests;
+
+use crate::milp::{Model, Sense};
+use crate::solve::relaxation::{RelaxOutcome, RelaxStatus, Relaxation, WarmStart};
+use lu::Factor;
+
+/// Basis updates between refactorisations.
+pub const REFACTOR_EVERY: usize = 64;
+/// Primal feasibility tolerance (scaled).
+const TOL_P: f64 = 1e-7;
+/// Dual feasibility tolerance (scaled).
+const TOL_D: f64 = 1e-7;
+/// Smallest pivot accepted by a ratio test.
+const TOL_PIV: f64 = 1e-7;
+/// Iteration limit of one solve, per row and column of the problem.
+const ITERATIONS_PER_DIM: usize = 50;
+
+/// Where a variable stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarState {
+    /// In the basis at this position.
+    Basic(u32),
+    /// Nonbasic at its lower bound.
+    Lower,
+    /// Nonbasic at its upper bound.
+    Upper,
+    /// Nonbasic free variable held at zero.
+    Zero,
+}
+
+/// A basis to restart from: the state of every variable (structural, then logical).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Basis(Vec<VarState>);
+
+/// Work counters of one [`Simplex`], summed over its solves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LpStats {
+    /// Simplex pivots and bound flips of the ratio test that moved the basis.
+    pub iterations: u64,
+    /// Factorisations.
+    pub refactors: u64,
+    /// Solves that failed from the warm basis and were re-solved from the slack basis.
+    pub recoveries: u64,
+}
+
+/// How a single phase ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    Optimal,
+    Infeasible,
+    Unbounded,
+    Limit,
+    /// The limit stopped the dual phase on unshifted costs: the objective is a bound.
+    DualLimit,
+    Trouble,
+}
+
+/// What [`Simplex`] saves for [`Relaxation::remember`].
+#[derive(Clone)]
+struct Saved {
+    head: Vec<usize>,
+    state: Vec<VarState>,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    weights: Vec<f64>,
+    factor: Option<Factor>,
+}
+
+/// The dual simplex over one model's rows; bounds change between solves.
+pub struct Simplex {
+    saved: Option<Saved>,
+    n: usize,
+    m: usize,
+    col_start: Vec<usize>,
+    col_row: Vec<usize>,
+    col_val: Vec<f64>,
+    row_start: Vec<usize>,
+    row_col: Vec<usize>,
+    row_val: Vec<f64>,
+    col_scale: Vec<f64>,
+    cost_scale: f64,
+    cost: Vec<f64>,
+    shift: Vec<f64>,
+    objective_constant: f64,
+    /// Objective coefficients of the structurals, unscaled.
+    raw_cost: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    head: Vec<usize>,
+    state: Vec<VarState>,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    weights: Vec<f64>,
+    factor: Option<Factor>,
+    stats: LpStats,
+    work: Vec<f64>,
+    row_buf: Vec<f64>,
+}
+
+/// A steepest-edge weight kept in a range where the pricing ratio stays meaningful.
+fn sane_weight(w: f64) -> f64 {
+    if w.is_finite() {
+        w.clamp(1e-6, 1e12)
+    } else {
+        1.0
+    }
+}
+
+fn pow2(v: f64) -> f64 {
+    if v.is_finite() && v > 0.0 {
+        2f64.powi(v.log2().round() as i32)
+    } else {
+        1.0
+    }
+}
+
+impl Simplex {
+    /// Builds the simplex for a linear model; cones or quadratic terms are an error.
+    pub fn new(model: &Model) -> Result<Self, String> {
+        if !model.is_linear() {
+            return Err("the simplex takes linear models only".into());
+        }
+        let n = model.vars.len();
+        let m = model.rows.len();
+        let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+        let mut row_lo = Vec::with_capacity(m);
+        let mut row_hi = Vec::with_capacity(m);
+        for (i, row) in model.rows.iter().enumerate() {
+            for &(v, c) in row.expr.terms() {
+                if c != 0.0 {
+                    triplets.push((i, v.index(), c));
+                }
+            }
+            let rhs = row.rhs - row.expr.constant_part();
+            match row.sense {
+                Sense::Le => {
+                    row_lo.push(f64::NEG_INFINITY);
+                    row_hi.push(rhs);
+                }
+                Sense::Eq => {
+                    row_lo.push(rhs);
+                    row_hi.push(rhs);
+                }
+            }
+        }
+        // Geometric scaling by powers of two, a few passes.
+        let mut rs = vec![1.0; m];
+        let mut cs = vec![1.0; n];
+        for _ in 0..4 {
+            let mut rmin = vec![f64::INFINITY; m];
+            let mut rmax = vec![0.0f64; m];
+            for &(i, j, v) in &triplets {
+                let a = (v * rs[i] * cs[j]).abs();
+                rmin[i] = rmin[i].min(a);
+                rmax[i] = rmax[i].max(a);
+            }
+            for i in 0..m {
+                if rmax[i] > 0.0 {
+                    rs[i] *= pow2(1.0 / (rmin[i] * rmax[i]).sqrt());
+                }
+            }
+            let mut cmin = vec![f64::INFINITY; n];
+            let mut cmax = vec![0.0f64; n];
+            for &(i, j, v) in &triplets {
+                let a = (v * rs[i] * cs[j]).abs();
+                cmin[j] = cmin[j].min(a);
+                cmax[j] = cmax[j].max(a);
+            }
+            for j in 0..n {
+                if cmax[j] > 0.0 {
+                    cs[j] *= pow2(1.0 / (cmin[j] * cmax[j]).sqrt());
+                }
+            }
+        }
+        let mut col_count = vec![0usize; n + 1];
+        let mut row_count = vec![0usize; m + 1];
+        for &(i, j, _) in &triplets {
+            col_count[j + 1] += 1;
+            row_count[i + 1] += 1;
+        }
+        for j in 0..n {
+            col_count[j + 1] += col_count[j];
+        }
+        for i in 0..m {
+            row_count[i + 1] += row_count[i];
+        }
+        let nnz = triplets.len();
+        let mut col_row = vec![0; nnz];
+        let mut col_val = vec![0.0; nnz];
+        let mut row_col = vec![0; nnz];
+        let mut row_val = vec![0.0; nnz];
+        let mut cfill = col_count.clone();
+        let mut rfill = row_count.clone();
+        for &(i, j, v) in &triplets {
+            let a = v * rs[i] * cs[j];
+            col_row[cfill[j]] = i;
+            col_val[cfill[j]] = a;
+            cfill[j] += 1;
+            row_col[rfill[i]] = j;
+            row_val[rfill[i]] = a;
+            rfill[i] += 1;
+        }
+        let mut raw_cost = vec![0.0; n];
+        for &(v, c) in model.objective.linear.terms() {
+            raw_cost[v.index()] += c;
+        }
+        let cmax = raw_cost
+            .iter()
+            .zip(&cs)
+            .fold(0.0f64, |a, (&c, &s)| a.max((c * s).abs()));
+        let cost_scale = if cmax > 0.0 { pow2(1.0 / cmax) } else { 1.0 };
+        let mut cost = vec![0.0; n + m];
+        for j in 0..n {
+            cost[j] = raw_cost[j] * cs[j] * cost_scale;
+        }
+        let mut lo = vec![0.0; n + m];
+        let mut hi = vec![0.0; n + m];
+        for (j, v) in model.vars.iter().enumerate() {
+            lo[j] = v.lo / cs[j];
+            hi[j] = v.hi / cs[j];
+        }
+        for i in 0..m {
+            lo[n + i] = row_lo[i] * rs[i];
+            hi[n + i] = row_hi[i] * rs[i];
+        }
+        let mut s = Self {
+            saved: None,
+            n,
+            m,
+            col_start: col_count,
+            col_row,
+            col_val,
+            row_start: row_count,
+            row_col,
+            row_val,
+            col_scale: cs,
+            cost_scale,
+            cost,
+            shift: vec![0.0; n + m],
+            objective_constant: model.objective.linear.constant_part(),
+            raw_cost,
+            lo,
+            hi,
+            head: Vec::new(),
+            state: Vec::new(),
+            x: vec![0.0; n + m],
+            d: vec![0.0; n + m],
+            weights: vec![1.0; m],
+            factor: None,
+            stats: LpStats::default(),
+            work: Vec::new(),
+            row_buf: vec![0.0; n + m],
+        };
+        s.slack_basis();
+        Ok(s)
+    }
+
+    /// Work counters so far.
+    pub fn stats(&self) -> LpStats {
+        self.stats
+    }
+
+    /// The current basis.
+    pub fn basis(&self) -> Basis {
+        Basis(self.state.clone())
+    }
+
+    /// Restarts the next solve from `basis` (as returned by [`Simplex::basis`]).
+    pub fn set_basis(&mut self, basis: &Basis) {
+        if basis.0 == self.state {
+            return;
+        }
+        self.state.clone_from(&basis.0);
+        for (j, s) in self.state.iter().enumerate() {
+            if let VarState::Basic(p) = *s {
+                self.head[p as usize] = j;
+            }
+        }
+        self.factor = None;
+        self.weights.iter_mut().for_each(|w| *w = 1.0);
+    }
+
+    fn slack_basis(&mut self) {
+        let (n, m) = (self.n, self.m);
+        self.head = (n..n + m).collect();
+        self.state = vec![VarState::Lower; n + m];
+        for i in 0..m {
+            self.state[n + i] = VarState::Basic(i as u32);
+        }
+        self.factor = None;
+        self.weights = vec![1.0; m];
+    }
+
+    /// Scaled column of variable `j` as `(row, value)` pairs.
+    fn column(&self, j: usize) -> Vec<(usize, f64)> {
+        if j < self.n {
+            (self.col_start[j]..self.col_start[j + 1])
+                .map(|k| (self.col_row[k], self.col_val[k]))
+                .collect()
+        } else {
+            vec![(j - self.n, -1.0)]
+        }
+    }
+
+    /// Adds `scale · a_j` to the row-indexed `out`.
+    fn add_column(&self, j: usize, scale: f64, out: &mut [f64]) {
+        if j < self.n {
+            for k in self.col_start[j]..self.col_start[j + 1] {
+                out[self.col_row[k]] += scale * self.col_val[k];
+            }
+        } else {
+            out[j - self.n] -= scale;
+        }
+    }
+
+    fn dot_column(&self, j: usize, y: &[f64]) -> f64 {
+        if j < self.n {
+            (self.col_start[j]..self.col_start[j + 1])
+                .map(|k| self.col_val[k] * y[self.col_row[k]])
+                .sum()
+        } else {
+            -y[j - self.n]
+        }
+    }
+
+    fn nonbasic_state(&self, j: usize) -> VarState {
+        let (lo, hi) = (self.lo[j], self.hi[j]);
+        if lo.is_finite() && (self.d[j] >= 0.0 || !hi.is_finite()) {
+            VarState::Lower
+        } else if hi.is_finite() {
+            VarState::Upper
+        } else {
+            VarState::Zero
+        }
+    }
+
+    /// Factorises the basis, swapping slacks in for dependent columns.
+    fn refactor(&mut self) -> bool {
+        for _ in 0..4 {
+            let cols: Vec<Vec<(usize, f64)>> = self.head.iter().map(|&j| self.column(j)).collect();
+            self.stats.refactors += 1;
+            match Factor::new(self.m, &cols) {
+                Ok(f) => {
+                    self.factor = Some(f);
+                    return true;
+                }
+                Err(sing) => {
+                    for (&p, &r) in sing.positions.iter().zip(&sing.rows) {
+                        let out = self.head[p];
+                        let slack = self.n + r;
+                        if matches!(self.state[slack], VarState::Basic(_)) {
+                            continue;
+                        }
+                        self.head[p] = slack;
+                        self.state[slack] = VarState::Basic(p as u32);
+                        self.state[out] = self.nonbasic_state(out);
+                        self.weights[p] = 1.0;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// Places every nonbasic variable on its bound (as its state says) and recomputes the
+    /// basic values.
+    fn compute_primal(&mut self) {
+        let mut rhs = vec![0.0; self.m];
+        for j in 0..self.n + self.m {
+            let v = match self.state[j] {
+                VarState::Basic(_) => continue,
+                VarState::Lower => self.lo[j],
+                VarState::Upper => self.hi[j],
+                VarState::Zero => 0.0,
+            };
+            self.x[j] = v;
+            if v != 0.0 {
+                self.add_column(j, -v, &mut rhs);
+            }
+        }
+        let f = self.factor.as_ref().expect("factorised");
+        f.ftran(&mut rhs, &mut self.work);
+        for (p, &j) in self.head.iter().enumerate() {
+            self.x[j] = rhs[p];
+        }
+    }
+
+    /// Recomputes the duals and reduced costs from the (shifted) costs.
+    fn compute_dual(&mut self) {
+        let mut y: Vec<f64> = self
+            .head
+            .iter()
+            .map(|&j| self.cost[j] + self.shift[j])
+            .collect();
+        let f = self.factor.as_ref().expect("factorised");
+        f.btran(&mut y, &mut self.work);
+        for j in 0..self.n + self.m {
+            self.d[j] = match self.state[j] {
+                VarState::Basic(_) => 0.0,
+                _ => self.cost[j] + self.shift[j] - self.dot_column(j, &y),
+            };
+        }
+    }
+
+    /// Makes the nonbasic reduced costs dual feasible: boxed variables move to the bound their
+    /// reduced cost asks for, the others get a cost shift. Returns whether any state changed.
+    fn make_dual_feasible(&mut self) -> bool {
+        let mut moved = false;
+        for j in 0..self.n + self.m {
+            let d = self.d[j];
+            let (lo, hi) = (self.lo[j], self.hi[j]);
+            let want = match self.state[j] {
+                VarState::Basic(_) => continue,
+                VarState::Lower if d >= -TOL_D => continue,
+                VarState::Upper if d <= TOL_D => continue,
+                VarState::Zero if d.abs() <= TOL_D => continue,
+                _ if lo == hi => continue,
+                VarState::Lower | VarState::Zero if d < 0.0 && hi.is_finite() => VarState::Upper,
+                VarState::Upper | VarState::Zero if d > 0.0 && lo.is_finite() => VarState::Lower,
+                _ => {
+                    self.shift[j] -= d;
+                    self.d[j] = 0.0;
+                    continue;
+                }
+            };
+            self.state[j] = want;
+            moved = true;
+        }
+        moved
+    }
+
+    /// The bound a basic value violates by more than the tolerance, as `(violation², target)`.
+    fn infeasibility(&self, j: usize) -> Option<(f64, f64)> {
+        let v = self.x[j];
+        if v < self.lo[j] - TOL_P {
+            Some(((self.lo[j] - v).powi(2), self.lo[j]))
+        } else if v > self.hi[j] + TOL_P {
+            Some(((v - self.hi[j]).powi(2), self.hi[j]))
+        } else {
+            None
+        }
+    }
+
+    /// Row `p` of `B⁻¹ N` into `row_buf` (indexed by variable) from `rho = B⁻ᵀ e_p`.
+    fn pivot_row(&mut self, rho: &[f64]) {
+        let n = self.n;
+        for (i, &r) in rho.iter().enumerate() {
+            self.row_buf[n + i] = -r;
+        }
+        self.row_buf[..n].iter_mut().for_each(|v| *v = 0.0);
+        for (i, &r) in rho.iter().enumerate() {
+            if r != 0.0 {
+                for k in self.row_start[i]..self.row_start[i + 1] {
+                    self.row_buf[self.row_col[k]] += r * self.row_val[k];
+                }
+            }
+        }
+    }
+
+    fn refresh(&mut self) -> bool {
+        if !self.refactor() {
+            return false;
+        }
+        self.compute_primal();
+        self.compute_dual();
+        true
+    }
+
+    /// The dual simplex from a dual feasible basis.
+    fn dual(&mut self, limit: u64) -> Phase {
+        let mut retried = false;
+        loop {
+            if self.stats.iterations >= limit {
+                return Phase::Limit;
+            }
+            let f = self.factor.as_ref().expect("factorised");
+            if (f.updates() >= REFACTOR_EVERY || f.bloated()) && !self.refresh() {
+                return Phase::Trouble;
+            }
+            if self.make_dual_feasible() {
+                self.compute_primal();
+            }
+            // Pricing: dual steepest edge.
+            let mut best = None;
+            let mut best_score = 0.0;
+            for (p, &j) in self.head.iter().enumerate() {
+                if let Some((viol, target)) = self.infeasibility(j) {
+                    let score = viol / self.weights[p];
+                    if score > best_score {
+                        best_score = score;
+                        best = Some((p, target));
+                    }
+                }
+            }
+            let Some((p, target)) = best else {
+                return Phase::Optimal;
+            };
+            let leaving = self.head[p];
+            let delta = self.x[leaving] - target;
+            let mut rho = vec![0.0; self.m];
+            rho[p] = 1.0;
+            let f = self.factor.as_ref().expect("factorised");
+            f.btran(&mut rho, &mut self.work);
+            self.pivot_row(&rho);
+            // Candidates of the ratio test, with α̃ = ∓α so that the leaving value moves to
+            // its target as the entering variable moves away from its bound.
+            let sign = if delta < 0.0 { -1.0 } else { 1.0 };
+            let mut cands: Vec<(f64, usize)> = Vec::new();
+            for j in 0..self.n + self.m {
+                let a = sign * self.row_buf[j];
+                let ok = match self.state[j] {
+                    VarState::Basic(_) => false,
+                    _ if self.lo[j] == self.hi[j] => false,
+                    VarState::Lower => a > TOL_PIV,
+                    VarState::Upper => a < -TOL_PIV,
+                    VarState::Zero => a.abs() > TOL_PIV,
+                };
+                if ok {
+                    let t = (self.d[j] / a).max(0.0);
+                    cands.push((t, j));
+                }
+            }
+            if cands.is_empty() {
+                if retried {
+                    return Phase::Infeasible;
+                }
+                retried = true;
+                if !self.refresh() {
+                    return Phase::Trouble;
+                }
+                continue;
+            }
+            retried = false;
+            cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // Bound flipping: pass breakpoints of boxed variables while the slope stays positive.
+            let mut slope = delta.abs();
+            let mut first = 0;
+            while first < cands.len() {
+                let j = cands[first].1;
+                let range = self.hi[j] - self.lo[j];
+                let drop = self.row_buf[j].abs() * range;
+                if range.is_finite() && slope - drop > 0.0 && first + 1 < cands.len() {
+                    slope -= drop;
+                    first += 1;
+                } else {
+                    break;
+                }
+            }
+            // Harris: among the remaining candidates within the relaxed ratio, the largest pivot.
+            let bound = cands[first..]
+                .iter()
+                .map(|&(_, j)| (self.d[j].abs() + TOL_D) / self.row_buf[j].abs())
+                .fold(f64::INFINITY, f64::min);
+            let mut q = cands[first].1;
+            let mut qa = 0.0;
+            for &(t, j) in &cands[first..] {
+                if t > bound {
+                    break;
+                }
+                if self.row_buf[j].abs() > qa {
+                    qa = self.row_buf[j].abs();
+                    q = j;
+                }
+            }
+            let flips: Vec<usize> = cands[..first].iter().map(|&(_, j)| j).collect();
+            let alpha_r = self.row_buf[q];
+            // Entering column.
+            let mut col = vec![0.0; self.m];
+            self.add_column(q, 1.0, &mut col);
+            let f = self.factor.as_ref().expect("factorised");
+            f.ftran(&mut col, &mut self.work);
+            let alpha_c = col[p];
+            if (alpha_c - alpha_r).abs() > 1e-6 * (1.0 + alpha_r.abs()) || alpha_c.abs() < 1e-11 {
+                self.stats.recoveries += 1;
+                if f.updates() == 0 || !self.refresh() {
+                    return Phase::Trouble;
+                }
+                continue;
+            }
+            // Dual update.
+            let theta_d = self.d[q] / alpha_r;
+            for j in 0..self.n + self.m {
+                if !matches!(self.state[j], VarState::Basic(_)) {
+                    self.d[j] -= theta_d * self.row_buf[j];
+                }
+            }
+            self.d[q] = 0.0;
+            self.d[leaving] = -theta_d;
+            // Bound flips move the basic values.
+            if !flips.is_empty() {
+                let mut dx = vec![0.0; self.m];
+                for &j in &flips {
+                    let (from, to, st) = match self.state[j] {
+                        VarState::Lower => (self.lo[j], self.hi[j], VarState::Upper),
+                        _ => (self.hi[j], self.lo[j], VarState::Lower),
+                    };
+                    self.state[j] = st;
+                    self.x[j] = to;
+                    self.add_column(j, to - from, &mut dx);
+                }
+                f.ftran(&mut dx, &mut self.work);
+                for (pp, &jj) in self.head.iter().enumerate() {
+                    self.x[jj] -= dx[pp];
+                }
+            }
+            // Primal step.
+            let theta_p = (self.x[leaving] - target) / alpha_c;
+            for (pp, &jj) in self.head.iter().enumerate() {
+                self.x[jj] -= theta_p * col[pp];
+            }
+            self.x[q] += theta_p;
+            self.x[leaving] = target;
+            // Steepest-edge weights: τ = B⁻¹ ρ.
+            let mut tau = rho.clone();
+            f.ftran(&mut tau, &mut self.work);
+            let wp = self.weights[p];
+            for i in 0..self.m {
+                if i != p && col[i] != 0.0 {
+                    let r = col[i] / alpha_c;
+                    self.weights[i] = sane_weight(self.weights[i] - 2.0 * r * tau[i] + r * r * wp);
+                }
+            }
+            self.weights[p] = sane_weight(wp / (alpha_c * alpha_c));
+            // Basis change.
+            self.state[leaving] = if delta < 0.0 {
+                VarState::Lower
+            } else {
+                VarState::Upper
+            };
+            if self.lo[leaving] == self.hi[leaving] {
+                self.state[leaving] = VarState::Lower;
+            }
+            self.state[q] = VarState::Basic(p as u32);
+            self.head[p] = q;
+            self.factor.as_mut().expect("factorised").update(p, &col);
+            self.stats.iterations += 1 + flips.len() as u64;
+        }
+    }
+
+    /// The primal simplex from a primal feasible basis (Dantzig pricing, Harris ratio test).
+    fn primal(&mut self, limit: u64) -> Phase {
+        loop {
+            if self.stats.iterations >= limit {
+                return Phase::Limit;
+            }
+            let f = self.factor.as_ref().expect("factorised");
+            if (f.updates() >= REFACTOR_EVERY || f.bloated()) && !self.refresh() {
+                return Phase::Trouble;
+            }
+            self.compute_dual();
+            let mut best = None;
+            let mut best_v = TOL_D;
+            for j in 0..self.n + self.m {
+                let d = self.d[j];
+                if self.lo[j] == self.hi[j] {
+                    continue;
+                }
+                let dir = match self.state[j] {
+                    VarState::Basic(_) => continue,
+                    VarState::Lower if d < -best_v => 1.0,
+                    VarState::Upper if d > best_v => -1.0,
+                    VarState::Zero if d.abs() > best_v => -d.signum(),
+                    _ => continue,
+                };
+                best_v = d.abs();
+                best = Some((j, dir));
+            }
+            let Some((q, dir)) = best else {
+                return Phase::Optimal;
+            };
+            let mut col = vec![0.0; self.m];
+            self.add_column(q, 1.0, &mut col);
+            let f = self.factor.as_ref().expect("factorised");
+            f.ftran(&mut col, &mut self.work);
+            // x_B(θ) = x_B − dir·θ·col.
+            let limit_of = |s: &Self, p: usize, relax: f64| -> f64 {
+                let j = s.head[p];
+                let rate = -dir * col[p];
+                if rate < -TOL_PIV && s.lo[j].is_finite() {
+                    (s.x[j] - s.lo[j] + relax) / -rate
+                } else if rate > TOL_PIV && s.hi[j].is_finite() {
+                    (s.hi[j] - s.x[j] + relax) / rate
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let harris = (0..self.m)
+                .map(|p| limit_of(self, p, TOL_P))
+                .fold(f64::INFINITY, f64::min);
+            let own = self.hi[q] - self.lo[q];
+            if harris == f64::INFINITY && !own.is_finite() {
+                return Phase::Unbounded;
+            }
+            let exact = (0..self.m)
+                .map(|p| limit_of(self, p, 0.0))
+                .fold(f64::INFINITY, f64::min);
+            let mut leave = None;
+            if own > exact {
+                let mut la = 0.0;
+                for (p, &a) in col.iter().enumerate() {
+                    let t = limit_of(self, p, 0.0);
+                    if t <= harris && a.abs() > la {
+                        la = a.abs();
+                        leave = Some((p, t.max(0.0)));
+                    }
+                }
+            }
+            let theta = leave.map_or(own, |(_, t)| t);
+            for (pp, &jj) in self.head.iter().enumerate() {
+                self.x[jj] -= dir * theta * col[pp];
+            }
+            self.x[q] += dir * theta;
+            self.stats.iterations += 1;
+            match leave {
+                Some((p, _)) => {
+                    let leaving = self.head[p];
+                    let rate = -dir * col[p];
+                    self.state[leaving] = if rate < 0.0 {
+                        self.x[leaving] = self.lo[leaving];
+                        VarState::Lower
+                    } else {
+                        self.x[leaving] = self.hi[leaving];
+                        VarState::Upper
+                    };
+                    self.state[q] = VarState::Basic(p as u32);
+                    self.head[p] = q;
+                    self.factor.as_mut().expect("factorised").update(p, &col);
+                }
+                None => {
+                    self.state[q] = if dir > 0.0 {
+                        VarState::Upper
+                    } else {
+                        VarState::Lower
+                    };
+                }
+            }
+        }
+    }
+
+    /// One solve from the current basis: the phase result.
+    fn run(&mut self, limit: u64) -> Phase {
+        if self.factor.is_none() && !self.refactor() {
+            return Phase::Trouble;
+        }
+        self.compute_dual();
+        // States may point at bounds that are now infinite.
+        for j in 0..self.n + self.m {
+            let st = self.state[j];
+            let bad = match st {
+                VarState::Basic(_) => false,
+                VarState::Lower => !self.lo[j].is_finite(),
+                VarState::Upper => !self.hi[j].is_finite(),
+                VarState::Zero => self.lo[j].is_finite() || self.hi[j].is_finite(),
+            };
+            if bad {
+                self.state[j] = self.nonbasic_state(j);
+            }
+        }
+        self.make_dual_feasible();
+        self.compute_primal();
+        match self.dual(limit) {
+            Phase::Optimal => {}
+            other => {
+                let shifted = self.shift.iter().any(|&s| s != 0.0);
+                self.shift.iter_mut().for_each(|s| *s = 0.0);
+                return if other == Phase::Limit && !shifted {
+                    Phase::DualLimit
+                } else {
+                    other
+                };
+            }
+        }
+        if self.shift.iter().any(|&s| s != 0.0) {
+            self.shift.iter_mut().for_each(|s| *s = 0.0);
+            return self.primal(limit);
+        }
+        // Harris steps may leave small dual infeasibilities; the primal simplex removes them.
+        self.compute_dual();
+        let dual_infeasible = (0..self.n + self.m).any(|j| match self.state[j] {
+            _ if self.lo[j] == self.hi[j] => false,
+            VarState::Basic(_) => false,
+            VarState::Lower => self.d[j] < -TOL_D,
+            VarState::Upper => self.d[j] > TOL_D,
+            VarState::Zero => self.d[j].abs() > TOL_D,
+        });
+        if dual_infeasible {
+            self.primal(limit)
+        } else {
+            Phase::Optimal
+        }
+    }
+
+    /// Solves with structural bounds `lo ≤ x ≤ hi` and at most `max_iterations` pivots.
+    pub fn solve_limited(&mut self, lo: &[f64], hi: &[f64], max_iterations: u64) -> RelaxOutcome {
+        for j in 0..self.n {
+            self.lo[j] = lo[j] / self.col_scale[j];
+            self.hi[j] = hi[j] / self.col_scale[j];
+        }
+        let start = self.stats.iterations;
+        let cap = (ITERATIONS_PER_DIM * (self.n + self.m)) as u64 + 100;
+        let budget = max_iterations.min(cap);
+        let mut phase = self.run(start + budget);
+        if phase == Phase::Trouble {
+            self.stats.recoveries += 1;
+            self.slack_basis();
+            phase = self.run(start + budget);
+        }
+        let iterations = self.stats.iterations - start;
+        let limited = max_iterations < cap;
+        let status = match phase {
+            Phase::Optimal => RelaxStatus::Optimal,
+            Phase::Infeasible => RelaxStatus::Infeasible,
+            Phase::Unbounded => RelaxStatus::Unbounded,
+            Phase::DualLimit if limited => {
+                return RelaxOutcome {
+                    status: RelaxStatus::IterationLimit,
+                    objective: self.current_objective(),
+                    iterations: self.stats.iterations - start,
+                    ..RelaxOutcome::without_point(RelaxStatus::IterationLimit, self.n)
+                };
+            }
+            Phase::Limit if limited => RelaxStatus::IterationLimit,
+            Phase::Limit | Phase::DualLimit => {
+                RelaxStatus::Failed("simplex iteration limit".into())
+            }
+            Phase::Trouble => RelaxStatus::Failed("singular basis".into()),
+        };
+        if status != RelaxStatus::Optimal {
+            return RelaxOutcome {
+                iterations,
+                ..RelaxOutcome::without_point(status, self.n)
+            };
+        }
+        let x: Vec<f64> = (0..self.n)
+            .map(|j| (self.x[j] * self.col_scale[j]).clamp(lo[j], hi[j]))
+            .collect();
+        let objective = self.objective_of(&x);
+        RelaxOutcome {
+            status,
+            x,
+            objective,
+            inaccurate: false,
+            iterations,
+        }
+    }
+
+    fn objective_of(&self, x: &[f64]) -> f64 {
+        self.objective_constant
+            + x.iter()
+                .zip(&self.raw_cost)
+                .map(|(a, c)| a * c)
+                .sum::<f64>()
+    }
+
+    /// The objective of the current basic solution, unclamped: while the costs are dual
+    /// feasible it is the dual objective, a lower bound on the optimum.
+    fn current_objective(&self) -> f64 {
+        let x: Vec<f64> = (0..self.n).map(|j| self.x[j] * self.col_scale[j]).collect();
+        self.objective_of(&x)
+    }
+
+    /// Reduced costs of the structurals at the last optimal solve, in model units (the
+    /// objective's change per unit change of the variable).
+    pub fn reduced_costs(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|j| match self.state[j] {
+                VarState::Basic(_) => 0.0,
+                _ => self.d[j] / (self.col_scale[j] * self.cost_scale),
+            })
+            .collect()
+    }
+}
+
+impl Relaxation for Simplex {
+    fn n_vars(&self) -> usize {
+        self.n
+    }
+
+    fn solve(&mut self, lo: &[f64], hi: &[f64]) -> RelaxOutcome {
+        Simplex::solve_limited(self, lo, hi, u64::MAX)
+    }
+
+    fn solve_limited(&mut self, lo: &[f64], hi: &[f64], max_iterations: u64) -> RelaxOutcome {
+        Simplex::solve_limited(self, lo, hi, max_iterations)
+    }
+
+    fn warm_starts(&self) -> bool {
+        true
+    }
+
+    fn remember(&mut self) {
+        self.saved = Some(Saved {
+            head: self.head.clone(),
+            state: self.state.clone(),
+            x: self.x.clone(),
+            d: self.d.clone(),
+            weights: self.weights.clone(),
+            factor: self.factor.clone(),
+        });
+    }
+
+    fn recall(&mut self) {
+        if let Some(s) = &self.saved {
+            self.head.clone_from(&s.head);
+            self.state.clone_from(&s.state);
+            self.x.clone_from(&s.x);
+            self.d.clone_from(&s.d);
+            self.weights.clone_from(&s.weights);
+            self.factor.clone_from(&s.factor);
+        }
+    }
+
+    fn warm(&self) -> Option<WarmStart> {
+        Some(std::rc::Rc::new(self.basis()))
+    }
+
+    fn set_warm(&mut self, state: &WarmStart) {
+        self.set_basis(state);
+    }
+}

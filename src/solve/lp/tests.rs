@@ -1,0 +1,288 @@
+//! The simplex against Clarabel on random LPs, and its warm starts against cold solves.
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+
+use super::Simplex;
+use super::lu::Factor;
+use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
+use crate::solve::clarabel::ClarabelRelaxation;
+use crate::solve::fixtures::{RelayLike, relay_like};
+use crate::solve::relaxation::{RelaxStatus, Relaxation};
+
+fn origin() -> RowOrigin {
+    RowOrigin {
+        role: Role::Predicate,
+        node: None,
+        time: None,
+    }
+}
+
+/// A row: its `(variable, coefficient)` terms, whether it may be an equality, its right side.
+type RandomRow = (Vec<(usize, f64)>, bool, f64);
+
+/// A random LP: `n` variables with mixed bounds, `m` rows with mixed senses, sparse entries.
+#[derive(Clone, Debug)]
+struct RandomLp {
+    bounds: Vec<(f64, f64)>,
+    cost: Vec<f64>,
+    rows: Vec<RandomRow>,
+}
+
+fn random_lp() -> impl Strategy<Value = RandomLp> {
+    (2usize..7, 1usize..7).prop_flat_map(|(n, m)| {
+        let bound = prop_oneof![
+            Just((0.0, 1.0)),
+            Just((-2.0, 3.0)),
+            Just((0.0, f64::INFINITY)),
+            Just((f64::NEG_INFINITY, 4.0)),
+            Just((1.0, 1.0)),
+            Just((-5.0, 5.0)),
+        ];
+        let row = (
+            proptest::collection::vec((0..n, -3i32..=3), 1..=n),
+            any::<bool>(),
+            -4i32..=6,
+        )
+            .prop_map(|(terms, eq, rhs)| {
+                let mut t: Vec<(usize, f64)> = Vec::new();
+                for (j, c) in terms {
+                    if c != 0 && !t.iter().any(|&(k, _)| k == j) {
+                        t.push((j, f64::from(c)));
+                    }
+                }
+                (t, eq, f64::from(rhs))
+            });
+        (
+            proptest::collection::vec(bound, n),
+            proptest::collection::vec(-3i32..=3, n),
+            proptest::collection::vec(row, m),
+        )
+            .prop_map(|(bounds, cost, rows)| RandomLp {
+                bounds,
+                cost: cost.into_iter().map(f64::from).collect(),
+                rows,
+            })
+    })
+}
+
+fn build(lp: &RandomLp, box_all: bool) -> Model {
+    let mut model = Model::new();
+    let vars: Vec<VarId> = lp
+        .bounds
+        .iter()
+        .enumerate()
+        .map(|(j, &(lo, hi))| {
+            let (lo, hi) = if box_all {
+                (lo.max(-50.0), hi.min(50.0))
+            } else {
+                (lo, hi)
+            };
+            model.add_var(format!("x{j}"), VarKind::Continuous, lo, hi)
+        })
+        .collect();
+    for (i, (terms, eq, rhs)) in lp.rows.iter().enumerate() {
+        let expr = LinExpr::from_terms(terms.iter().map(|&(j, c)| (vars[j], c)), 0.0);
+        let sense = if *eq && i % 2 == 0 {
+            Sense::Eq
+        } else {
+            Sense::Le
+        };
+        model.add_row(format!("r{i}"), origin(), expr, sense, *rhs);
+    }
+    model.objective.linear =
+        LinExpr::from_terms(lp.cost.iter().enumerate().map(|(j, &c)| (vars[j], c)), 0.5);
+    model
+}
+
+fn bounds(model: &Model) -> (Vec<f64>, Vec<f64>) {
+    (
+        model.vars.iter().map(|v| v.lo).collect(),
+        model.vars.iter().map(|v| v.hi).collect(),
+    )
+}
+
+#[test]
+fn random_lps_agree_with_clarabel() {
+    let mut runner = TestRunner::new(Config {
+        cases: 300,
+        ..Config::default()
+    });
+    runner
+        .run(&random_lp(), |lp| {
+            // Clarabel cannot certify unboundedness reliably with free variables, so the
+            // comparison boxes every variable; unbounded models are tested separately.
+            let model = build(&lp, true);
+            let (lo, hi) = bounds(&model);
+            let mut sx = Simplex::new(&model).expect("linear");
+            let a = sx.solve(&lo, &hi);
+            let mut cl = ClarabelRelaxation::new(&model, 1e-9, 200).expect("clarabel");
+            let b = cl.solve(&lo, &hi);
+            match (&a.status, &b.status) {
+                (RelaxStatus::Optimal, RelaxStatus::Optimal) => {
+                    prop_assert!(
+                        (a.objective - b.objective).abs() <= 1e-5 * (1.0 + b.objective.abs()),
+                        "simplex {} vs clarabel {}",
+                        a.objective,
+                        b.objective
+                    );
+                    for row in &model.rows {
+                        let v = row.expr.eval(&a.x);
+                        match row.sense {
+                            Sense::Le => prop_assert!(v <= row.rhs + 1e-6),
+                            Sense::Eq => prop_assert!((v - row.rhs).abs() <= 1e-6),
+                        }
+                    }
+                }
+                (RelaxStatus::Infeasible, RelaxStatus::Infeasible) => {}
+                (x, y) => prop_assert!(false, "simplex {x:?} vs clarabel {y:?}"),
+            }
+            Ok(())
+        })
+        .expect("agreement");
+}
+
+#[test]
+fn unbounded_lp_is_reported() {
+    let mut model = Model::new();
+    let x = model.add_var("x", VarKind::Continuous, 0.0, f64::INFINITY);
+    let y = model.add_var("y", VarKind::Continuous, f64::NEG_INFINITY, f64::INFINITY);
+    model.add_row(
+        "r",
+        origin(),
+        LinExpr::from_terms([(x, 1.0), (y, -1.0)], 0.0),
+        Sense::Le,
+        1.0,
+    );
+    model.objective.linear = LinExpr::from_terms([(x, -1.0)], 0.0);
+    let (lo, hi) = bounds(&model);
+    let out = Simplex::new(&model).expect("linear").solve(&lo, &hi);
+    assert_eq!(out.status, RelaxStatus::Unbounded);
+}
+
+#[test]
+fn free_variables_with_costs_are_cleaned_up_by_the_primal_phase() {
+    // min x - y  s.t.  x - y >= -1 (i.e. -x + y <= 1), x, y free, x + y = 0: optimum -1.
+    let mut model = Model::new();
+    let x = model.add_var("x", VarKind::Continuous, f64::NEG_INFINITY, f64::INFINITY);
+    let y = model.add_var("y", VarKind::Continuous, f64::NEG_INFINITY, f64::INFINITY);
+    model.add_row(
+        "a",
+        origin(),
+        LinExpr::from_terms([(x, -1.0), (y, 1.0)], 0.0),
+        Sense::Le,
+        1.0,
+    );
+    model.add_row(
+        "b",
+        origin(),
+        LinExpr::from_terms([(x, 1.0), (y, 1.0)], 0.0),
+        Sense::Eq,
+        0.0,
+    );
+    model.objective.linear = LinExpr::from_terms([(x, 1.0), (y, -1.0)], 0.0);
+    let (lo, hi) = bounds(&model);
+    let out = Simplex::new(&model).expect("linear").solve(&lo, &hi);
+    assert_eq!(out.status, RelaxStatus::Optimal);
+    assert!((out.objective + 1.0).abs() < 1e-9, "{}", out.objective);
+}
+
+#[test]
+fn warm_solves_match_cold_solves_on_the_relay_model() {
+    let model = relay_like(&RelayLike {
+        steps: 10,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    let (lo, hi) = bounds(&model);
+    let binaries: Vec<usize> = (0..model.vars.len())
+        .filter(|&j| model.vars[j].kind == VarKind::Binary)
+        .collect();
+    let mut warm = Simplex::new(&model).expect("linear");
+    let root = warm.solve(&lo, &hi);
+    assert_eq!(root.status, RelaxStatus::Optimal);
+    let mut state = 12345u64;
+    let (mut l, mut h) = (lo.clone(), hi.clone());
+    let mut warm_iterations = 0;
+    let mut cold_iterations = 0;
+    for _ in 0..60 {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let j = binaries[(state >> 33) as usize % binaries.len()];
+        let v = ((state >> 20) & 1) as f64;
+        if (state >> 40) % 4 == 0 {
+            l = lo.clone();
+            h = hi.clone();
+        }
+        l[j] = v;
+        h[j] = v;
+        let a = warm.solve(&l, &h);
+        let b = Simplex::new(&model).expect("linear").solve(&l, &h);
+        warm_iterations += a.iterations;
+        cold_iterations += b.iterations;
+        assert_eq!(a.status, b.status);
+        if a.status == RelaxStatus::Optimal {
+            assert!(
+                (a.objective - b.objective).abs() <= 1e-6 * (1.0 + b.objective.abs()),
+                "warm {} cold {}",
+                a.objective,
+                b.objective
+            );
+        }
+    }
+    assert!(
+        warm_iterations < cold_iterations,
+        "warm {warm_iterations} cold {cold_iterations}"
+    );
+}
+
+#[test]
+fn factor_solves_agree_with_the_matrix() {
+    // A 5×5 basis mixing singletons and a dense 3×3 nucleus, then two eta updates.
+    let cols: Vec<Vec<(usize, f64)>> = vec![
+        vec![(0, 2.0), (3, 1.0)],
+        vec![(1, 1.0), (2, 4.0), (4, -1.0)],
+        vec![(1, 3.0), (2, 1.0), (4, 2.0)],
+        vec![(3, -1.0)],
+        vec![(1, 1.0), (2, 1.0), (4, 5.0)],
+    ];
+    let dense = |cols: &[Vec<(usize, f64)>]| {
+        let mut b = vec![vec![0.0; 5]; 5];
+        for (p, c) in cols.iter().enumerate() {
+            for &(i, v) in c {
+                b[i][p] = v;
+            }
+        }
+        b
+    };
+    let mut f = Factor::new(5, &cols).expect("nonsingular");
+    let mut cur = cols.clone();
+    let mut work = Vec::new();
+    for step in 0..3 {
+        let b = dense(&cur);
+        let rhs = [1.0, -2.0, 0.5, 3.0, 1.5];
+        let mut x = rhs.to_vec();
+        f.ftran(&mut x, &mut work);
+        for i in 0..5 {
+            let v: f64 = (0..5).map(|p| b[i][p] * x[p]).sum();
+            assert!((v - rhs[i]).abs() < 1e-10, "ftran row {i} step {step}");
+        }
+        let mut y = rhs.to_vec();
+        f.btran(&mut y, &mut work);
+        for p in 0..5 {
+            let v: f64 = (0..5).map(|i| b[i][p] * y[i]).sum();
+            assert!((v - rhs[p]).abs() < 1e-10, "btran pos {p} step {step}");
+        }
+        // Replace position `step` by a new column.
+        let new = vec![(step, 1.5), ((step + 2) % 5, -0.5)];
+        let mut alpha = vec![0.0; 5];
+        for &(i, v) in &new {
+            alpha[i] = v;
+        }
+        f.ftran(&mut alpha, &mut work);
+        f.update(step, &alpha);
+        cur[step] = new;
+    }
+    assert!(Factor::new(2, &[vec![(0, 1.0)], vec![(0, 2.0)]]).is_err());
+}
