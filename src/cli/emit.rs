@@ -227,10 +227,13 @@ pub(super) struct Loaded {
 }
 
 /// Reads, lowers, selects the spec (the first one when `spec` is `None`, said on `err`) and
-/// analyses; on failure the diagnostics are rendered and the exit status returned.
+/// analyses; on failure the diagnostics are rendered and the exit status returned. The
+/// analysis's warnings (the theory's conditions, which `mtlc check` reports) are one line per
+/// code unless `detail`.
 pub(super) fn load(
     file: &std::path::Path,
     spec: Option<&str>,
+    detail: bool,
     r: &Renderer,
     err: &mut dyn Write,
 ) -> io::Result<Result<Loaded, Exit>> {
@@ -277,10 +280,13 @@ pub(super) fn load(
             return Ok(Err(failure(&d)));
         }
     };
-    err.write_all(
+    let warnings = if detail {
         r.render(&analysed.warnings, &src.name, &src.text)
-            .as_bytes(),
-    )?;
+    } else {
+        let check = format!("mtlc check {}", src.name);
+        r.render_summary(&analysed.warnings, &src.name, &src.text, &check)
+    };
+    err.write_all(warnings.as_bytes())?;
     Ok(Ok(Loaded {
         src,
         analysed,
@@ -307,7 +313,7 @@ pub(super) fn model(
     r: &Renderer,
     err: &mut dyn Write,
 ) -> io::Result<Result<(Encoded, Source), Exit>> {
-    let loaded = match load(&a.file, a.model.spec.as_deref(), r, err)? {
+    let loaded = match load(&a.file, a.model.spec.as_deref(), false, r, err)? {
         Ok(l) => l,
         Err(e) => return Ok(Err(e)),
     };

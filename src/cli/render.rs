@@ -96,6 +96,45 @@ impl Renderer {
     }
 }
 
+impl Renderer {
+    /// Warnings as one line per code (`warning[W0312]: MESSAGE (and 2 more like it; CHECK
+    /// shows them)`, the message of the first), for commands whose point is not the analysis
+    /// (`emit`, `synth`); `check` is the command that shows them, named by `check`. Errors and
+    /// JSON output are rendered in full.
+    pub fn render_summary(
+        &self,
+        diags: &Diagnostics,
+        name: &str,
+        text: &str,
+        check: &str,
+    ) -> String {
+        if self.format == ErrorFormat::Json || diags.iter().any(Diagnostic::is_error) {
+            return self.render(diags, name, text);
+        }
+        let mut codes: Vec<(crate::diag::Code, &Diagnostic, usize)> = Vec::new();
+        for d in diags {
+            match codes.iter_mut().find(|(c, _, _)| *c == d.code) {
+                Some(entry) => entry.2 += 1,
+                None => codes.push((d.code, d, 1)),
+            }
+        }
+        let mut out = String::new();
+        for (code, first, n) in codes {
+            let more = match n {
+                1 => String::new(),
+                2 => "and 1 more like it; ".to_string(),
+                n => format!("and {} more like it; ", n - 1),
+            };
+            let _ = writeln!(
+                out,
+                "warning[{code}]: {} ({more}`{check}` shows the details)",
+                sanitize(&first.message)
+            );
+        }
+        out
+    }
+}
+
 /// Longest source line echoed under a diagnostic, in bytes.
 pub const EXCERPT_LINE_MAX: usize = 400;
 

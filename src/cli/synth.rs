@@ -127,7 +127,7 @@ pub struct SynthArgs {
     /// Closed loops run at once with `--seeds` (default: the number of cores).
     #[arg(long, requires = "seeds", value_parser = clap::value_parser!(u32).range(1..))]
     pub jobs: Option<u32>,
-    /// Progress as one line per solve, also on a terminal.
+    /// Progress as one line per solve, also on a terminal; the analysis's warnings in full.
     #[arg(short, long)]
     pub verbose: bool,
     /// No progress display and no warnings (errors are still shown).
@@ -208,9 +208,9 @@ pub(super) fn run(
     // `-q` drops the loader's warnings and notes, but not its errors.
     let mut held = Vec::new();
     let loaded = if a.quiet {
-        load(&a.file, a.model.spec.as_deref(), r, &mut held)?
+        load(&a.file, a.model.spec.as_deref(), a.verbose, r, &mut held)?
     } else {
-        load(&a.file, a.model.spec.as_deref(), r, err)?
+        load(&a.file, a.model.spec.as_deref(), a.verbose, r, err)?
     };
     let loaded = match loaded {
         Ok(l) => l,

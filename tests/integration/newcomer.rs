@@ -46,7 +46,8 @@ fn fixtures() {
                 }
                 None => {
                     assert!(
-                        human.contains(&format!("mtlc::{code}")),
+                        human.contains(&format!("mtlc::{code}"))
+                            || human.contains(&format!("warning[{code}]")),
                         "{file}: no {code}\n{human}"
                     );
                     assert!(
