@@ -67,6 +67,7 @@ pub enum EncodingArg {
 
 /// Encoder options shared by `emit` and `synth`.
 #[derive(Debug, Args)]
+#[command(next_help_heading = "Model")]
 pub struct ModelArgs {
     /// Encode (and plan) this spec; default: the first spec of the file.
     #[arg(long)]

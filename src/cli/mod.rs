@@ -103,11 +103,18 @@ pub struct Cli {
         global = true,
         value_enum,
         env = "MTLC_ERROR_FORMAT",
-        default_value = "human"
+        default_value = "human",
+        help_heading = "Global options"
     )]
     pub error_format: ErrorFormat,
     /// When to colour diagnostics.
-    #[arg(long, global = true, value_enum, default_value = "auto")]
+    #[arg(
+        long,
+        global = true,
+        value_enum,
+        default_value = "auto",
+        help_heading = "Global options"
+    )]
     pub color: Color,
     /// The subcommand.
     #[command(subcommand)]

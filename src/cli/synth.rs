@@ -73,65 +73,81 @@ pub struct SynthArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// The solver.
-    #[arg(long, value_enum, default_value = "bnb")]
+    #[arg(help_heading = "Solver", long, value_enum, default_value = "bnb")]
     pub solver: SolverArg,
     /// Relative optimality gap at which a solve stops.
-    #[arg(long, default_value_t = DEFAULT_REL_GAP, value_parser = non_negative)]
+    #[arg(help_heading = "Solver", long, default_value_t = DEFAULT_REL_GAP, value_parser = non_negative)]
     pub gap: f64,
     /// Wall-clock limit of each solve, in seconds (at most 1e7).
-    #[arg(long, default_value_t = DEFAULT_TIME_LIMIT_SECS, value_parser = seconds)]
+    #[arg(help_heading = "Solver", long, default_value_t = DEFAULT_TIME_LIMIT_SECS, value_parser = seconds)]
     pub time_limit: f64,
     /// Progress of the built-in solver on stderr: 1 a summary per solve, 2 also every improved
     /// plan, 3 also every node.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=3))]
+    #[arg(help_heading = "Solver", long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=3))]
     pub solver_log: u8,
     /// Turn off the built-in solver's neighbourhood search (for comparisons).
-    #[arg(long)]
+    #[arg(help_heading = "Solver", long)]
     pub no_lns: bool,
     /// Closed loop: start each solve cold instead of from the shifted previous plan.
-    #[arg(long, requires = "simulate")]
+    #[arg(help_heading = "Closed loop", long, requires = "simulate")]
     pub no_warm_start: bool,
     /// Relative margin by which planned predicates are tightened (`EncodeOptions::margin`).
-    #[arg(long, default_value_t = PLAN_MARGIN, value_parser = non_negative)]
+    #[arg(help_heading = "Solver", long, default_value_t = PLAN_MARGIN, value_parser = non_negative)]
     pub margin: f64,
     /// Write the plan (or the closed loop's results) into this directory.
-    #[arg(short = 'o', long)]
+    #[arg(help_heading = "Output", short = 'o', long)]
     pub out: Option<PathBuf>,
     /// Output format of the report.
-    #[arg(long, value_enum, default_value = "text")]
+    #[arg(help_heading = "Output", long, value_enum, default_value = "text")]
     pub format: ReportFormat,
     /// Run the closed loop (Algorithm 1) instead of one open-loop plan.
-    #[arg(long)]
+    #[arg(help_heading = "Closed loop", long)]
     pub simulate: bool,
     /// Step limit of the closed loop, at most 1000000 (default: the mission's `max_steps`, else
     /// 1000).
-    #[arg(long, requires = "simulate", value_parser = steps)]
+    #[arg(help_heading = "Closed loop", long, requires = "simulate", value_parser = steps)]
     pub steps: Option<usize>,
     /// Termination rule of the closed loop: `paper` or `settled:K`.
-    #[arg(long, default_value = "paper", requires = "simulate")]
+    #[arg(
+        help_heading = "Closed loop",
+        long,
+        default_value = "paper",
+        requires = "simulate"
+    )]
     pub termination: TerminationArg,
     /// What the closed loop does when a solve fails.
-    #[arg(long, value_enum, default_value = "stop", requires = "simulate")]
+    #[arg(
+        help_heading = "Closed loop",
+        long,
+        value_enum,
+        default_value = "stop",
+        requires = "simulate"
+    )]
     pub on_failure: OnFailureArg,
     /// Re-solve at least every K steps (default: 1 for a mission without explorers, else only
     /// when Algorithm 1 re-solves).
-    #[arg(long, value_name = "K", requires = "simulate", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(help_heading = "Closed loop", long, value_name = "K", requires = "simulate", value_parser = clap::value_parser!(u32).range(1..))]
     pub resolve_every: Option<u32>,
     /// Disturbance seed of the closed loop (default: the mission's `seed`, else 0).
-    #[arg(long, requires = "simulate", conflicts_with = "seeds")]
+    #[arg(
+        help_heading = "Closed loop",
+        long,
+        requires = "simulate",
+        conflicts_with = "seeds"
+    )]
     pub seed: Option<u64>,
     /// One closed loop per seed of the inclusive range `A..B`, in parallel, each written into
     /// `--out DIR/seed-S/`, with one summary table of all of them.
-    #[arg(long, value_name = "A..B", requires_all = ["simulate", "out"])]
+    #[arg(help_heading = "Closed loop", long, value_name = "A..B", requires_all = ["simulate", "out"])]
     pub seeds: Option<SeedRange>,
     /// Closed loops run at once with `--seeds` (default: the number of cores).
-    #[arg(long, requires = "seeds", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(help_heading = "Closed loop", long, requires = "seeds", value_parser = clap::value_parser!(u32).range(1..))]
     pub jobs: Option<u32>,
     /// Progress as one line per solve, also on a terminal; the analysis's warnings in full.
-    #[arg(short, long)]
+    #[arg(help_heading = "Output", short, long)]
     pub verbose: bool,
     /// No progress display and no warnings (errors are still shown).
-    #[arg(short, long)]
+    #[arg(help_heading = "Output", short, long)]
     pub quiet: bool,
 }
 
