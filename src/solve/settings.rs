@@ -49,11 +49,11 @@ pub struct Settings {
     pub branching: Branching,
     /// Observations per side after which a binary's pseudo-cost is trusted. Default `4`.
     pub reliability: u32,
-    /// Dual simplex iterations per strong-branching child. Default `40`.
+    /// Dual simplex iterations per strong-branching child. Default `25`.
     pub strong_iterations: u64,
-    /// Binaries strong-branched per node at most. Default `24`.
+    /// Binaries strong-branched per node at most. Default `8`.
     pub max_strong: usize,
-    /// Strong branching stops after this many binaries without a better score. Default `8`.
+    /// Strong branching stops after this many binaries without a better score. Default `4`.
     pub strong_lookahead: usize,
     /// Node selection rule. Default [`NodeSelection::BestBoundWithDives`].
     pub node_selection: NodeSelection,
@@ -90,9 +90,9 @@ impl Default for Settings {
             time_limit: None,
             branching: Branching::Reliability,
             reliability: 4,
-            strong_iterations: 40,
-            max_strong: 24,
-            strong_lookahead: 8,
+            strong_iterations: 25,
+            max_strong: 8,
+            strong_lookahead: 4,
             node_selection: NodeSelection::BestBoundWithDives,
             integrality_tol: 1e-5,
             tree_tol: 1e-7,

@@ -24,7 +24,7 @@ use crate::solve::relaxation::{RelaxOutcome, RelaxStatus, Relaxation, WarmStart}
 use lu::Factor;
 
 /// Basis updates between refactorisations.
-pub const REFACTOR_EVERY: usize = 64;
+pub const REFACTOR_EVERY: usize = 32;
 /// Primal feasibility tolerance (scaled).
 const TOL_P: f64 = 1e-7;
 /// Dual feasibility tolerance (scaled).
@@ -114,6 +114,9 @@ pub struct Simplex {
     stats: LpStats,
     work: Vec<f64>,
     row_buf: Vec<f64>,
+    rho: Vec<f64>,
+    col: Vec<f64>,
+    tau: Vec<f64>,
 }
 
 /// A steepest-edge weight kept in a range where the pricing ratio stays meaningful.
@@ -269,6 +272,9 @@ impl Simplex {
             stats: LpStats::default(),
             work: Vec::new(),
             row_buf: vec![0.0; n + m],
+            rho: Vec::new(),
+            col: Vec::new(),
+            tau: Vec::new(),
         };
         s.slack_basis();
         Ok(s)
@@ -493,11 +499,13 @@ impl Simplex {
                 return Phase::Limit;
             }
             let f = self.factor.as_ref().expect("factorised");
-            if (f.updates() >= REFACTOR_EVERY || f.bloated()) && !self.refresh() {
-                return Phase::Trouble;
-            }
-            if self.make_dual_feasible() {
-                self.compute_primal();
+            if f.updates() >= REFACTOR_EVERY || f.bloated() {
+                if !self.refresh() {
+                    return Phase::Trouble;
+                }
+                if self.make_dual_feasible() {
+                    self.compute_primal();
+                }
             }
             // Pricing: dual steepest edge.
             let mut best = None;
@@ -516,7 +524,9 @@ impl Simplex {
             };
             let leaving = self.head[p];
             let delta = self.x[leaving] - target;
-            let mut rho = vec![0.0; self.m];
+            let mut rho = std::mem::take(&mut self.rho);
+            rho.clear();
+            rho.resize(self.m, 0.0);
             rho[p] = 1.0;
             let f = self.factor.as_ref().expect("factorised");
             f.btran(&mut rho, &mut self.work);
@@ -584,7 +594,9 @@ impl Simplex {
             let flips: Vec<usize> = cands[..first].iter().map(|&(_, j)| j).collect();
             let alpha_r = self.row_buf[q];
             // Entering column.
-            let mut col = vec![0.0; self.m];
+            let mut col = std::mem::take(&mut self.col);
+            col.clear();
+            col.resize(self.m, 0.0);
             self.add_column(q, 1.0, &mut col);
             let f = self.factor.as_ref().expect("factorised");
             f.ftran(&mut col, &mut self.work);
@@ -630,7 +642,8 @@ impl Simplex {
             self.x[q] += theta_p;
             self.x[leaving] = target;
             // Steepest-edge weights: τ = B⁻¹ ρ.
-            let mut tau = rho.clone();
+            let mut tau = std::mem::take(&mut self.tau);
+            tau.clone_from(&rho);
             f.ftran(&mut tau, &mut self.work);
             let wp = self.weights[p];
             for i in 0..self.m {
@@ -653,6 +666,9 @@ impl Simplex {
             self.head[p] = q;
             self.factor.as_mut().expect("factorised").update(p, &col);
             self.stats.iterations += 1 + flips.len() as u64;
+            self.rho = rho;
+            self.col = col;
+            self.tau = tau;
         }
     }
 
@@ -758,10 +774,12 @@ impl Simplex {
 
     /// One solve from the current basis: the phase result.
     fn run(&mut self, limit: u64) -> Phase {
-        if self.factor.is_none() && !self.refactor() {
-            return Phase::Trouble;
+        if self.factor.is_none() {
+            if !self.refactor() {
+                return Phase::Trouble;
+            }
+            self.compute_dual();
         }
-        self.compute_dual();
         // States may point at bounds that are now infinite.
         for j in 0..self.n + self.m {
             let st = self.state[j];
@@ -794,7 +812,6 @@ impl Simplex {
             return self.primal(limit);
         }
         // Harris steps may leave small dual infeasibilities; the primal simplex removes them.
-        self.compute_dual();
         let dual_infeasible = (0..self.n + self.m).any(|j| match self.state[j] {
             _ if self.lo[j] == self.hi[j] => false,
             VarState::Basic(_) => false,
