@@ -5,7 +5,7 @@
 //! of floats for the monitor. Produces: Python data (dicts, lists, numpy arrays) built from the
 //! main crate's results; every diagnostic becomes an `mtlc.MtlcError` carrying the rendered
 //! message, the code and the labelled spans. Nothing here re-implements a stage: each method is
-//! a call into the `mtlc` crate (`compile`, `semantics`, `synth`, `milp`).
+//! a call into the `mtlc` crate (`compile`, `semantics`, `synth`, `sim`, `milp`).
 
 use std::path::PathBuf;
 
@@ -422,6 +422,105 @@ impl Mission {
         Ok(d)
     }
 
+    /// The closed loop of `mtlc synth --simulate` (Algorithm 1, the built-in solver; the
+    /// mission's termination and failure policies): `horizon` overrides N, `steps` the step
+    /// limit, `seed` the disturbance seed, `time_limit` and `gap` bound each solve. Returns a
+    /// dict: `trace` (column name → float64 array, the columns of `trace.csv`), `solves` (one
+    /// dict per solve: step, reason, status, objective, nodes, seconds, clamped, failure),
+    /// `verdict` (the data of `verdicts.json`: the spec on the realised trace with its
+    /// robustness pair as two floats, per explorer),
+    /// `summary` (the data of `summary.json`) and `diagnostics` (the run's messages). Ctrl-C
+    /// stops the run at the start of a step and raises KeyboardInterrupt.
+    #[pyo3(signature = (spec=None, horizon=None, steps=None, seed=None, time_limit=20.0, gap=1e-2))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        spec: Option<&str>,
+        horizon: Option<u32>,
+        steps: Option<u32>,
+        seed: Option<u64>,
+        time_limit: f64,
+        gap: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let limit = mtlc::limits::duration(time_limit)
+            .ok()
+            .filter(|d| !d.is_zero())
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "time_limit must be a positive number of seconds, at most {:e}",
+                    mtlc::limits::MAX_TIME_LIMIT_SECS
+                ))
+            })?;
+        if !(gap.is_finite() && gap >= 0.0) {
+            return Err(PyValueError::new_err("gap must be a finite number >= 0"));
+        }
+        let max_steps = mtlc::limits::MAX_STEPS;
+        if steps.is_some_and(|s| !(1..=max_steps).contains(&s)) {
+            return Err(PyValueError::new_err(format!(
+                "steps must be a whole number from 1 to {max_steps}"
+            )));
+        }
+        let id = self.spec_id(py, spec)?;
+        let opts = mtlc::synth::SynthOptions {
+            horizon,
+            time_limit: Some(limit),
+            rel_gap: gap,
+            ..mtlc::synth::SynthOptions::default()
+        };
+        let analysed = &self.analysed;
+        let mut setup = mtlc::synth::closed_loop_setup(analysed, &opts)
+            .map_err(|d| error(py, &d, &self.name, &self.text))?;
+        if let Some(s) = steps {
+            setup.max_steps = s as usize;
+        }
+        if let Some(s) = seed {
+            setup.seed = s;
+        }
+        let mut signals = Signals::default();
+        let run = py.detach(|| {
+            let mut planner = mtlc::synth::MissionPlanner::new(analysed, id, opts);
+            mtlc::sim::run_observed(&setup, &mut planner, &mut signals)
+        });
+        if let Some(e) = signals.error.into_inner() {
+            return Err(e);
+        }
+        let result =
+            run.map_err(|d| error(py, &d.into_iter().collect(), &self.name, &self.text))?;
+        let verdict = mtlc::synth::SimulationReport::new(analysed, id, &result)
+            .map_err(|d| error(py, &d, &self.name, &self.text))?;
+        let trace = PyDict::new(py);
+        for (j, name) in result.trace.columns().iter().enumerate() {
+            let col: Vec<f64> = result.trace.rows().iter().map(|r| r[j]).collect();
+            trace.set_item(name, PyArray1::from_vec(py, col))?;
+        }
+        let solves = json_to_py(py, &result.solves)?;
+        for (record, s) in solves.try_iter()?.zip(&result.solves) {
+            record?.set_item("seconds", s.seconds)?;
+        }
+        let d = PyDict::new(py);
+        d.set_item("trace", trace)?;
+        d.set_item("solves", solves)?;
+        let v = json_to_py(py, &verdict)?;
+        v.set_item(
+            "robustness",
+            (verdict.robustness.strong, verdict.robustness.weak),
+        )?;
+        d.set_item("verdict", v)?;
+        d.set_item(
+            "summary",
+            py.import("json")?
+                .call_method1("loads", (result.summary_json(),))?,
+        )?;
+        let messages: Vec<String> = result
+            .diagnostics()
+            .iter()
+            .map(|x| x.message.clone())
+            .collect();
+        d.set_item("diagnostics", messages)?;
+        Ok(d)
+    }
+
     /// An online monitor of the spec (or of every spec, one verdict each).
     #[pyo3(signature = (spec=None))]
     fn monitor(&self, py: Python<'_>, spec: Option<&str>) -> PyResult<Monitor> {
@@ -435,6 +534,28 @@ impl Mission {
 
     fn __repr__(&self) -> String {
         format!("<mtlc.Mission {} specs={:?}>", self.name, self.specs())
+    }
+}
+
+/// Watches for Ctrl-C during a closed loop: asks the run to stop at the start of the first
+/// step after a pending Python signal handler raised, and keeps that exception.
+#[derive(Default)]
+struct Signals {
+    error: std::cell::RefCell<Option<PyErr>>,
+}
+
+impl mtlc::sim::Observer for Signals {
+    fn stop_requested(&self) -> bool {
+        if self.error.borrow().is_some() {
+            return true;
+        }
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => false,
+            Err(e) => {
+                *self.error.borrow_mut() = Some(e);
+                true
+            }
+        }
     }
 }
 

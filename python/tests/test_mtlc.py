@@ -11,6 +11,7 @@ import mtlc
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 MONITOR = ROOT / "specs" / "monitor.mtl"
 PAPER = ROOT / "specs" / "paper.mtl"
+LOOP = ROOT / "tests" / "fixtures" / "synth" / "two_explorers.mtl"
 SMALL = "signal x, y;\nspec g = G[0, 2] (x > 0);\nspec u = (x > 0) U[0, 3] (y > 0);\n"
 
 
@@ -213,6 +214,51 @@ def test_synth_returns_the_plan_as_arrays():
         p.synth("s1_phi1", horizon=3, time_limit=-1.0)
     with pytest.raises(mtlc.MtlcError):
         mtlc.compile(MONITOR).synth("positive")
+
+
+def test_simulate_runs_the_closed_loop():
+    m = mtlc.compile(LOOP)
+    r = m.simulate(horizon=4, steps=30, seed=5)
+    trace = r["trace"]
+    assert list(trace)[:3] == ["time", "relay.x", "relay.y"]
+    rows = len(trace["time"])
+    assert 1 <= rows <= 31
+    assert all(a.dtype == np.float64 and a.shape == (rows,) for a in trace.values())
+    assert r["summary"]["meta"]["horizon"] == 4 and r["summary"]["meta"]["seed"] == 5
+    assert r["summary"]["last_step"] == rows - 1
+    solves = r["solves"]
+    assert solves[0]["step"] == 0 and solves[0]["reason"] == "initial"
+    assert len(solves) == r["verdict"]["solves"] == r["summary"]["solves"]
+    assert all(s["seconds"] >= 0 and s["status"] for s in solves)
+    assert [e["name"] for e in r["verdict"]["explorers"]] == ["a", "b"]
+    assert r["verdict"]["weakly_satisfied"]
+    # The realised trace re-checks to the verdict the run reported.
+    again = m.check("serve", trace)
+    assert again["verdict"] == r["verdict"]["verdict"]
+    assert again["robustness"] == r["verdict"]["robustness"]
+    # Deterministic for a seed; another seed moves the explorers differently.
+    same = m.simulate(horizon=4, steps=30, seed=5)["trace"]
+    assert all(np.array_equal(trace[k], same[k]) for k in trace)
+    other = m.simulate(horizon=4, steps=30, seed=6)["trace"]
+    k = min(rows, len(other["a.x"]))
+    assert not np.array_equal(trace["a.x"][:k], other["a.x"][:k])
+
+
+def test_simulate_bad_input_raises():
+    m = mtlc.compile(LOOP)
+    for bad in ({"time_limit": -1.0}, {"time_limit": float("nan")}, {"gap": -1.0},
+                {"steps": 0}, {"steps": 10**7}):
+        with pytest.raises(ValueError):
+            m.simulate(**bad)
+    with pytest.raises(mtlc.MtlcError) as e:
+        m.simulate(horizon=0)
+    assert e.value.code.startswith("E")
+    with pytest.raises(mtlc.MtlcError):
+        m.simulate("nope")
+    with pytest.raises(mtlc.MtlcError):
+        mtlc.compile(MONITOR).simulate("positive")
+    with pytest.raises(OverflowError):
+        m.simulate(seed=-1)
 
 
 def test_verdict_names():

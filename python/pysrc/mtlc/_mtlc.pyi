@@ -43,6 +43,26 @@ class SynthResult(TypedDict):
     outputs: Optional[npt.NDArray[np.float64]]
     diagnostics: list[str]
 
+class SolveRecord(TypedDict):
+    step: int
+    reason: str
+    status: str
+    objective: Optional[float]
+    nodes: int
+    seconds: float
+    clamped: int
+    failure: Optional[str]
+
+class SimulateResult(TypedDict):
+    trace: dict[str, npt.NDArray[np.float64]]
+    """Column name -> one float64 per recorded step (the columns of ``trace.csv``)."""
+    solves: list[SolveRecord]
+    verdict: dict[str, Any]
+    """``verdicts.json``: verdict, robustness (ρ_S, ρ_W), weakly/strongly satisfied, per explorer."""
+    summary: dict[str, Any]
+    """``summary.json``: termination, N̄, efforts, explorer statistics, solve log, run parameters."""
+    diagnostics: list[str]
+
 class Mission:
     """A parsed, lowered and analysed mission."""
 
@@ -61,6 +81,15 @@ class Mission:
     def synth(
         self, spec: Optional[str] = None, horizon: Optional[int] = None, time_limit: float = 20.0
     ) -> SynthResult: ...
+    def simulate(
+        self,
+        spec: Optional[str] = None,
+        horizon: Optional[int] = None,
+        steps: Optional[int] = None,
+        seed: Optional[int] = None,
+        time_limit: float = 20.0,
+        gap: float = 1e-2,
+    ) -> SimulateResult: ...
     def monitor(self, spec: Optional[str] = None) -> Monitor: ...
 
 class Monitor:
