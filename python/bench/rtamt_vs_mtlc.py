@@ -2,7 +2,13 @@
 benches/semantics.rs, from numpy arrays, in one run: samples/s of both, and where the two
 robustness values agree.
 
-Usage: python rtamt_vs_mtlc.py [N ...]   (default 1000000); writes rtamt_vs_mtlc.json beside.
+Usage: python rtamt_vs_mtlc.py [--rtamt-max M] [N ...]   (default N: 1000000 10000000)
+       python rtamt_vs_mtlc.py --table                    (the Markdown table of the JSON)
+
+Writes rtamt_vs_mtlc.json beside: {"rtamt_max_samples": M, "rows": [...]}, one row per
+formula and sample count. RTAMT runs only on counts N <= M (default 1000000: its until manages
+about 5,000 samples/s, so 10^7 samples would take over half an hour); the other rows carry
+mtlc alone and say why in "rtamt".
 
 RTAMT evaluates a bounded window that runs past the end of the trace over the samples there are
 (its truncation semantics); mtlc's strong and weak robustness put the missing samples at -inf
@@ -45,8 +51,30 @@ def cpu(f):
     return out, time.process_time() - t0
 
 
+def table(doc):
+    lines = ["| formula | samples | mtlc M samples/s | RTAMT M samples/s | indices compared | agree |",
+             "|---|---:|---:|---:|---:|---:|"]
+    for r in doc["rows"]:
+        if "rtamt_msps" in r:
+            theirs = (f"{r['rtamt_msps']:.3f} | {r['compared']} | "
+                      f"{100 * r['agree']:.2f} %")
+        else:
+            theirs = "not run | – | –"
+        lines.append(f"| `{r['formula']}` | {r['samples']} | {r['mtlc_msps']:.2f} | {theirs} |")
+    return "\n".join(lines)
+
+
 def main():
-    sizes = [int(a) for a in sys.argv[1:]] or [1_000_000]
+    args = sys.argv[1:]
+    out = pathlib.Path(__file__).with_name("rtamt_vs_mtlc.json")
+    if args == ["--table"]:
+        print(table(json.loads(out.read_text())))
+        return
+    rtamt_max = 1_000_000
+    if args[:1] == ["--rtamt-max"]:
+        rtamt_max = int(args[1])
+        args = args[2:]
+    sizes = [int(a) for a in args] or [1_000_000, 10_000_000]
     try:
         import rtamt
     except ImportError:
@@ -59,15 +87,19 @@ def main():
             m = mtlc.compile(f"signal x, y;\nspec s = {ours};\n")
             r, c_m = cpu(lambda: m.check("s", {"x": x, "y": y}))
             row = {"formula": name, "samples": n, "mtlc_cpu_s": c_m, "mtlc_msps": n / c_m / 1e6}
-            if rtamt is not None:
+            if rtamt is None:
+                row["rtamt"] = "not installed"
+            elif n > rtamt_max:
+                row["rtamt"] = f"not run above {rtamt_max} samples (--rtamt-max)"
+            else:
                 spec = rtamt.StlDiscreteTimeSpecification()
                 spec.declare_var("x", "float")
                 spec.declare_var("y", "float")
                 spec.spec = theirs
                 spec.parse()
                 data = {"time": steps.tolist(), "x": x.tolist(), "y": y.tolist()}
-                out, c_r = cpu(lambda: spec.evaluate(data))
-                theirs_rob = np.array([v for _, v in out], dtype=float)
+                out_r, c_r = cpu(lambda: spec.evaluate(data))
+                theirs_rob = np.array([v for _, v in out_r], dtype=float)
                 inside = n - (length if length is not None else 20)
                 strong = r["robustness_strong"][:inside]
                 weak = r["robustness_weak"][:inside]
@@ -80,14 +112,9 @@ def main():
                                 r["robustness_weak"][inside:], tail, atol=1e-9)))})
             print(json.dumps(row), flush=True)
             rows.append(row)
-    out = pathlib.Path(__file__).with_name("rtamt_vs_mtlc.json")
-    out.write_text(json.dumps(rows, indent=1) + "\n")
-    print("| formula | samples | mtlc M samples/s | RTAMT M samples/s | indices compared | agree |")
-    print("|---|---:|---:|---:|---:|---:|")
-    for r in rows:
-        print(f"| `{r['formula']}` | {r['samples']} | {r['mtlc_msps']:.2f} | "
-              f"{r.get('rtamt_msps', float('nan')):.3f} | {r.get('compared', 0)} | "
-              f"{100 * r.get('agree', float('nan')):.2f} % |")
+    doc = {"rtamt_max_samples": rtamt_max, "rows": rows}
+    out.write_text(json.dumps(doc, indent=1) + "\n")
+    print(table(doc))
 
 
 if __name__ == "__main__":
