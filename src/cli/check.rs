@@ -1,5 +1,6 @@
-//! `mtlc check FILE [--spec NAME] [--format text|json] [--trace CSV]`: parse, lower and analyse a
-//! mission; with `--trace`, also check the recorded trace against its specs.
+//! `mtlc check FILE [--spec NAME] [--format text|json] [--trace CSV] [-q]`: parse, lower and
+//! analyse a mission; with `--trace`, also check the recorded trace against its specs (the
+//! verdicts first, then the analysis report).
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -23,6 +24,9 @@ pub struct CheckArgs {
     /// Check this recorded trace (CSV, see `docs/trace-format.md`) against the specs.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// No warnings on standard error (errors are still shown).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Output format of the `check` report.
@@ -48,7 +52,9 @@ pub(super) fn run(
         Ok(l) => l,
         Err(d) => return invalid(a, &src, &d, r, out, err),
     };
-    err.write_all(r.render(&lowered.warnings, &src.name, &src.text).as_bytes())?;
+    if !a.quiet {
+        err.write_all(r.render(&lowered.warnings, &src.name, &src.text).as_bytes())?;
+    }
     let mut warnings = lowered.warnings;
     let mut mission = lowered.mission;
     if let Some(name) = &a.spec {
@@ -61,10 +67,12 @@ pub(super) fn run(
         Ok(x) => x,
         Err(d) => return invalid(a, &src, &d, r, out, err),
     };
-    err.write_all(
-        r.render(&analysed.warnings, &src.name, &src.text)
-            .as_bytes(),
-    )?;
+    if !a.quiet {
+        err.write_all(
+            r.render(&analysed.warnings, &src.name, &src.text)
+                .as_bytes(),
+        )?;
+    }
     let m = &analysed.mission;
     let trace_report = match &a.trace {
         None => None,
@@ -82,6 +90,10 @@ pub(super) fn run(
     let specs: Vec<&str> = m.specs.iter().map(|s| s.name.value.as_str()).collect();
     match a.format {
         ReportFormat::Text => {
+            // The verdicts lead: they are the answer to `check --trace`, the analysis follows.
+            if let Some(t) = &trace_report {
+                out.write_all(t.render_text().as_bytes())?;
+            }
             writeln!(out, "`{}` is valid", src.name)?;
             if let Some(relay) = &m.relay {
                 writeln!(
@@ -106,9 +118,6 @@ pub(super) fn run(
                 }
             }
             out.write_all(analysed.report.render_text().as_bytes())?;
-            if let Some(t) = &trace_report {
-                out.write_all(t.render_text().as_bytes())?;
-            }
         }
         ReportFormat::Json => {
             warnings.extend(analysed.warnings.clone());

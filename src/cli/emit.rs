@@ -218,6 +218,9 @@ pub struct EmitArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: ModelFormat,
+    /// No warnings, notes or model summary on standard error (errors are still shown).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// A mission read, lowered and analysed, with the chosen spec.
@@ -314,9 +317,19 @@ pub(super) fn model(
     r: &Renderer,
     err: &mut dyn Write,
 ) -> io::Result<Result<(Encoded, Source), Exit>> {
-    let loaded = match load(&a.file, a.model.spec.as_deref(), false, r, err)? {
+    // `-q` drops the loader's warnings and notes, but not its errors.
+    let mut held = Vec::new();
+    let loaded = if a.quiet {
+        load(&a.file, a.model.spec.as_deref(), false, r, &mut held)?
+    } else {
+        load(&a.file, a.model.spec.as_deref(), false, r, err)?
+    };
+    let loaded = match loaded {
         Ok(l) => l,
-        Err(e) => return Ok(Err(e)),
+        Err(e) => {
+            err.write_all(&held)?;
+            return Ok(Err(e));
+        }
     };
     let encode = match a.model.encode_options(&loaded.analysed.mission, r, err)? {
         Ok(o) => o,
@@ -377,7 +390,9 @@ pub(super) fn run(
     match text {
         Ok(t) => {
             out.write_all(t.as_bytes())?;
-            writeln!(err, "model: {}", synth::model_summary(&enc.model))?;
+            if !a.quiet {
+                writeln!(err, "model: {}", synth::model_summary(&enc.model))?;
+            }
             Ok(Exit::Valid)
         }
         Err(d) => report(&d.into(), &src, r, err),

@@ -51,7 +51,8 @@ pub struct SpecReport {
 /// Where a violation shows.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Witness {
-    /// Position (0-based) of the violated top-level conjunct, if the spec is a conjunction.
+    /// Position of the violated top-level conjunct, if the spec is a conjunction: 1-based, as in
+    /// the text (`conjunct 2`) and in E0603's `conjunct 2 of 3`, so JSON and text give one number.
     pub conjunct: Option<usize>,
     /// Text of the violated formula (the conjunct, or the whole spec).
     pub formula: String,
@@ -219,7 +220,7 @@ fn witness(
             let mut found = None;
             for (i, c) in cs.iter().enumerate() {
                 if ev.verdict(*c)? == Verdict::Violated {
-                    found = Some((Some(i), *c));
+                    found = Some((Some(i + 1), *c));
                     break;
                 }
             }
@@ -294,7 +295,7 @@ impl TraceReport {
             if let Some(w) = &s.witness {
                 let which = w
                     .conjunct
-                    .map_or_else(String::new, |c| format!("conjunct {} ", c + 1));
+                    .map_or_else(String::new, |c| format!("conjunct {c} "));
                 let _ = writeln!(
                     out,
                     "  witness: {which}`{}` fails at {}",
@@ -379,13 +380,14 @@ mod tests {
         assert_eq!(safe.verdict, Verdict::Violated);
         assert_eq!(safe.fixed_at, Some(3));
         let w = safe.witness.as_ref().unwrap();
-        assert_eq!((w.conjunct, w.index, w.time), (Some(1), 3, Some(1.5)));
+        assert_eq!((w.conjunct, w.index, w.time), (Some(2), 3, Some(1.5)));
         assert_eq!(w.formula, "G x > 0");
         let text = r.render_text();
         assert!(text.contains("spec `safe`: strongly violated"), "{text}");
         assert!(text.contains("witness: conjunct 2 `G x > 0` fails at index 3"));
         let json = serde_json::to_string(&r).unwrap();
         assert!(json.contains("\"verdict\":\"violated\""), "{json}");
+        assert!(json.contains("\"conjunct\":2"), "{json}");
         assert!(json.contains("\"strong\":\"-inf\""), "{json}");
     }
 
