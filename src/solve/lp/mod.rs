@@ -32,7 +32,9 @@ const TOL_D: f64 = 1e-7;
 /// Smallest pivot accepted by a ratio test.
 const TOL_PIV: f64 = 1e-7;
 /// Iteration limit of one solve, per row and column of the problem.
-const ITERATIONS_PER_DIM: usize = 50;
+const ITERATIONS_PER_DIM: usize = 20;
+/// Consecutive dual degenerate pivots after which the costs are perturbed.
+const DEGENERATE_STEPS: u32 = 30;
 
 /// Where a variable stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +62,8 @@ pub struct LpStats {
     pub refactors: u64,
     /// Solves that failed from the warm basis and were re-solved from the slack basis.
     pub recoveries: u64,
+    /// The part of `iterations` spent in the primal clean-up phase.
+    pub primal_iterations: u64,
 }
 
 /// How a single phase ended.
@@ -454,6 +458,30 @@ impl Simplex {
         moved
     }
 
+    /// Moves every nonbasic reduced cost away from zero by a small deterministic pseudo-random
+    /// amount (recorded as a cost shift), which breaks the ties that let a dual degenerate
+    /// problem stall; the primal clean-up removes the shifts afterwards.
+    fn perturb(&mut self) {
+        let mut r = 0x9e37_79b9_7f4a_7c15u64;
+        for j in 0..self.n + self.m {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            if self.lo[j] == self.hi[j] {
+                continue;
+            }
+            let u = (r >> 11) as f64 / (1u64 << 53) as f64;
+            let delta = (1.0 + u) * 1e-6 * (1.0 + self.cost[j].abs());
+            let signed = match self.state[j] {
+                VarState::Lower => delta,
+                VarState::Upper => -delta,
+                VarState::Basic(_) | VarState::Zero => continue,
+            };
+            self.d[j] += signed;
+            self.shift[j] += signed;
+        }
+    }
+
     /// The bound a basic value violates by more than the tolerance, as `(violation², target)`.
     fn infeasibility(&self, j: usize) -> Option<(f64, f64)> {
         let v = self.x[j];
@@ -494,7 +522,13 @@ impl Simplex {
     /// The dual simplex from a dual feasible basis.
     fn dual(&mut self, limit: u64) -> Phase {
         let mut retried = false;
+        let mut degenerate = 0u32;
+        let mut perturbed = false;
         loop {
+            if degenerate >= DEGENERATE_STEPS && !perturbed {
+                self.perturb();
+                perturbed = true;
+            }
             if self.stats.iterations >= limit {
                 return Phase::Limit;
             }
@@ -610,6 +644,11 @@ impl Simplex {
             }
             // Dual update.
             let theta_d = self.d[q] / alpha_r;
+            if theta_d.abs() < 1e-12 {
+                degenerate += 1;
+            } else {
+                degenerate = 0;
+            }
             for j in 0..self.n + self.m {
                 if !matches!(self.state[j], VarState::Basic(_)) {
                     self.d[j] -= theta_d * self.row_buf[j];
@@ -746,6 +785,7 @@ impl Simplex {
             }
             self.x[q] += dir * theta;
             self.stats.iterations += 1;
+            self.stats.primal_iterations += 1;
             match leave {
                 Some((p, _)) => {
                     let leaving = self.head[p];
