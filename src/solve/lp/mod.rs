@@ -123,6 +123,30 @@ pub struct Simplex {
     tau: Vec<f64>,
 }
 
+/// One pass of geometric scaling: every line (a row or a column, as `key` maps a triplet to
+/// `(line, cross, value)`) is scaled by the power of two nearest `1/√(min·max)` of its scaled
+/// entries, with the cross direction's current factors `cross`.
+fn scale_pass(
+    triplets: &[(usize, usize, f64)],
+    line: &mut [f64],
+    cross: &[f64],
+    key: impl Fn(&(usize, usize, f64)) -> (usize, usize, f64),
+) {
+    let mut lmin = vec![f64::INFINITY; line.len()];
+    let mut lmax = vec![0.0f64; line.len()];
+    for t in triplets {
+        let (l, c, v) = key(t);
+        let a = (v * line[l] * cross[c]).abs();
+        lmin[l] = lmin[l].min(a);
+        lmax[l] = lmax[l].max(a);
+    }
+    for (k, f) in line.iter_mut().enumerate() {
+        if lmax[k] > 0.0 {
+            *f *= pow2(1.0 / (lmin[k] * lmax[k]).sqrt());
+        }
+    }
+}
+
 /// A steepest-edge weight kept in a range where the pricing ratio stays meaningful.
 fn sane_weight(w: f64) -> f64 {
     if w.is_finite() {
@@ -173,30 +197,8 @@ impl Simplex {
         let mut rs = vec![1.0; m];
         let mut cs = vec![1.0; n];
         for _ in 0..4 {
-            let mut rmin = vec![f64::INFINITY; m];
-            let mut rmax = vec![0.0f64; m];
-            for &(i, j, v) in &triplets {
-                let a = (v * rs[i] * cs[j]).abs();
-                rmin[i] = rmin[i].min(a);
-                rmax[i] = rmax[i].max(a);
-            }
-            for i in 0..m {
-                if rmax[i] > 0.0 {
-                    rs[i] *= pow2(1.0 / (rmin[i] * rmax[i]).sqrt());
-                }
-            }
-            let mut cmin = vec![f64::INFINITY; n];
-            let mut cmax = vec![0.0f64; n];
-            for &(i, j, v) in &triplets {
-                let a = (v * rs[i] * cs[j]).abs();
-                cmin[j] = cmin[j].min(a);
-                cmax[j] = cmax[j].max(a);
-            }
-            for j in 0..n {
-                if cmax[j] > 0.0 {
-                    cs[j] *= pow2(1.0 / (cmin[j] * cmax[j]).sqrt());
-                }
-            }
+            scale_pass(&triplets, &mut rs, &cs, |&(i, j, v)| (i, j, v));
+            scale_pass(&triplets, &mut cs, &rs, |&(i, j, v)| (j, i, v));
         }
         let mut col_count = vec![0usize; n + 1];
         let mut row_count = vec![0usize; m + 1];
