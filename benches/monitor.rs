@@ -16,15 +16,28 @@
 //!
 //! Environment: `MONITOR_SHORT` trace lengths of the side-by-side rows, comma-separated (default
 //! `1000000,10000000`); `MONITOR_LONG` length of the long stream (default 10⁸, 0 skips it).
+//! Beside those two, the per-sample signal of `mtlc check --trace --signal` on the same stream:
+//! [`Trace::for_mission`], then [`semantics::signal::signals`] (the verdicts and the robustness
+//! pair of the spec at every index) and [`SignalTable::write_csv`] into a sink (path `signal
+//! (--signal table + CSV)`); the CLI runs it after the checker's report, so `check --trace
+//! --signal` costs about the two rows together.
+//!
 //! Rows are written as JSON to `MONITOR_JSON` (default `target/monitor.json`) and the table
 //! printed is rendered from that JSON; `MONITOR_TABLE=file.json cargo bench --bench monitor`
-//! re-renders it without running anything (how the table in docs/semantics.md is made).
+//! re-renders it without running anything. With `BENCH_DOCS=1` the table replaces the one
+//! between the `bench:monitor` markers of docs/semantics.md and the JSON is copied to
+//! `docs/bench/monitor.json` (`benches/common`).
 
 use std::io::{self, Read};
 use std::time::Instant;
 
-use mtlc::semantics::{self, Trace};
+use mtlc::semantics::{self, SignalTable, Trace};
 use serde_json::{Value, json};
+
+mod common;
+
+/// The documents that show the table.
+const DOCS: [&str; 1] = ["docs/semantics.md"];
 
 const MISSION: &str = "signal x, y;
 spec g10 = G[0, 10] (x > 0);
@@ -185,10 +198,11 @@ fn table(rows: &[Value]) -> String {
 
 fn main() -> Result<(), String> {
     if let Ok(path) = std::env::var("MONITOR_TABLE") {
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
-        let rows: Vec<Value> = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
-        print!("{}", table(&rows));
-        return Ok(());
+        let path = std::path::PathBuf::from(path);
+        let rows = common::read_json(&path)?;
+        let t = table(rows.as_array().ok_or("the JSON is not a list of rows")?);
+        print!("{t}");
+        return common::publish("monitor", &DOCS, &t, &path);
     }
     let analysed = mtlc::compile(MISSION).map_err(|d| format!("{d:?}"))?;
     let m = &analysed.mission;
@@ -266,13 +280,45 @@ fn main() -> Result<(), String> {
             record(
                 json!({"formula": formula, "samples": n, "path": "online (monitor)", "cpu_s": c, "msamples_per_s": rate(n, c), "peak_mib": peak_mib(), "held": summary.peak_retained, "counts": summary.counts[0]}),
             );
+            reset_peak();
+            let clock = cpu_s(Instant::now());
+            let trace = Trace::for_mission(io::BufReader::new(Csv::new(&cells, n, Vec::new())), m)
+                .map_err(|d| format!("{d:?}"))?;
+            let samples = trace.samples(m).map_err(|d| format!("{d:?}"))?;
+            let targets = semantics::signal::targets(m, &[s], &[]).map_err(|d| format!("{d:?}"))?;
+            let table: SignalTable =
+                semantics::signal::signals(m, &samples, targets).map_err(|d| format!("{d:?}"))?;
+            let mut bytes = Counted(0);
+            table
+                .write_csv(trace.time(), &mut bytes)
+                .map_err(|e| e.to_string())?;
+            let c = clock();
+            record(
+                json!({"formula": formula, "samples": n, "path": "signal (--signal table + CSV)", "cpu_s": c, "msamples_per_s": rate(n, c), "peak_mib": peak_mib(), "csv_bytes": bytes.0}),
+            );
         }
     }
-    let out = std::env::var("MONITOR_JSON")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/target/monitor.json").to_owned());
-    let text = serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?;
-    std::fs::write(&out, text + "\n").map_err(|e| format!("{out}: {e}"))?;
-    println!("rows written to {out}");
-    print!("{}", table(&rows));
-    Ok(())
+    let out = std::env::var("MONITOR_JSON").map_or_else(
+        |_| common::root().join("target/monitor.json"),
+        std::path::PathBuf::from,
+    );
+    common::write_json(&out, &Value::Array(rows.clone()))?;
+    println!("rows written to {}", out.display());
+    let t = table(&rows);
+    print!("{t}");
+    common::publish("monitor", &DOCS, &t, &out)
+}
+
+/// A sink that counts the bytes written to it.
+struct Counted(usize);
+
+impl io::Write for Counted {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0 += buf.len();
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
 }

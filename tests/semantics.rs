@@ -481,3 +481,83 @@ fn monitor_csv_writes_every_index_once() {
         .collect();
     assert_eq!(lines.collect::<Vec<_>>(), expected);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// `check --signal`: the table of a spec and of sub-formulas picked at random (evaluated in
+    /// one pass) equals, at every index j, what the single-index checker (`check_samples`, which
+    /// reports index 0) says of F[j, j] ψ: (y, 0) ⊨ F[j, j] ψ iff (y, j) ⊨ ψ in both views, and
+    /// its robustness at 0 is ψ's at j in both. The spec's values also equal the naive
+    /// evaluator's at j. The CSV reads back to the same verdicts and numbers.
+    #[test]
+    fn signal_equals_the_single_index_checker_at_every_index(
+        t in tree(),
+        tr in longer_trace(),
+        picks in prop::collection::vec(any::<prop::sample::Index>(), 0..3),
+    ) {
+        use mtlc::semantics::signal::{Target, signals};
+        let mut m = monitored(&t);
+        let root = m.specs[0].root;
+        let nodes = m.formulas.post_order(&[root]);
+        let mut targets = vec![Target { name: "s".into(), root }];
+        for (k, p) in picks.iter().enumerate() {
+            targets.push(Target { name: format!("sub{k}"), root: nodes[p.index(nodes.len())] });
+        }
+        let s = samples(&tr);
+        let table = signals(&m, &s, targets.clone()).unwrap();
+        let naive = Naive { tr: &tr };
+        for (i, target) in targets.iter().enumerate() {
+            for j in 0..tr.len() {
+                let at_j = m.formulas.add(
+                    FormulaKind::Eventually {
+                        interval: Interval::bounded(j as u32, j as u32),
+                        body: target.root,
+                    },
+                    Span::default(),
+                    Origin::Direct,
+                );
+                let spec = mtlc::ir::Spec {
+                    name: mtlc::ir::Spanned::new("at_j".to_string(), Span::default()),
+                    root: at_j,
+                    span: Span::default(),
+                };
+                let rep = mtlc::semantics::check::check_samples(&m, &s, None, &[&spec]).unwrap();
+                let (v, r) = (table.verdicts[i].at(j), table.robustness[i].at(j));
+                prop_assert_eq!(v, rep.specs[0].verdict, "{} verdict at {}", &target.name, j);
+                prop_assert_eq!(r.strong, rep.specs[0].robustness.strong, "{} ρ_S at {}", &target.name, j);
+                prop_assert_eq!(r.weak, rep.specs[0].robustness.weak, "{} ρ_W at {}", &target.name, j);
+                if i == 0 {
+                    prop_assert_eq!(v.strong(), naive.sat(true, &t, j));
+                    prop_assert_eq!(v.weak(), naive.sat(false, &t, j));
+                    prop_assert_eq!(r.strong, naive.rob(true, &t, j));
+                    prop_assert_eq!(r.weak, naive.rob(false, &t, j));
+                }
+            }
+        }
+        let times: Vec<f64> = (0..tr.len()).map(|k| k as f64 * 0.5).collect();
+        let mut csv = Vec::new();
+        table.write_csv(&times, &mut csv).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        prop_assert_eq!(header.len(), 2 + 4 * targets.len());
+        prop_assert_eq!(header[2], "s.strong");
+        let mut rows = 0;
+        for (j, line) in lines.enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            prop_assert_eq!(cells[0].parse::<usize>().unwrap(), j);
+            prop_assert_eq!(cells[1].parse::<f64>().unwrap(), times[j]);
+            for i in 0..targets.len() {
+                let c = &cells[2 + 4 * i..6 + 4 * i];
+                let v = table.verdicts[i].at(j);
+                prop_assert_eq!(c[0], if v.strong() { "1" } else { "0" });
+                prop_assert_eq!(c[1], if v.weak() { "1" } else { "0" });
+                prop_assert_eq!(c[2].parse::<f64>().unwrap(), table.robustness[i].at(j).strong);
+                prop_assert_eq!(c[3].parse::<f64>().unwrap(), table.robustness[i].at(j).weak);
+            }
+            rows += 1;
+        }
+        prop_assert_eq!(rows, tr.len());
+    }
+}

@@ -1,4 +1,4 @@
-//! Shared by the benches whose tables appear in the docs (`closed_loop`, `paper`).
+//! Shared by the benches whose tables appear in the docs (`closed_loop`, `paper`, `monitor`).
 //!
 //! A run writes everything it measured as one JSON file, and every table shown is rendered from
 //! such a file. With `BENCH_DOCS=1` the rendered markdown replaces the text between the markers

@@ -1,13 +1,17 @@
-//! `mtlc check FILE [--spec NAME] [--format text|json] [--trace CSV] [-q]`: parse, lower and
-//! analyse a mission; with `--trace`, also check the recorded trace against its specs (the
-//! verdicts first, then the analysis report).
+//! `mtlc check FILE [--spec NAME] [--format text|json] [--trace CSV [--signal OUT.csv
+//! [--signal-of NAME]..]] [-q]`: parse, lower and analyse a mission; with `--trace`, also check
+//! the recorded trace against its specs (the verdicts first, then the analysis report); with
+//! `--signal`, also write the verdicts and robustness at every sample
+//! ([`crate::semantics::signal`]) to a CSV file, replaced atomically.
 
 use std::io::{self, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
 use super::{Exit, Renderer, Source, TraceFile, failure, front, select_spec};
+use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::ir::Spec;
 use crate::{analysis, semantics};
 
 /// Arguments of `mtlc check`.
@@ -24,6 +28,15 @@ pub struct CheckArgs {
     /// Check this recorded trace (CSV, see `docs/trace-format.md`) against the specs.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// With `--trace`: write the strong and weak verdicts and the robustness pair of every
+    /// checked spec at every sample to this CSV file (replaced atomically; see `docs/cli.md`).
+    #[arg(long, value_name = "FILE", requires = "trace")]
+    pub signal: Option<PathBuf>,
+    /// With `--signal`: also the signal of a sub-formula: a `let` name, `NAME.K` for the K-th
+    /// top-level conjunct of a checked spec or `let` (from 1), or `K` when one spec is checked.
+    /// Repeatable.
+    #[arg(long = "signal-of", value_name = "NAME", requires = "signal")]
+    pub signal_of: Vec<String>,
     /// No warnings on standard error (errors are still shown).
     #[arg(short, long)]
     pub quiet: bool,
@@ -74,6 +87,15 @@ pub(super) fn run(
         )?;
     }
     let m = &analysed.mission;
+    let checked: Vec<&Spec> = m.specs.iter().collect();
+    let targets = match semantics::signal::targets(m, &checked, &a.signal_of) {
+        Ok(t) => t,
+        Err((i, d)) => {
+            let text = a.signal_of.get(i).map_or("", String::as_str);
+            err.write_all(r.render(&d.into(), "--signal-of", text).as_bytes())?;
+            return Ok(Exit::Usage);
+        }
+    };
     let trace_report = match &a.trace {
         None => None,
         Some(path) => {
@@ -81,10 +103,39 @@ pub(super) fn run(
                 Ok(t) => t,
                 Err(exit) => return Ok(exit),
             };
-            match semantics::check_trace(m, &trace, None) {
-                Ok(rep) => Some(rep),
+            let checked = trace.samples(m).and_then(|samples| {
+                let report =
+                    semantics::check::check_samples(m, &samples, Some(trace.time()), &checked)?;
+                Ok((samples, report))
+            });
+            let (samples, report) = match checked {
+                Ok(x) => x,
                 Err(d) => return file.report(&d, r, err),
+            };
+            if let Some(out_path) = &a.signal {
+                let written = semantics::signal::signals(m, &samples, targets)
+                    .map_err(Diagnostics::from)
+                    .and_then(|table| {
+                        write_atomically(out_path, |w| table.write_csv(trace.time(), w))
+                            .map(|()| table.targets.len())
+                    });
+                match written {
+                    Ok(n) if !a.quiet => writeln!(
+                        err,
+                        "signal: {n} formula{} at {} samples written to `{}`",
+                        if n == 1 { "" } else { "s" },
+                        samples.len(),
+                        out_path.display()
+                    )?,
+                    Ok(_) => {}
+                    Err(d) => {
+                        let shown = out_path.display().to_string();
+                        err.write_all(r.render(&d, &shown, "").as_bytes())?;
+                        return Ok(failure(&d));
+                    }
+                }
             }
+            Some(report)
         }
     };
     let specs: Vec<&str> = m.specs.iter().map(|s| s.name.value.as_str()).collect();
@@ -163,4 +214,57 @@ fn invalid(
         writeln!(out, "{text}")?;
     }
     Ok(failure(d))
+}
+
+/// Writes `path` through `write`: into a fresh file beside it (`.NAME.mtlc-tmp-PID-K`), then
+/// renamed over it, so `path` holds either its old contents or the whole new file, never a part;
+/// a symbolic link at `path` is replaced, not written through. E0512 on failure, with nothing
+/// left behind.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), Diagnostics> {
+    let fail = |e: io::Error| {
+        Diagnostics::from(
+            Diagnostic::error(
+                codes::E0512_SIGNAL_WRITE,
+                format!("cannot write the signal file `{}`: {e}", path.display()),
+            )
+            .with_help("name a file in an existing, writable directory"),
+        )
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| fail(io::Error::other("the path names no file")))?
+        .to_string_lossy()
+        .into_owned();
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut k = 0u32;
+    let (tmp, file) = loop {
+        let tmp = dir.join(format!(".{name}.mtlc-tmp-{}-{k}", std::process::id()));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => break (tmp, f),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && k < 10_000 => k += 1,
+            Err(e) => return Err(fail(e)),
+        }
+    };
+    let mut w = io::BufWriter::with_capacity(1 << 16, file);
+    let done = write(&mut w)
+        .and_then(|()| w.into_inner().map_err(io::IntoInnerError::into_error))
+        .and_then(|f| {
+            drop(f);
+            std::fs::rename(&tmp, path)
+        });
+    if let Err(e) = done {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    Ok(())
 }

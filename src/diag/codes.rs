@@ -346,6 +346,17 @@ pub const E0508_UNKNOWN_SPEC: Code = Code::new("E0508", "no spec has the request
 /// A sample's time is not `t₀ + k·Ts` (the mission's sampling period) within 10⁻³·Ts.
 pub const E0509_TIME_NOT_ON_PERIOD: Code =
     Code::new("E0509", "trace time does not follow the sampling period");
+/// `check --signal-of NAME`: NAME is neither a `let` nor a checked spec (owned by
+/// `semantics::signal`).
+pub const E0510_UNKNOWN_SIGNAL: Code =
+    Code::new("E0510", "`--signal-of` names no `let` or checked spec");
+/// `check --signal-of NAME.K` (or `K`): no K-th top-level conjunct, or `K` with several specs.
+pub const E0511_BAD_CONJUNCT: Code = Code::new(
+    "E0511",
+    "`--signal-of` names a conjunct that does not exist",
+);
+/// `check --signal FILE`: the signal file cannot be written.
+pub const E0512_SIGNAL_WRITE: Code = Code::new("E0512", "the signal file cannot be written");
 
 /// The codes of this section.
 pub const TRACE: &[Code] = &[
@@ -358,6 +369,9 @@ pub const TRACE: &[Code] = &[
     E0507_DUPLICATE_COLUMN,
     E0508_UNKNOWN_SPEC,
     E0509_TIME_NOT_ON_PERIOD,
+    E0510_UNKNOWN_SIGNAL,
+    E0511_BAD_CONJUNCT,
+    E0512_SIGNAL_WRITE,
 ];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----

@@ -229,6 +229,16 @@ pub struct Spec {
     pub span: Span,
 }
 
+/// A named formula `let NAME = φ;` (its node is shared by every use; `check --signal-of NAME`
+/// reads it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Let {
+    /// Declared name.
+    pub name: Spanned<String>,
+    /// The formula's node.
+    pub root: FormulaId,
+}
+
 /// A whole lowered mission.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mission {
@@ -250,6 +260,8 @@ pub struct Mission {
     pub formulas: Formulas,
     /// Named specs, indexed by [`super::SpecId`], in source order.
     pub specs: Vec<Spec>,
+    /// The `let` declarations that lowered, in source order.
+    pub lets: Vec<Let>,
     /// Relay output components (ascending) that the `service` distance ‖y₀ − ŷᵢ‖ compares, from
     /// `service over [..];`; `None` means all of them.
     pub service_axes: Option<Spanned<Vec<usize>>>,

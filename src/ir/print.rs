@@ -239,16 +239,24 @@ pub fn short(v: f64) -> String {
 /// A number as the shortest text that parses back to the same `f64` (`3`, `0.1`, `1e-7`,
 /// `-2.5`; `-0` as `0`; `inf`, `-inf` and `NaN` as themselves).
 pub fn number(v: f64) -> String {
+    let mut s = String::new();
+    push_number(&mut s, v);
+    s
+}
+
+/// Appends [`number`]`(v)` to `out` without allocating (for writers of long tables).
+pub fn push_number(out: &mut String, v: f64) {
+    use std::fmt::Write as _;
     if v == 0.0 {
-        return "0".into();
-    }
-    if v.is_infinite() {
-        return if v > 0.0 { "inf".into() } else { "-inf".into() };
-    }
-    let s = format!("{v:?}");
-    match s.strip_suffix(".0") {
-        Some(whole) => whole.to_string(),
-        None => s,
+        out.push('0');
+    } else if v.is_infinite() {
+        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+    } else {
+        let start = out.len();
+        let _ = write!(out, "{v:?}");
+        if out[start..].ends_with(".0") {
+            out.truncate(out.len() - 2);
+        }
     }
 }
 

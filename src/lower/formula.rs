@@ -32,6 +32,10 @@ pub(super) fn specs(cx: &mut Ctx, ast: &ast::Mission) {
                         .is_some_and(|e| e.span == name.span)
                     {
                         cx.lets.insert(name.name.clone(), id);
+                        cx.mission.lets.push(ir::Let {
+                            name: ir::Spanned::new(name.name.clone(), name.span),
+                            root: id,
+                        });
                     }
                 }
                 _ => {

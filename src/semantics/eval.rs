@@ -442,8 +442,16 @@ impl<'a> Evaluator<'a> {
 
     /// The verdict of `root` at every index.
     pub fn verdicts(&self, root: FormulaId) -> Result<Signal<Verdict>, Diagnostic> {
-        self.run(root, &|kind: &crate::ir::AtomKind,
-                         mut ext: Vec<Verdict>| {
+        self.verdicts_of(&[root])?
+            .pop()
+            .ok_or_else(|| bug("root not evaluated".to_string()))
+    }
+
+    /// The verdict signal of each of `roots` (in that order), from one pass over their nodes:
+    /// a node shared by several roots is evaluated once.
+    pub fn verdicts_of(&self, roots: &[FormulaId]) -> Result<Vec<Signal<Verdict>>, Diagnostic> {
+        self.run(roots, &|kind: &crate::ir::AtomKind,
+                          mut ext: Vec<Verdict>| {
             let t = atoms::truth(kind, self.regions, self.samples)?;
             ext.extend(t.into_iter().map(|b| {
                 if b {
@@ -464,15 +472,34 @@ impl<'a> Evaluator<'a> {
 
     /// The robustness pair of `root` at every index.
     pub fn robustness_signal(&self, root: FormulaId) -> Result<Signal<Robustness>, Diagnostic> {
-        let rob = self.run_robustness(root)?;
-        let ext = (0..rob.strong.len()).map(|j| rob.at(j)).collect();
-        self.keep_robustness_buffers(rob);
-        Ok(Signal { ext })
+        self.robustness_of(&[root])?
+            .pop()
+            .ok_or_else(|| bug("root not evaluated".to_string()))
+    }
+
+    /// The robustness pair signal of each of `roots` (in that order), from one fused pass over
+    /// their nodes: a node shared by several roots is evaluated once.
+    pub fn robustness_of(
+        &self,
+        roots: &[FormulaId],
+    ) -> Result<Vec<Signal<Robustness>>, Diagnostic> {
+        let robs = self.run_robustness(roots)?;
+        Ok(robs
+            .into_iter()
+            .map(|rob| {
+                let ext = (0..rob.strong.len()).map(|j| rob.at(j)).collect();
+                self.keep_robustness_buffers(rob);
+                Signal { ext }
+            })
+            .collect())
     }
 
     /// The robustness pair of `root` at index 0.
     pub fn robustness(&self, root: FormulaId) -> Result<Robustness, Diagnostic> {
-        let rob = self.run_robustness(root)?;
+        let rob = self
+            .run_robustness(&[root])?
+            .pop()
+            .ok_or_else(|| bug("root not evaluated".to_string()))?;
         let r = rob.at(0);
         self.keep_robustness_buffers(rob);
         Ok(r)
@@ -484,18 +511,13 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// The fused robustness pass: ρ_S over the whole trace for every node, ρ_W only from the
-    /// node's split on (see [`Rob`]).
-    fn run_robustness(&self, root: FormulaId) -> Result<Rob, Diagnostic> {
-        let order = self.post_order(root)?;
+    /// The fused robustness pass over the nodes of `roots`: ρ_S over the whole trace for every
+    /// node, ρ_W only from the node's split on (see [`Rob`]); one result per root.
+    fn run_robustness(&self, roots: &[FormulaId]) -> Result<Vec<Rob>, Diagnostic> {
+        let order = self.post_order(roots)?;
         let n = self.samples.len() + 1;
+        let mut uses = self.uses(&order, roots);
         let count = self.formulas.nodes().len();
-        let mut uses = vec![0usize; count];
-        for id in &order {
-            for c in self.formulas.children(*id) {
-                uses[c.index()] += 1;
-            }
-        }
         let mut sigs: Vec<Option<Rob>> = vec![None; count];
         let mut pool = self
             .robustness_pool
@@ -639,26 +661,43 @@ impl<'a> Evaluator<'a> {
             }
             sigs[id.index()] = Some(out);
         }
-        let out = sigs[root.index()].take();
+        let out = roots
+            .iter()
+            .map(|r| take(&mut sigs, &mut uses, *r))
+            .collect::<Result<Vec<_>, _>>();
         for r in sigs.into_iter().flatten() {
             r.recycle(&mut pool);
         }
         if let Ok(mut p) = self.robustness_pool.try_borrow_mut() {
             *p = pool;
         }
-        out.ok_or_else(|| bug("root not evaluated".to_string()))
+        out
     }
 
-    fn run<T: Value>(&self, root: FormulaId, leaf: &Leaf<'_, T>) -> Result<Signal<T>, Diagnostic> {
-        let order = self.post_order(root)?;
-        let n = self.samples.len() + 1;
-        let count = self.formulas.nodes().len();
-        let mut uses = vec![0usize; count];
-        for id in &order {
+    /// How many times each node of `order` is read: once per parent in `order`, plus once per
+    /// occurrence in `roots`, so that a root's signal outlives its last parent.
+    fn uses(&self, order: &[FormulaId], roots: &[FormulaId]) -> Vec<usize> {
+        let mut uses = vec![0usize; self.formulas.nodes().len()];
+        for id in order {
             for c in self.formulas.children(*id) {
                 uses[c.index()] += 1;
             }
         }
+        for r in roots {
+            uses[r.index()] += 1;
+        }
+        uses
+    }
+
+    fn run<T: Value>(
+        &self,
+        roots: &[FormulaId],
+        leaf: &Leaf<'_, T>,
+    ) -> Result<Vec<Signal<T>>, Diagnostic> {
+        let order = self.post_order(roots)?;
+        let n = self.samples.len() + 1;
+        let count = self.formulas.nodes().len();
+        let mut uses = self.uses(&order, roots);
         let mut sigs: Vec<Option<Vec<T>>> = vec![None; count];
         let mut pool = T::pool(self)
             .try_borrow_mut()
@@ -710,21 +749,29 @@ impl<'a> Evaluator<'a> {
             }
             sigs[id.index()] = Some(out);
         }
-        let out = sigs[root.index()].take();
+        let out = roots
+            .iter()
+            .map(|r| take(&mut sigs, &mut uses, *r).map(|ext| Signal { ext }))
+            .collect::<Result<Vec<_>, _>>();
+        for v in sigs.into_iter().flatten() {
+            pool.give(v);
+        }
         if let Ok(mut p) = T::pool(self).try_borrow_mut() {
             *p = pool;
         }
-        out.map(|ext| Signal { ext })
-            .ok_or_else(|| bug("root not evaluated".to_string()))
+        out
     }
 
-    /// Nodes reachable from `root`, children before parents, each once
+    /// Nodes reachable from `roots`, children before parents, each once
     /// ([`Formulas::post_order`]; an operand on a cycle shows as "evaluated out of order").
-    fn post_order(&self, root: FormulaId) -> Result<Vec<FormulaId>, Diagnostic> {
-        if root.index() >= self.formulas.nodes().len() {
-            return Err(bug(format!("formula {root:?} out of range")));
+    fn post_order(&self, roots: &[FormulaId]) -> Result<Vec<FormulaId>, Diagnostic> {
+        if let Some(r) = roots
+            .iter()
+            .find(|r| r.index() >= self.formulas.nodes().len())
+        {
+            return Err(bug(format!("formula {r:?} out of range")));
         }
-        Ok(self.formulas.post_order(&[root]))
+        Ok(self.formulas.post_order(roots))
     }
 }
 

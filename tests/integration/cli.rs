@@ -129,3 +129,71 @@ fn check_not_utf8() {
     assert!(err.contains("mtlc::E0109"), "{err}");
     assert!(err.contains("\"offset\": 18"), "{err}");
 }
+
+/// `check --trace --signal`: the CSV of a small trace (the spec, its `let` and its second
+/// conjunct at every sample), the same bytes on a second run, no temporary file left behind, and
+/// E0512 (exit 1) for a file in a missing directory, which leaves the target untouched.
+#[test]
+fn check_writes_the_signal_csv() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("signal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("sig.csv");
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "check",
+        "tests/fixtures/signal/reach_avoid.mtl",
+        "--trace",
+        "tests/fixtures/signal/reach_avoid.csv",
+        "--signal",
+        out_s,
+        "--signal-of",
+        "near",
+        "--signal-of",
+        "2",
+    ];
+    let t = crate::transcript(&args).replace(dir.to_str().unwrap(), "<tmp>");
+    let csv = std::fs::read_to_string(&out).unwrap();
+    crate::transcript(&args);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), csv, "deterministic");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left, ["sig.csv"], "no temporary file left");
+    let bad = dir.join("missing").join("sig.csv");
+    let mut bad_args = args;
+    bad_args[5] = bad.to_str().unwrap();
+    let failed = crate::transcript(&bad_args);
+    assert!(
+        failed.contains("exit: 1") && failed.contains("E0512"),
+        "{failed}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    insta::assert_snapshot!(format!("{t}--- sig.csv\n{csv}"));
+}
+
+#[test]
+fn signal_needs_a_trace_and_signal_of_needs_signal() {
+    for args in [
+        &[
+            "check",
+            "tests/fixtures/signal/reach_avoid.mtl",
+            "--signal",
+            "x.csv",
+        ][..],
+        &[
+            "check",
+            "tests/fixtures/signal/reach_avoid.mtl",
+            "--trace",
+            "tests/fixtures/signal/reach_avoid.csv",
+            "--signal-of",
+            "near",
+        ],
+    ] {
+        let t = crate::transcript(args);
+        assert!(t.contains("exit: 2"), "{t}");
+        assert!(t.contains("required"), "{t}");
+    }
+}
