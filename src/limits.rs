@@ -7,18 +7,21 @@
 //! |---|---|---|---|
 //! | formula depth through `let`s | [`MAX_FORMULA_DEPTH`] | lowering | E0225 |
 //! | formula size, `let`s expanded | [`MAX_FORMULA_SIZE`] | lowering | E0225 |
+//! | past reach (Σ of nested past windows' upper bounds) | [`MAX_PAST_REACH`] | lowering | E0225 |
 //! | horizon N (`param N`, `-N`) | [`MAX_HORIZON`] | lowering, the CLI, the encoder | E0209, usage, E0408 |
 //! | closed-loop steps (`param max_steps`, `--steps`) | [`MAX_STEPS`] | lowering, the CLI | E0209, usage |
 //! | facets K of `--distance polyhedral:K` | [`MAX_FACETS`] | the encoder | E0407 |
 //! | literal expansions of one encoding | [`MAX_ENCODING_WORK`] | the encoder | E0409 |
 //! | `--time-limit` seconds | [`MAX_TIME_LIMIT_SECS`], via [`duration`] | the CLI | usage |
 //!
-//! Intervals need no limit of their own: no stage iterates over an interval's range beyond the
-//! trace or horizon it is evaluated on (windows are clipped, anchored or jumped over).
+//! Future intervals need no limit of their own: no stage iterates over a future window's range
+//! beyond the trace or horizon it is evaluated on (windows are clipped, anchored or jumped over).
+//! A past window does: its value keeps changing for its upper bound more steps past the trace,
+//! so the past reach is bounded.
 
 use std::time::Duration;
 
-pub use crate::lower::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE};
+pub use crate::lower::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE, MAX_PAST_REACH};
 
 /// Longest receding horizon N, in steps.
 pub const MAX_HORIZON: u32 = 10_000;

@@ -1,5 +1,6 @@
 //! Property tests of the finite-trace semantics against a naive evaluator written straight from
-//! the paper's definitions (Section II-D), and of progression and robustness.
+//! the paper's definitions (Section II-D) and from docs/language.md's for the past operators
+//! (`O`, `H`, `S`; `Y` = `O[1,1]`, `X` = `F[1,1]`), and of progression and robustness.
 
 use mtlc::diag::Span;
 use mtlc::ir::{
@@ -19,6 +20,9 @@ enum T {
     F(u32, Option<u32>, Box<T>),
     G(u32, Option<u32>, Box<T>),
     U(u32, Option<u32>, Box<T>, Box<T>),
+    O(u32, Option<u32>, Box<T>),
+    H(u32, Option<u32>, Box<T>),
+    S(u32, Option<u32>, Box<T>, Box<T>),
 }
 
 fn interval() -> impl Strategy<Value = (u32, Option<u32>)> {
@@ -29,13 +33,33 @@ fn cmp() -> impl Strategy<Value = Cmp> {
     prop_oneof![Just(Cmp::Lt), Just(Cmp::Le), Just(Cmp::Gt), Just(Cmp::Ge)]
 }
 
+/// Future-only formulas (what the online monitor accepts).
 fn tree() -> impl Strategy<Value = T> {
+    tree_of(false)
+}
+
+/// Formulas with past operators too.
+fn past_tree() -> impl Strategy<Value = T> {
+    tree_of(true)
+}
+
+fn tree_of(past: bool) -> impl Strategy<Value = T> {
     let leaf = prop_oneof![
         8 => (0usize..2, cmp(), -1i8..=1).prop_map(|(s, c, r)| T::Atom(s, c, r)),
         1 => Just(T::True),
     ];
-    leaf.prop_recursive(4, 16, 2, |inner| {
-        prop_oneof![
+    leaf.prop_recursive(4, 16, 2, move |inner| {
+        let past_ops = prop_oneof![
+            (interval(), inner.clone()).prop_map(|((l, h), a)| T::O(l, h, Box::new(a))),
+            (interval(), inner.clone()).prop_map(|((l, h), a)| T::H(l, h, Box::new(a))),
+            (interval(), inner.clone(), inner.clone()).prop_map(|((l, h), a, b)| T::S(
+                l,
+                h,
+                Box::new(a),
+                Box::new(b)
+            )),
+        ];
+        let future_ops = prop_oneof![
             inner.clone().prop_map(|a| T::Not(Box::new(a))),
             (inner.clone(), inner.clone()).prop_map(|(a, b)| T::And(Box::new(a), Box::new(b))),
             (inner.clone(), inner.clone()).prop_map(|(a, b)| T::Or(Box::new(a), Box::new(b))),
@@ -47,6 +71,10 @@ fn tree() -> impl Strategy<Value = T> {
                 Box::new(a),
                 Box::new(b)
             )),
+        ];
+        prop_oneof![
+            6 => future_ops,
+            if past { 3 } else { 0 } => past_ops,
         ]
     })
 }
@@ -82,6 +110,19 @@ fn build(f: &mut Formulas, t: &T) -> FormulaId {
             body: build(f, a),
         },
         T::U(l, h, a, b) => FormulaKind::Until {
+            lhs: build(f, a),
+            rhs: build(f, b),
+            interval: iv(*l, *h),
+        },
+        T::O(l, h, a) => FormulaKind::Once {
+            interval: iv(*l, *h),
+            body: build(f, a),
+        },
+        T::H(l, h, a) => FormulaKind::Historically {
+            interval: iv(*l, *h),
+            body: build(f, a),
+        },
+        T::S(l, h, a, b) => FormulaKind::Since {
             lhs: build(f, a),
             rhs: build(f, b),
             interval: iv(*l, *h),
@@ -129,10 +170,22 @@ impl Naive<'_> {
         })
     }
 
+    /// A future window; an unbounded one capped past every index where a subformula can still
+    /// change (H + the largest past reach a generated tree has, plus a margin).
     fn window(&self, j: usize, lo: u32, hi: Option<u32>) -> std::ops::RangeInclusive<usize> {
         let a = j + lo as usize;
-        let b = hi.map_or(a.max(self.tr.len()) + 3, |h| j + h as usize);
+        let b = hi.map_or(a.max(self.tr.len()) + 30, |h| j + h as usize);
         a..=b
+    }
+
+    /// The past window at j, the indices of j − [lo, hi] that are ≥ 0 (empty when j < lo):
+    /// before index 0 there is no sample, so no witness and nothing to violate.
+    fn past(&self, j: usize, lo: u32, hi: Option<u32>) -> Vec<usize> {
+        let Some(top) = j.checked_sub(lo as usize) else {
+            return Vec::new();
+        };
+        let bottom = hi.map_or(0, |h| j.saturating_sub(h as usize));
+        (bottom..=top).collect()
     }
 
     fn sat(&self, strong: bool, t: &T, j: usize) -> bool {
@@ -148,6 +201,18 @@ impl Naive<'_> {
                 !self.until(!strong, &T::True, &na, j, *l, *h)
             }
             T::U(l, h, a, b) => self.until(strong, a, b, j, *l, *h),
+            T::O(l, h, a) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .any(|k| self.sat(strong, a, k)),
+            T::H(l, h, a) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .all(|k| self.sat(strong, a, k)),
+            T::S(l, h, a, b) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .any(|k| self.sat(strong, b, k) && (k + 1..=j).all(|m| self.sat(strong, a, m))),
         }
     }
 
@@ -191,6 +256,25 @@ impl Naive<'_> {
                         .fold(self.rob(strong, b, k), f64::min)
                 })
                 .fold(f64::NEG_INFINITY, f64::max),
+            T::O(l, h, a) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .map(|k| self.rob(strong, a, k))
+                .fold(f64::NEG_INFINITY, f64::max),
+            T::H(l, h, a) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .map(|k| self.rob(strong, a, k))
+                .fold(f64::INFINITY, f64::min),
+            T::S(l, h, a, b) => self
+                .past(j, *l, *h)
+                .into_iter()
+                .map(|k| {
+                    (k + 1..=j)
+                        .map(|m| self.rob(strong, a, m))
+                        .fold(self.rob(strong, b, k), f64::min)
+                })
+                .fold(f64::NEG_INFINITY, f64::max),
         }
     }
 }
@@ -203,6 +287,10 @@ fn necessary_length(t: &T) -> Option<usize> {
         T::And(a, b) | T::Or(a, b) => necessary_length(a)?.max(necessary_length(b)?),
         T::F(_, h, a) | T::G(_, h, a) => necessary_length(a)? + (*h)? as usize,
         T::U(_, h, a, b) => necessary_length(a)?.max(necessary_length(b)?) + (*h)? as usize,
+        T::O(l, _, a) | T::H(l, _, a) => necessary_length(a)?.saturating_sub(*l as usize),
+        T::S(l, _, a, b) => {
+            necessary_length(a)?.max(necessary_length(b)?.saturating_sub(*l as usize))
+        }
     })
 }
 
@@ -220,6 +308,12 @@ fn textbook(tr: &[(i8, i8)], t: &T, j: usize) -> bool {
         T::U(l, h, a, b) => n
             .window(j, *l, *h)
             .any(|k| textbook(tr, b, k) && (j..k).all(|m| textbook(tr, a, m))),
+        T::O(l, h, a) => n.past(j, *l, *h).into_iter().any(|k| textbook(tr, a, k)),
+        T::H(l, h, a) => n.past(j, *l, *h).into_iter().all(|k| textbook(tr, a, k)),
+        T::S(l, h, a, b) => n
+            .past(j, *l, *h)
+            .into_iter()
+            .any(|k| textbook(tr, b, k) && (k + 1..=j).all(|m| textbook(tr, a, m))),
     }
 }
 
@@ -227,7 +321,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(1024))]
 
     #[test]
-    fn fast_equals_naive_and_views_are_consistent(t in tree(), tr in trace()) {
+    fn fast_equals_naive_and_views_are_consistent(t in past_tree(), tr in trace()) {
         let mut f = Formulas::new();
         let root = build(&mut f, &t);
         let neg = f.add(FormulaKind::Not(root), Span::default(), Origin::Direct);
@@ -236,7 +330,7 @@ proptest! {
         let sig = ev.verdicts(root).unwrap();
         let nsig = ev.verdicts(neg).unwrap();
         let naive = Naive { tr: &tr };
-        for j in 0..=tr.len() + 1 {
+        for j in 0..=tr.len() + 4 {
             let v = sig.at(j);
             prop_assert_eq!(v.strong(), naive.sat(true, &t, j), "strong at {}", j);
             prop_assert_eq!(v.weak(), naive.sat(false, &t, j), "weak at {}", j);
@@ -247,7 +341,7 @@ proptest! {
     }
 
     #[test]
-    fn determined_within_the_necessary_length(t in tree(), tr in trace()) {
+    fn determined_within_the_necessary_length(t in past_tree(), tr in trace()) {
         let Some(l) = necessary_length(&t) else { return Ok(()) };
         let mut f = Formulas::new();
         let root = build(&mut f, &t);
@@ -263,7 +357,7 @@ proptest! {
     }
 
     #[test]
-    fn robustness_matches_naive_and_verdict(t in tree(), tr in trace()) {
+    fn robustness_matches_naive_and_verdict(t in past_tree(), tr in trace()) {
         let mut f = Formulas::new();
         let root = build(&mut f, &t);
         let s = samples(&tr);
@@ -271,7 +365,7 @@ proptest! {
         let sig = ev.verdicts(root).unwrap();
         let rob = ev.robustness_signal(root).unwrap();
         let naive = Naive { tr: &tr };
-        for j in 0..=tr.len() {
+        for j in 0..=tr.len() + 4 {
             let (a, b) = (rob.at(j).strong, rob.at(j).weak);
             prop_assert_eq!(a, naive.rob(true, &t, j), "strong robustness at {}", j);
             prop_assert_eq!(b, naive.rob(false, &t, j), "weak robustness at {}", j);
@@ -285,7 +379,7 @@ proptest! {
     }
 
     #[test]
-    fn progression_then_residual_equals_whole_trace(t in tree(), tr in trace(), cut in 0usize..9) {
+    fn progression_then_residual_equals_whole_trace(t in past_tree(), tr in trace(), cut in 0usize..9) {
         let mut f = Formulas::new();
         let root = build(&mut f, &t);
         let s = samples(&tr);
@@ -309,7 +403,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     #[test]
-    fn fixed_index_is_the_shortest_deciding_prefix(t in tree(), tr in trace()) {
+    fn fixed_index_is_the_shortest_deciding_prefix(t in past_tree(), tr in trace()) {
         let mut m = mtlc::ir::Mission::default();
         let root = build(&mut m.formulas, &t);
         let s = samples(&tr);
@@ -560,4 +654,126 @@ proptest! {
         }
         prop_assert_eq!(rows, tr.len());
     }
+}
+
+/// An until whose window starts later than the current index (`U[a,b]`, a > 0).
+fn delayed_until() -> impl Strategy<Value = (u32, Option<u32>, T, T)> {
+    let atom = || (0usize..2, cmp(), -1i8..=1).prop_map(|(s, c, r)| T::Atom(s, c, r));
+    (
+        1u32..5,
+        prop::option::weighted(0.8, 0u32..5),
+        atom(),
+        atom(),
+    )
+        .prop_map(|(lo, w, a, b)| (lo, w.map(|w| lo + w), a, b))
+}
+
+/// (y, j) ⊨ φ₁ U_[a,b] φ₂ written out from the definition: some j′ ∈ [j + a, j + b] (every
+/// j′ ≥ j + a when unbounded) satisfies φ₂, and every j″ ∈ [j, j′) satisfies φ₁ — in particular
+/// the indices [j, j + a) before the window opens. Atoms past H: strongly false, weakly true.
+fn delayed_until_by_definition(
+    tr: &[(i8, i8)],
+    strong: bool,
+    (lo, hi): (u32, Option<u32>),
+    a: &T,
+    b: &T,
+    j: usize,
+) -> bool {
+    let n = Naive { tr };
+    let holds = |t: &T, k: usize| n.atom(t, k).unwrap_or(!strong);
+    let last = hi.map_or(j + lo as usize + tr.len() + 1, |h| j + h as usize);
+    (j + lo as usize..=last).any(|w| holds(b, w) && (j..w).all(|m| holds(a, m)))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1024))]
+
+    #[test]
+    fn delayed_start_until_equals_its_definition(
+        (lo, hi, a, b) in delayed_until(),
+        tr in trace(),
+    ) {
+        let t = T::U(lo, hi, Box::new(a.clone()), Box::new(b.clone()));
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let s = samples(&tr);
+        let sig = Evaluator::new(&f, &[], &s).verdicts(root).unwrap();
+        for j in 0..=tr.len() + 2 {
+            for strong in [true, false] {
+                let want = delayed_until_by_definition(&tr, strong, (lo, hi), &a, &b, j);
+                let got = if strong { sig.at(j).strong() } else { sig.at(j).weak() };
+                prop_assert_eq!(got, want, "strong {} at {}", strong, j);
+            }
+        }
+    }
+}
+
+#[test]
+fn constants_keep_their_value_past_the_trace() {
+    // ⊤ and ⊥ are not atoms: they read no sample, so past H they are what they are (⊤ holds on
+    // every continuation, ⊥ on none), unlike an atom, which is strongly false and weakly true
+    // there. So `G[0,5] true` over three samples is strongly satisfied and `F[0,5] false`
+    // strongly violated, while `G[0,5] (x >= -1)` (true at every sample, least margin 0 at x = -1)
+    // is only undetermined.
+    let tr = [(0, 0), (1, 0), (-1, 0)];
+    let s = samples(&tr);
+    let cases = [
+        (T::G(0, Some(5), Box::new(T::True)), Verdict::Satisfied),
+        (T::F(3, Some(5), Box::new(T::True)), Verdict::Satisfied),
+        (
+            T::F(0, Some(5), Box::new(T::Not(Box::new(T::True)))),
+            Verdict::Violated,
+        ),
+        (
+            T::G(0, Some(5), Box::new(T::Atom(0, Cmp::Ge, -1))),
+            Verdict::Undetermined,
+        ),
+    ];
+    for (t, want) in cases {
+        let mut f = Formulas::new();
+        let root = build(&mut f, &t);
+        let ev = Evaluator::new(&f, &[], &s);
+        assert_eq!(ev.verdict(root).unwrap(), want, "{t:?}");
+        let r = ev.robustness(root).unwrap();
+        match want {
+            Verdict::Satisfied => assert_eq!((r.strong, r.weak), (f64::INFINITY, f64::INFINITY)),
+            Verdict::Violated => {
+                assert_eq!((r.strong, r.weak), (f64::NEG_INFINITY, f64::NEG_INFINITY))
+            }
+            Verdict::Undetermined => assert_eq!((r.strong, r.weak), (f64::NEG_INFINITY, 0.0)),
+        }
+    }
+}
+
+#[test]
+fn next_and_previous_are_one_step_windows_with_their_ends() {
+    let src = "signal x;\nspec nx = X (x > 0);\nspec pv = Y (x > 0);\nspec wp = !Y !(x > 0);\n";
+    let m = mtlc::compile(src).unwrap().mission;
+    let s = {
+        let mut s = Samples::new(2);
+        s.insert(SignalRef::Plain(SignalId(0)), vec![1.0, -1.0])
+            .unwrap();
+        s
+    };
+    let ev = Evaluator::new(&m.formulas, &m.regions, &s);
+    let at = |name: &str| ev.verdicts(m.spec(name).unwrap().root).unwrap();
+    use Verdict::{Satisfied as S, Undetermined as U, Violated as V};
+    let nx = at("nx");
+    assert_eq!(
+        [nx.at(0), nx.at(1), nx.at(2)],
+        [V, U, U],
+        "X at H: no next sample"
+    );
+    let pv = at("pv");
+    assert_eq!(
+        [pv.at(0), pv.at(1), pv.at(2), pv.at(3)],
+        [V, S, V, U],
+        "Y at 0: no previous sample, so false; at H + 1 it still reads y^H"
+    );
+    let wp = at("wp");
+    assert_eq!(wp.at(0), S, "the weak previous holds at 0");
+    assert_eq!(
+        mtlc::ir::print::formula(&m, m.spec("pv").unwrap().root),
+        "Y x > 0"
+    );
 }

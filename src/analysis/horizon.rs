@@ -6,7 +6,9 @@
 //! L(π) = L(⊤) = L(⊥) = 0, L(¬φ) = L(φ), L(φ₁ ∧ φ₂) = L(φ₁ ∨ φ₂) = max(L(φ₁), L(φ₂)),
 //! L(φ₁ U\[j₁,j₂\] φ₂) = max(L(φ₁), L(φ₂)) + j₂; `F` and `G` are `⊤ U` and `¬F¬`, so they add
 //! their upper bound to the length of their body. An operator without upper bound, and an
-//! unexpanded `service` (which stands for `G …`), make the length unbounded. Lengths are exact
+//! unexpanded `service` (which stands for `G …`), make the length unbounded. The past operators
+//! read their operands at or before the current index: L(O_[a,b] φ) = L(H_[a,b] φ) =
+//! max(L(φ) − a, 0) and L(φ₁ S_[a,b] φ₂) = max(L(φ₁), L(φ₂) − a), whatever b (also unbounded). Lengths are exact
 //! (`u64`: a sum of at most [`crate::lower::MAX_FORMULA_DEPTH`] interval ends of `u32` each), so
 //! a formula longer than any trace is reported with its true length, never a saturated one.
 
@@ -39,6 +41,15 @@ impl Horizon {
                 .checked_add(u64::from(b))
                 .map_or(Horizon::Unbounded, Horizon::Finite),
             _ => Horizon::Unbounded,
+        }
+    }
+
+    /// self − `lo` (at least 0): an operand read `lo` or more steps in the past needs `lo` fewer
+    /// samples after the current index.
+    pub fn minus(self, lo: u32) -> Horizon {
+        match self {
+            Horizon::Finite(a) => Horizon::Finite(a.saturating_sub(u64::from(lo))),
+            Horizon::Unbounded => Horizon::Unbounded,
         }
     }
 
@@ -87,6 +98,13 @@ pub fn necessary_length(formulas: &Formulas, root: FormulaId) -> Horizon {
             FormulaKind::Until { interval, .. }
             | FormulaKind::Eventually { interval, .. }
             | FormulaKind::Always { interval, .. } => max_operands.plus(interval.hi),
+            FormulaKind::Once { interval, .. } | FormulaKind::Historically { interval, .. } => ops
+                .first()
+                .map_or(Horizon::Finite(0), |h| h.minus(interval.lo)),
+            FormulaKind::Since { interval, .. } => match ops {
+                [lhs, rhs] => lhs.max(rhs.minus(interval.lo)),
+                _ => max_operands,
+            },
         }
     });
     table.get(root).copied().unwrap_or(Horizon::Unbounded)
@@ -241,6 +259,53 @@ mod tests {
             Horizon::Finite(u64::from(u32::MAX) + 9),
             "no saturation at u32::MAX"
         );
+    }
+
+    #[test]
+    fn past_operators_need_no_later_samples() {
+        let mut f = Formulas::new();
+        let p = atom(&mut f);
+        let fp = add(
+            &mut f,
+            FormulaKind::Eventually {
+                interval: Interval::bounded(0, 7),
+                body: p,
+            },
+        );
+        let once = add(
+            &mut f,
+            FormulaKind::Once {
+                interval: Interval::bounded(2, 30),
+                body: fp,
+            },
+        );
+        assert_eq!(necessary_length(&f, once), Horizon::Finite(5), "7 − 2");
+        let hist = add(
+            &mut f,
+            FormulaKind::Historically {
+                interval: Interval::unbounded(9),
+                body: fp,
+            },
+        );
+        assert_eq!(necessary_length(&f, hist), Horizon::Finite(0));
+        let since = add(
+            &mut f,
+            FormulaKind::Since {
+                lhs: p,
+                rhs: fp,
+                interval: Interval::bounded(3, 4),
+            },
+        );
+        assert_eq!(necessary_length(&f, since), Horizon::Finite(4));
+        let since = add(
+            &mut f,
+            FormulaKind::Since {
+                lhs: fp,
+                rhs: p,
+                interval: Interval::unbounded(3),
+            },
+        );
+        assert_eq!(necessary_length(&f, since), Horizon::Finite(7));
     }
 
     #[test]

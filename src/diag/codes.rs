@@ -358,6 +358,10 @@ pub const E0511_BAD_CONJUNCT: Code = Code::new(
 /// `check --signal FILE`: the signal file cannot be written.
 pub const E0512_SIGNAL_WRITE: Code = Code::new("E0512", "the signal file cannot be written");
 
+/// `mtlc monitor` was given a spec with a past-time operator (`O`, `H`, `S`, `Y`).
+pub const E0513_PAST_NOT_MONITORED: Code =
+    Code::new("E0513", "past-time operators are not monitored online");
+
 /// The codes of this section.
 pub const TRACE: &[Code] = &[
     E0501_EMPTY_TRACE,
@@ -372,6 +376,7 @@ pub const TRACE: &[Code] = &[
     E0510_UNKNOWN_SIGNAL,
     E0511_BAD_CONJUNCT,
     E0512_SIGNAL_WRITE,
+    E0513_PAST_NOT_MONITORED,
 ];
 
 // ---- E06xx: solving and simulation (owned by `solve`, `sim`) ----

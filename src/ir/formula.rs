@@ -3,7 +3,8 @@
 //! The arena holds nodes ([`Node`]) and atomic propositions ([`Atom`]). Lowering desugars `->`
 //! into `|`/`!` (nodes marked [`Origin::Indirect`]) and converts intervals given in seconds into
 //! steps; `F` and `G` stay first-class because every consumer (semantics, encoder) handles them
-//! more efficiently than `true U φ` and `!F!φ`. The built-in `service` stays a
+//! more efficiently than `true U φ` and `!F!φ`, and so do the past operators `O` and `H` beside
+//! `S`. `X φ` is lowered to `F[1,1] φ` and `Y φ` to `O[1,1] φ`. The built-in `service` stays a
 //! [`FormulaKind::Service`] node until [`crate::analysis`] knows the dwell-time bounds nᵢ and
 //! expands it; consumers downstream of the analysis never see it.
 
@@ -105,8 +106,61 @@ pub enum FormulaKind {
         /// Operand.
         body: FormulaId,
     },
+    /// φ₁ S_I φ₂ (since): a witness of φ₂ at some j′ ∈ j − I, j′ ≥ 0, and φ₁ at every index of
+    /// (j′, j].
+    Since {
+        /// Left operand (must hold after the witness, up to the current index).
+        lhs: FormulaId,
+        /// Right operand (the witness, in the past).
+        rhs: FormulaId,
+        /// Window looking back from the current index.
+        interval: Interval,
+    },
+    /// O_I φ ≡ ⊤ S_I φ (once): φ at some index of j − I that is ≥ 0. `Y φ` is O\[1,1\] φ.
+    Once {
+        /// Window looking back from the current index.
+        interval: Interval,
+        /// Operand.
+        body: FormulaId,
+    },
+    /// H_I φ ≡ ¬O_I ¬φ (historically): φ at every index of j − I that is ≥ 0 (true on an empty
+    /// window). ¬Y¬φ, the weak previous, is H\[1,1\] φ.
+    Historically {
+        /// Window looking back from the current index.
+        interval: Interval,
+        /// Operand.
+        body: FormulaId,
+    },
     /// The built-in service obligation, expanded by the analysis.
     Service(ServiceForm),
+}
+
+/// The number of indices past the trace's last one at which the node can still change, from
+/// the same number of each operand (`ops`): a past operator's window keeps seeing the trace's
+/// samples for its upper bound more steps (for an unbounded window, its lower bound: from then
+/// on the window holds the whole trace). Every other node adds nothing; without past operators
+/// the number is 0, i.e. every node is constant past the trace. Saturating.
+pub fn past_extension(kind: &FormulaKind, ops: &[u64]) -> u64 {
+    let m = ops.iter().copied().max().unwrap_or(0);
+    match kind {
+        FormulaKind::Once { interval, .. }
+        | FormulaKind::Historically { interval, .. }
+        | FormulaKind::Since { interval, .. } => m.saturating_add(u64::from(match interval.hi {
+            Bound::Finite(b) => b,
+            Bound::Unbounded => interval.lo,
+        })),
+        _ => m,
+    }
+}
+
+impl FormulaKind {
+    /// Whether the node looks back in time (`S`, `O`, `H`).
+    pub fn is_past(&self) -> bool {
+        matches!(
+            self,
+            FormulaKind::Since { .. } | FormulaKind::Once { .. } | FormulaKind::Historically { .. }
+        )
+    }
 }
 
 /// A formula node with its source span.

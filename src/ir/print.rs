@@ -428,7 +428,7 @@ fn prec(kind: &FormulaKind) -> Prec {
     match kind {
         FormulaKind::Or(_) => Prec::Or,
         FormulaKind::And(_) => Prec::And,
-        FormulaKind::Until { .. } => Prec::Until,
+        FormulaKind::Until { .. } | FormulaKind::Since { .. } => Prec::Until,
         _ => Prec::Unary,
     }
 }
@@ -511,18 +511,45 @@ impl Printer<'_> {
                     out.push(' ');
                     stack.push(Item::Node(*body, Prec::Unary));
                 }
+                FormulaKind::Once { interval: i, body } if *i == Interval::bounded(1, 1) => {
+                    out.push_str("Y ");
+                    stack.push(Item::Node(*body, Prec::Unary));
+                }
+                FormulaKind::Once { interval: i, body }
+                | FormulaKind::Historically { interval: i, body } => {
+                    out.push(if matches!(kind, FormulaKind::Once { .. }) {
+                        'O'
+                    } else {
+                        'H'
+                    });
+                    if *i != Interval::unbounded(0) {
+                        out.push_str(&interval(i));
+                    }
+                    out.push(' ');
+                    stack.push(Item::Node(*body, Prec::Unary));
+                }
                 FormulaKind::Until {
                     lhs,
                     rhs,
                     interval: i,
+                }
+                | FormulaKind::Since {
+                    lhs,
+                    rhs,
+                    interval: i,
                 } => {
+                    let op = if matches!(kind, FormulaKind::Until { .. }) {
+                        ("U", " U ")
+                    } else {
+                        ("S", " S ")
+                    };
                     stack.push(Item::Node(*rhs, Prec::Until));
                     if *i == Interval::unbounded(0) {
-                        stack.push(Item::Text(" U "));
+                        stack.push(Item::Text(op.1));
                     } else {
                         stack.push(Item::Text(" "));
                         stack.push(Item::Interval(*i));
-                        stack.push(Item::Text(" U"));
+                        stack.push(Item::Text(if op.0 == "U" { " U" } else { " S" }));
                     }
                     stack.push(Item::Node(*lhs, Prec::Unary));
                 }

@@ -56,11 +56,15 @@ impl<'a> Operands<'a> {
             | FormulaKind::Service(_) => OperandsInner::Slice([].iter()),
             FormulaKind::Not(c)
             | FormulaKind::Eventually { body: c, .. }
-            | FormulaKind::Always { body: c, .. } => {
+            | FormulaKind::Always { body: c, .. }
+            | FormulaKind::Once { body: c, .. }
+            | FormulaKind::Historically { body: c, .. } => {
                 OperandsInner::Slice(std::slice::from_ref(c).iter())
             }
             FormulaKind::And(cs) | FormulaKind::Or(cs) => OperandsInner::Slice(cs.iter()),
-            FormulaKind::Until { lhs, rhs, .. } => OperandsInner::Pair([*lhs, *rhs].into_iter()),
+            FormulaKind::Until { lhs, rhs, .. } | FormulaKind::Since { lhs, rhs, .. } => {
+                OperandsInner::Pair([*lhs, *rhs].into_iter())
+            }
         };
         Self { inner }
     }

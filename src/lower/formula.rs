@@ -15,6 +15,10 @@ const STEP_EPS: f64 = 1e-9;
 pub const MAX_FORMULA_DEPTH: u32 = 1_000;
 /// Largest formula accepted, counted as a tree: a `let` counts at each of its uses.
 pub const MAX_FORMULA_SIZE: u64 = 1_000_000;
+/// Longest past reach accepted: [`ir::past_extension`] of a formula, the sum of the past windows'
+/// upper bounds along its deepest nesting. The checker evaluates every signal over that many
+/// indices past the trace.
+pub const MAX_PAST_REACH: u64 = 1_000_000;
 /// A `&`/`|` operand that is itself a junction with at most this many operands (e.g. from a
 /// `let`) is spliced into its parent; longer ones stay one operand, so a chain of `let`s that
 /// each add one conjunct costs linear, not quadratic, memory.
@@ -71,6 +75,16 @@ impl Ctx {
     /// [`MAX_FORMULA_SIZE`]; reports E0225 otherwise. Measured incrementally: each node once.
     fn within_budget(&mut self, id: FormulaId, name: &ast::Ident, what: &str) -> bool {
         let m = walk::measure(&self.mission.formulas, id, &mut self.measures);
+        walk::fold(
+            &self.mission.formulas,
+            &[id],
+            &mut self.past,
+            |_, kind, ops| {
+                let ops: Vec<u64> = ops.iter().map(|e| **e).collect();
+                ir::past_extension(kind, &ops)
+            },
+        );
+        let past = self.past.get(id).copied().unwrap_or(0);
         let (over, help) = if m.depth > MAX_FORMULA_DEPTH {
             (
                 format!(
@@ -90,6 +104,13 @@ impl Ctx {
                     "formula of {size} nodes when its `let`s are expanded (the limit is {MAX_FORMULA_SIZE})"
                 ),
                 "a `let` counts at every use: write the repeated part once, or split the mission into smaller specs",
+            )
+        } else if past > MAX_PAST_REACH {
+            (
+                format!(
+                    "its past windows (`O`, `H`, `S`, `Y`), nested, reach back {past} steps (the limit is {MAX_PAST_REACH})"
+                ),
+                "a past window's upper bound is summed along each nesting: shorten the windows, or write an unbounded one (`O φ`, `H φ`) when the whole past is meant",
             )
         } else {
             return true;
@@ -189,6 +210,33 @@ impl Ctx {
                 let b = self.formula(body);
                 let (interval, body) = (i?, b?);
                 Some(self.node(K::Always { interval, body }, sp, Origin::Direct))
+            }
+            FormulaKind::Since { lhs, rhs, interval } => {
+                let i = self.interval(interval.as_ref());
+                let (l, r) = (self.formula(lhs), self.formula(rhs));
+                let (interval, lhs, rhs) = (i?, l?, r?);
+                Some(self.node(K::Since { lhs, rhs, interval }, sp, Origin::Direct))
+            }
+            FormulaKind::Once { interval, body } | FormulaKind::Historically { interval, body } => {
+                let i = self.interval(interval.as_ref());
+                let b = self.formula(body);
+                let (interval, body) = (i?, b?);
+                let kind = if matches!(f.kind, FormulaKind::Once { .. }) {
+                    K::Once { interval, body }
+                } else {
+                    K::Historically { interval, body }
+                };
+                Some(self.node(kind, sp, Origin::Direct))
+            }
+            FormulaKind::Next(body) | FormulaKind::Prev(body) => {
+                let body = self.formula(body)?;
+                let interval = ir::Interval::bounded(1, 1);
+                let kind = if matches!(f.kind, FormulaKind::Next(_)) {
+                    K::Eventually { interval, body }
+                } else {
+                    K::Once { interval, body }
+                };
+                Some(self.node(kind, sp, Origin::Direct))
             }
             FormulaKind::InRegion {
                 point,

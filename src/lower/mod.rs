@@ -2,8 +2,9 @@
 //!
 //! Consumes: an [`ast::Mission`] from [`crate::syntax::parse`]. Produces: an [`ir::Mission`] with
 //! every name resolved to a typed id, every matrix shape-checked against the declared components,
-//! constants folded, intervals converted to steps, `->` desugared, `&`/`|` flattened and every
-//! `let`/`spec` formula within [`MAX_FORMULA_DEPTH`] and [`MAX_FORMULA_SIZE`] (E0225) — or the
+//! constants folded, intervals converted to steps, `->` desugared, `X φ` to `F[1,1] φ` and `Y φ`
+//! to `O[1,1] φ`, `&`/`|` flattened and every `let`/`spec` formula within
+//! [`MAX_FORMULA_DEPTH`], [`MAX_FORMULA_SIZE`] and [`MAX_PAST_REACH`] (E0225) — or the
 //! E02xx diagnostics of every defect found (errors accumulate: one bad declaration does not hide
 //! the next) and are returned in source order. Warnings (W0224) travel with the result.
 //!
@@ -25,7 +26,7 @@ use crate::diag::{Diagnostic, Diagnostics, Span};
 use crate::ir;
 use crate::syntax::ast;
 
-pub use formula::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE};
+pub use formula::{MAX_FORMULA_DEPTH, MAX_FORMULA_SIZE, MAX_PAST_REACH};
 pub use objective::{objective_source, override_objective, require_source};
 pub use suggest::did_you_mean;
 
@@ -96,6 +97,8 @@ struct Ctx {
     relay_declared: bool,
     /// Depth and expanded size of every formula node measured so far (the E0225 budget).
     measures: ir::walk::Table<ir::walk::Measure>,
+    /// [`ir::past_extension`] of every formula node folded so far (the E0225 past-reach budget).
+    past: ir::walk::Table<u64>,
     mission: ir::Mission,
     diags: Diagnostics,
 }
@@ -115,6 +118,7 @@ impl Ctx {
             failed: BTreeSet::new(),
             relay_declared: false,
             measures: ir::walk::Table::new(),
+            past: ir::walk::Table::new(),
             mission: ir::Mission::default(),
             diags: Diagnostics::new(),
         }

@@ -4,7 +4,7 @@
 //! Consumes: a formula, the regions and a trace y⁰…y^H. Produces: the [`Deferred`] obligations:
 //! each an `F` (or a `U`, or a `!G`) whose verdict at its step is undetermined and whose window
 //! is unbounded or ends past H, reached from the root at index 0 through sub-formulas that are
-//! themselves undetermined. Inside a `G` only the window's first step is followed, so a
+//! themselves undetermined (through a past operator: its latest undetermined operand index). Inside a `G` only the window's first step is followed, so a
 //! recurrence such as `G F[0, 6] p` counts only when its first obligation is deferred, not the
 //! later ones every receding-horizon plan leaves to the next solve.
 
@@ -26,6 +26,18 @@ pub struct Deferred {
     pub step: usize,
     /// Its window in absolute indices, `[step + lo, step + hi]`, `None` for an unbounded end.
     pub window: (u64, Option<u64>),
+}
+
+/// The indices `[max(j − hi, 0), j − lo]` of a past window at `j` (empty when `j < lo`).
+fn past_window(j: usize, i: &Interval) -> (usize, usize) {
+    let Some(top) = j.checked_sub(i.lo as usize) else {
+        return (1, 0);
+    };
+    let bottom = match i.hi {
+        Bound::Finite(h) => j.saturating_sub(h as usize),
+        Bound::Unbounded => 0,
+    };
+    (bottom, top)
 }
 
 /// The obligations of `root` that the trace `samples` (H + 1 samples) satisfies only because they
@@ -110,6 +122,22 @@ pub fn deferred(
                     let first = w.0 as usize;
                     if first <= last && pending(*body, first) {
                         out.push((*body, first, positive));
+                    }
+                }
+            }
+            FormulaKind::Once { interval, body } | FormulaKind::Historically { interval, body } => {
+                let (lo, hi) = past_window(j, interval);
+                if let Some(k) = (lo..=hi).rev().find(|&k| pending(*body, k)) {
+                    out.push((*body, k, positive));
+                }
+            }
+            FormulaKind::Since { lhs, rhs, interval } => {
+                if pending(*lhs, j) {
+                    out.push((*lhs, j, positive));
+                } else {
+                    let (lo, hi) = past_window(j, interval);
+                    if let Some(k) = (lo..=hi).rev().find(|&k| pending(*rhs, k)) {
+                        out.push((*rhs, k, positive));
                     }
                 }
             }

@@ -85,26 +85,34 @@ impl Verdict {
     }
 }
 
-/// A signal over `0..=H` followed by the constant value it takes at every `j > H`.
+/// A signal over `0..=H`, then its values at the E indices past H where a past operator still
+/// sees samples of the trace (E = 0 without past operators), then the constant value it takes
+/// at every later index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Signal<T> {
     ext: Vec<T>,
+    samples: usize,
 }
 
 impl<T: Copy> Signal<T> {
-    /// The value at index `j` (the trailing constant for `j > H`).
+    /// The value at index `j` (the trailing constant past H + E).
     pub fn at(&self, j: usize) -> T {
         self.ext[j.min(self.ext.len() - 1)]
     }
 
-    /// The value at every `j > H`.
+    /// The value at every index past H + E (for a formula without past operators: past H).
     pub fn beyond(&self) -> T {
         self.ext[self.ext.len() - 1]
     }
 
+    /// The first index from which the value is [`Signal::beyond`]'s: H + 1 + E.
+    pub fn constant_from(&self) -> usize {
+        self.ext.len() - 1
+    }
+
     /// The values at `0..=H`.
     pub fn values(&self) -> &[T] {
-        &self.ext[..self.ext.len() - 1]
+        &self.ext[..self.samples.min(self.ext.len())]
     }
 }
 
@@ -361,6 +369,65 @@ fn window_of<T: Value>(sig: &[T], iv: Interval, max: bool, pool: &mut Pool<T>) -
     window(sig, iv.lo as usize, hi, max, pool)
 }
 
+/// `sig` reversed, followed by one `pad`: the value before index 0, where there is no sample.
+fn reversed<T: Value>(sig: &[T], pad: T, pool: &mut Pool<T>) -> Vec<T> {
+    let mut r = pool.fresh();
+    r.extend(sig.iter().rev().copied());
+    r.push(pad);
+    r
+}
+
+/// Undoes [`reversed`] on a kernel's output (drops the value computed for the padding).
+fn unreversed<T: Value>(r: Vec<T>, pool: &mut Pool<T>) -> Vec<T> {
+    let n = r.len().saturating_sub(1);
+    let mut out = pool.fresh();
+    out.extend(r[..n].iter().rev().copied());
+    pool.give(r);
+    out
+}
+
+/// `O_I` (`max`) or `H_I` over a signal with its trailing constant: the extremum over the
+/// indices of `j − I` that are ≥ 0, the unit (⊥ for `O`, ⊤ for `H`) on an empty window. A past
+/// window is a future window of the reversed signal; the reversed signal ends with the unit,
+/// onto which the forward kernel clamps every index before 0.
+fn past_window_of<T: Value>(sig: &[T], iv: Interval, max: bool, pool: &mut Pool<T>) -> Vec<T> {
+    let r = reversed(sig, if max { T::BOT } else { T::TOP }, pool);
+    let w = window_of(&r, iv, max, pool);
+    pool.give(r);
+    unreversed(w, pool)
+}
+
+/// φ₁ S_I φ₂: the until of the reversed signals (the until's prefix [j, j′) becomes (j′, j]),
+/// with φ₂ false before index 0, so no witness lies there.
+fn since<T: Value>(s1: &[T], s2: &[T], iv: Interval, pool: &mut Pool<T>) -> Vec<T> {
+    let (r1, r2) = (reversed(s1, T::BOT, pool), reversed(s2, T::BOT, pool));
+    let u = until(&r1, &r2, iv, pool);
+    pool.give(r1);
+    pool.give(r2);
+    unreversed(u, pool)
+}
+
+/// The number E of indices past H at which the formula rooted at `root` can still differ from
+/// its value at every later index ([`crate::ir::past_extension`]), or E0226 past the limit.
+fn extension(formulas: &Formulas, order: &[FormulaId]) -> Result<usize, Diagnostic> {
+    let mut ext = vec![0u64; formulas.nodes().len()];
+    let mut top = 0;
+    for id in order {
+        let ops: Vec<u64> = formulas.children(*id).map(|c| ext[c.index()]).collect();
+        let e = crate::ir::past_extension(formulas.kind(*id), &ops);
+        ext[id.index()] = e;
+        top = top.max(e);
+    }
+    usize::try_from(top)
+        .ok()
+        .filter(|e| *e as u64 <= crate::limits::MAX_PAST_REACH)
+        .ok_or_else(|| {
+            bug(format!(
+                "past reach {top} over the limit reached the semantics"
+            ))
+        })
+}
+
 /// A robustness pair signal over `0..=H` plus its trailing constants, fused where the two views
 /// coincide: ρ_S is `strong` (length n = H + 2); ρ_W equals ρ_S at every index below `split`
 /// and is `weak[i − split]` from there. Atoms agree on the whole trace (`split` = H + 1), and a
@@ -414,8 +481,17 @@ impl Rob {
     }
 }
 
-/// Fills a (pooled, empty) buffer with an atom's signal over `0..=H` and its value beyond H.
-type Leaf<'f, T> = dyn Fn(&crate::ir::AtomKind, Vec<T>) -> Result<Vec<T>, Diagnostic> + 'f;
+/// Fills a (pooled, empty) buffer with an atom's signal over `0..=H` and its value beyond H,
+/// up to the signal length `n`.
+type Leaf<'f, T> = dyn Fn(&crate::ir::AtomKind, Vec<T>, usize) -> Result<Vec<T>, Diagnostic> + 'f;
+
+/// `full[split..]`, the part of a ρ_W signal that may differ from ρ_S.
+fn tail_of(full: Vec<f64>, split: usize, pool: &mut Pool<f64>) -> Vec<f64> {
+    let mut weak = pool.fresh();
+    weak.extend_from_slice(&full[split.min(full.len())..]);
+    pool.give(full);
+    weak
+}
 
 /// Evaluates formulas of one arena over one trace. It keeps a few freed signal buffers between
 /// calls (memory O(H)), so repeated evaluations do not pay for fresh pages again.
@@ -451,7 +527,8 @@ impl<'a> Evaluator<'a> {
     /// a node shared by several roots is evaluated once.
     pub fn verdicts_of(&self, roots: &[FormulaId]) -> Result<Vec<Signal<Verdict>>, Diagnostic> {
         self.run(roots, &|kind: &crate::ir::AtomKind,
-                          mut ext: Vec<Verdict>| {
+                          mut ext: Vec<Verdict>,
+                          n: usize| {
             let t = atoms::truth(kind, self.regions, self.samples)?;
             ext.extend(t.into_iter().map(|b| {
                 if b {
@@ -460,7 +537,7 @@ impl<'a> Evaluator<'a> {
                     Verdict::Violated
                 }
             }));
-            ext.push(Verdict::Undetermined);
+            ext.resize(n, Verdict::Undetermined);
             Ok(ext)
         })
     }
@@ -489,7 +566,10 @@ impl<'a> Evaluator<'a> {
             .map(|rob| {
                 let ext = (0..rob.strong.len()).map(|j| rob.at(j)).collect();
                 self.keep_robustness_buffers(rob);
-                Signal { ext }
+                Signal {
+                    ext,
+                    samples: self.samples.len(),
+                }
             })
             .collect())
     }
@@ -515,7 +595,8 @@ impl<'a> Evaluator<'a> {
     /// node, ρ_W only from the node's split on (see [`Rob`]); one result per root.
     fn run_robustness(&self, roots: &[FormulaId]) -> Result<Vec<Rob>, Diagnostic> {
         let order = self.post_order(roots)?;
-        let n = self.samples.len() + 1;
+        let h1 = self.samples.len();
+        let n = h1 + 1 + extension(self.formulas, &order)?;
         let mut uses = self.uses(&order, roots);
         let count = self.formulas.nodes().len();
         let mut sigs: Vec<Option<Rob>> = vec![None; count];
@@ -545,12 +626,12 @@ impl<'a> Evaluator<'a> {
                 FormulaKind::Atom(a) => {
                     let kind = &self.formulas.atom(*a).kind;
                     let mut strong = atoms::robustness(kind, self.regions, self.samples)?;
-                    strong.push(f64::NEG_INFINITY);
+                    strong.resize(n, f64::NEG_INFINITY);
                     let mut weak = pool.fresh();
-                    weak.push(f64::INFINITY);
+                    weak.resize(n - h1, f64::INFINITY);
                     Rob {
                         strong,
-                        split: n - 1,
+                        split: h1,
                         weak,
                     }
                 }
@@ -645,6 +726,36 @@ impl<'a> Evaluator<'a> {
                         weak,
                     }
                 }
+                FormulaKind::Once { interval, body }
+                | FormulaKind::Historically { interval, body } => {
+                    let max = matches!(kind, FormulaKind::Once { .. });
+                    let k = borrow(&sigs, *body)?;
+                    let strong = past_window_of(&k.strong, *interval, max, &mut pool);
+                    let kw = k.weak_from(0, &mut pool);
+                    let full = past_window_of(&kw, *interval, max, &mut pool);
+                    pool.give(kw);
+                    let weak = tail_of(full, k.split, &mut pool);
+                    Rob {
+                        strong,
+                        split: k.split,
+                        weak,
+                    }
+                }
+                FormulaKind::Since { lhs, rhs, interval } => {
+                    let (k1, k2) = (borrow(&sigs, *lhs)?, borrow(&sigs, *rhs)?);
+                    let split = k1.split.min(k2.split);
+                    let strong = since(&k1.strong, &k2.strong, *interval, &mut pool);
+                    let (w1, w2) = (k1.weak_from(0, &mut pool), k2.weak_from(0, &mut pool));
+                    let full = since(&w1, &w2, *interval, &mut pool);
+                    pool.give(w1);
+                    pool.give(w2);
+                    let weak = tail_of(full, split, &mut pool);
+                    Rob {
+                        strong,
+                        split,
+                        weak,
+                    }
+                }
                 FormulaKind::Service(_) => {
                     return Err(bug("`service` reached the semantics unexpanded".to_string()));
                 }
@@ -695,7 +806,7 @@ impl<'a> Evaluator<'a> {
         leaf: &Leaf<'_, T>,
     ) -> Result<Vec<Signal<T>>, Diagnostic> {
         let order = self.post_order(roots)?;
-        let n = self.samples.len() + 1;
+        let n = self.samples.len() + 1 + extension(self.formulas, &order)?;
         let count = self.formulas.nodes().len();
         let mut uses = self.uses(&order, roots);
         let mut sigs: Vec<Option<Vec<T>>> = vec![None; count];
@@ -709,7 +820,7 @@ impl<'a> Evaluator<'a> {
             let out: Vec<T> = match kind {
                 FormulaKind::True => vec![T::TOP; n],
                 FormulaKind::False => vec![T::BOT; n],
-                FormulaKind::Atom(a) => leaf(&self.formulas.atom(*a).kind, pool.copy_of(&[]))?,
+                FormulaKind::Atom(a) => leaf(&self.formulas.atom(*a).kind, pool.copy_of(&[]), n)?,
                 FormulaKind::Not(c) => {
                     let mut v = take(&mut sigs, &mut uses, *c)?;
                     v.iter_mut().for_each(|x| *x = x.neg());
@@ -738,6 +849,18 @@ impl<'a> Evaluator<'a> {
                     *interval,
                     &mut pool,
                 ),
+                FormulaKind::Once { interval, body } => {
+                    past_window_of(borrow(&sigs, *body)?, *interval, true, &mut pool)
+                }
+                FormulaKind::Historically { interval, body } => {
+                    past_window_of(borrow(&sigs, *body)?, *interval, false, &mut pool)
+                }
+                FormulaKind::Since { lhs, rhs, interval } => since(
+                    borrow(&sigs, *lhs)?,
+                    borrow(&sigs, *rhs)?,
+                    *interval,
+                    &mut pool,
+                ),
                 FormulaKind::Service(_) => {
                     return Err(bug("`service` reached the semantics unexpanded".to_string()));
                 }
@@ -751,7 +874,12 @@ impl<'a> Evaluator<'a> {
         }
         let out = roots
             .iter()
-            .map(|r| take(&mut sigs, &mut uses, *r).map(|ext| Signal { ext }))
+            .map(|r| {
+                take(&mut sigs, &mut uses, *r).map(|ext| Signal {
+                    ext,
+                    samples: self.samples.len(),
+                })
+            })
             .collect::<Result<Vec<_>, _>>();
         for v in sigs.into_iter().flatten() {
             pool.give(v);

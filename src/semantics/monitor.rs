@@ -10,7 +10,7 @@
 //!
 //! There is no second semantics: a poll runs the offline [`Evaluator`] over the retained
 //! samples, from the oldest undecided index b to the newest k. The operators look only forward
-//! (F, G, U with intervals in [0, ∞)), so the verdict at j ≥ b over y^b…y^k is the verdict at j
+//! (F, G, U with intervals in [0, ∞); a spec with a past operator is refused, E0513), so the verdict at j ≥ b over y^b…y^k is the verdict at j
 //! over y⁰…y^k. The property test in `tests/semantics.rs` checks the streamed verdicts against
 //! the offline evaluator at every index, for every way of cutting the stream into polls.
 //!
@@ -88,6 +88,26 @@ impl Monitor {
     pub fn new(mission: &Mission, specs: &[&Spec]) -> Result<Monitor, Diagnostic> {
         let mut signals = Vec::new();
         let roots: Vec<FormulaId> = specs.iter().map(|s| s.root).collect();
+        for spec in specs {
+            let past = mission
+                .formulas
+                .post_order(&[spec.root])
+                .into_iter()
+                .find(|id| mission.formulas.kind(*id).is_past());
+            if let Some(id) = past {
+                return Err(Diagnostic::error(
+                    codes::E0513_PAST_NOT_MONITORED,
+                    format!(
+                        "spec `{}` looks back in time, which the online monitor does not support",
+                        spec.name.value
+                    ),
+                )
+                .with_label(mission.formulas.node(id).span, "a past-time operator")
+                .with_help(
+                    "the monitor forgets decided samples; check the recorded trace with `mtlc check --trace` instead",
+                ));
+            }
+        }
         for id in mission.formulas.post_order(&roots) {
             if let crate::ir::FormulaKind::Atom(a) = mission.formulas.kind(id) {
                 signals.extend(atoms::signals_of(

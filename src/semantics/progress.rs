@@ -17,6 +17,10 @@
 //! V(k) = [φ₂]_k ∨ ([φ₁]_k ∧ V(k+1)); their part after ℓ is the anchored node `φ₁ U@m..b φ₂`
 //! (∃ j' ∈ [m, b]), and the part of their φ₁-prefix after ℓ an anchored `G@..`. So no work or
 //! size depends on an interval's length beyond the history.
+//!
+//! A past operator (`O`, `H`, `S`) at a known index j reads only indices ≤ j, all known: it
+//! folds to ⊤/⊥ when its verdict over the history decides it, and is otherwise expanded over
+//! its window (its operands may still reach past ℓ). At a future index it stays `φ@j`.
 
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
@@ -275,8 +279,8 @@ impl Residual {
     }
 
     /// The verdict of the residual over a trace y⁰…y^H that extends the history (its first ℓ+1
-    /// samples are the history and are not read again except through `φ@j` nodes, which only
-    /// look at indices ≥ j > ℓ). Literals at j > H are strongly false and weakly true. Each
+    /// samples are the history and are not read again except through `φ@j` nodes, which read
+    /// the trace from index j > ℓ on, and before it through past operators). Literals at j > H are strongly false and weakly true. Each
     /// node is evaluated once.
     pub fn verdict(
         &self,
@@ -332,7 +336,7 @@ impl Residual {
                     let (Some(s1), Some(s2)) = (c.nodes.get(lhs), c.nodes.get(rhs)) else {
                         return Err(bug("until operands not cached".to_string()));
                     };
-                    let end = s1.values().len();
+                    let end = s1.constant_from().max(s2.constant_from());
                     let top = to.map_or(end, |t| t.min(end));
                     let mut u = s2.at(top);
                     for k in (*from..top).rev() {
@@ -462,8 +466,8 @@ impl Residual {
 
 /// The verdict of an anchored `F` (`any`) or `G` window [from, to] over a verdict signal.
 fn window_verdict(s: &Signal<Verdict>, from: usize, to: Option<usize>, any: bool) -> Verdict {
-    let v = s.values();
-    let end = v.len();
+    let end = s.constant_from();
+    let v: Vec<Verdict> = (0..end).map(|k| s.at(k)).collect();
     let lo = from.min(end);
     let hi = to.map_or(end, |t| t.saturating_add(1).min(end)).max(lo);
     let mut acc = if any {
@@ -538,6 +542,7 @@ pub fn progress(
         atoms: HashMap::new(),
         arena: Arena::default(),
         memo: HashMap::new(),
+        past: HashMap::new(),
     };
     let r = walk::demand(&mut p, (root, 0))?;
     Ok(Residual {
@@ -553,6 +558,8 @@ struct Progressor<'a> {
     atoms: HashMap<AtomId, Vec<bool>>,
     arena: Arena,
     memo: HashMap<(FormulaId, usize), RId>,
+    /// Verdicts over the history of the past operators met so far.
+    past: HashMap<FormulaId, Signal<Verdict>>,
 }
 
 /// [φ]^ℓ_j being computed: operands are requested one at a time, and the frame stops at the
@@ -571,6 +578,14 @@ enum Frame {
     },
     /// An until window, see [`Progressor::until_step`].
     Until(Box<UntilState>),
+    /// A past operator at a known index: every operand index it reads is known too, requested
+    /// in `keys` order, then combined by [`Progressor::past_value`].
+    Past {
+        id: FormulaId,
+        j: usize,
+        keys: Vec<(FormulaId, usize)>,
+        got: Vec<RId>,
+    },
 }
 
 enum Needs {
@@ -615,6 +630,86 @@ enum Phase {
 impl Progressor<'_> {
     fn known(&self, j: usize) -> bool {
         j < self.history.len()
+    }
+
+    /// The frame of a past operator `id` at the known index j: its verdict over the history
+    /// when that decides it (a past operator reads no index after j, but its operands may
+    /// reach past ℓ), else its operands over the window `[max(j − b, 0), j − a]` (for `S`,
+    /// `rhs` there, then `lhs` on `(max(j − b, 0), j]`).
+    fn past_start(&mut self, id: FormulaId, j: usize) -> Result<Frame, Diagnostic> {
+        if !self.past.contains_key(&id) {
+            let s = Evaluator::new(self.formulas, self.regions, self.history).verdicts(id)?;
+            self.past.insert(id, s);
+        }
+        let v = self
+            .past
+            .get(&id)
+            .map_or(Verdict::Undetermined, |s| s.at(j));
+        if v != Verdict::Undetermined {
+            return Ok(Frame::Leaf(if v.strong() { RId::TRUE } else { RId::FALSE }));
+        }
+        let kind = self.formulas.kind(id);
+        let (FormulaKind::Once { interval, .. }
+        | FormulaKind::Historically { interval, .. }
+        | FormulaKind::Since { interval, .. }) = kind
+        else {
+            return Err(bug(format!("{id:?} is not a past operator")));
+        };
+        let Some(top) = j.checked_sub(interval.lo as usize) else {
+            return Ok(Frame::Leaf(RId::FALSE));
+        };
+        let bottom = match interval.hi {
+            Bound::Finite(h) => j.saturating_sub(h as usize),
+            Bound::Unbounded => 0,
+        };
+        let keys = match kind {
+            FormulaKind::Once { body, .. } | FormulaKind::Historically { body, .. } => {
+                (bottom..=top).map(|k| (*body, k)).collect()
+            }
+            FormulaKind::Since { lhs, rhs, .. } => (bottom..=top)
+                .map(|k| (*rhs, k))
+                .chain((bottom + 1..=j).map(|k| (*lhs, k)))
+                .collect(),
+            _ => Vec::new(),
+        };
+        Ok(Frame::Past {
+            id,
+            j,
+            keys,
+            got: Vec::new(),
+        })
+    }
+
+    /// Combines the operand residuals of a [`Frame::Past`] (in its `keys` order).
+    fn past_value(&mut self, id: FormulaId, j: usize, got: &[RId]) -> RId {
+        match self.formulas.kind(id) {
+            FormulaKind::Once { .. } => self.arena.junction(got, false),
+            FormulaKind::Historically { .. } => self.arena.junction(got, true),
+            FormulaKind::Since { interval, .. } => {
+                let top = j.saturating_sub(interval.lo as usize);
+                let bottom = match interval.hi {
+                    Bound::Finite(h) => j.saturating_sub(h as usize),
+                    Bound::Unbounded => 0,
+                };
+                let width = top + 1 - bottom;
+                let (rhs, lhs) = got.split_at(width.min(got.len()));
+                // prefix = ⋀ lhs over (k, j], from k = j down to `bottom`.
+                let mut prefix = RId::TRUE;
+                let mut terms = Vec::new();
+                for k in (bottom..=j).rev() {
+                    if k <= top {
+                        let r = rhs.get(k - bottom).copied().unwrap_or(RId::FALSE);
+                        terms.push(self.arena.junction(&[r, prefix], true));
+                    }
+                    if k > bottom {
+                        let l = lhs.get(k - bottom - 1).copied().unwrap_or(RId::FALSE);
+                        prefix = self.arena.junction(&[prefix, l], true);
+                    }
+                }
+                self.arena.junction(&terms, false)
+            }
+            _ => RId::FALSE,
+        }
     }
 
     /// [φ]_j at a future index j: a literal, a constant or `φ@j`.
@@ -837,6 +932,9 @@ impl walk::Demand for Progressor<'_> {
             }
             FormulaKind::Always { interval, body } => self.window(*body, j, *interval, true)?,
             FormulaKind::Until { lhs, rhs, interval } => self.until_start(*lhs, *rhs, j, *interval),
+            FormulaKind::Once { .. }
+            | FormulaKind::Historically { .. }
+            | FormulaKind::Since { .. } => self.past_start(id, j)?,
             FormulaKind::Service(_) => return Err(service()),
         })
     }
@@ -880,6 +978,13 @@ impl walk::Demand for Progressor<'_> {
                 Ok(Step::Done(self.arena.junction(parts, *and)))
             }
             Frame::Until(u) => self.until_step(u, input),
+            Frame::Past { id, j, keys, got } => {
+                got.extend(input);
+                match keys.get(got.len()) {
+                    Some(key) => Ok(Step::Need(*key)),
+                    None => Ok(Step::Done(self.past_value(*id, *j, got))),
+                }
+            }
         }
     }
 

@@ -300,6 +300,33 @@ pub enum FormulaKind {
         /// Operand.
         body: Box<Formula>,
     },
+    /// `φ S[a,b] ψ` or unbounded `φ S ψ` (since).
+    Since {
+        /// Left operand (holds after the witness).
+        lhs: Box<Formula>,
+        /// Right operand (the witness, in the past).
+        rhs: Box<Formula>,
+        /// Interval, if given.
+        interval: Option<Interval>,
+    },
+    /// `O[a,b] φ` or `O φ` (once).
+    Once {
+        /// Interval, if given.
+        interval: Option<Interval>,
+        /// Operand.
+        body: Box<Formula>,
+    },
+    /// `H[a,b] φ` or `H φ` (historically).
+    Historically {
+        /// Interval, if given.
+        interval: Option<Interval>,
+        /// Operand.
+        body: Box<Formula>,
+    },
+    /// `X φ` (next).
+    Next(Box<Formula>),
+    /// `Y φ` (previous).
+    Prev(Box<Formula>),
 }
 
 /// A formula with its span.

@@ -32,6 +32,11 @@ pub const KEYWORDS: &[&str] = &[
     "F",
     "G",
     "U",
+    "X",
+    "O",
+    "H",
+    "Y",
+    "S",
 ];
 
 const PUNCTUATION: &str = "_+-*/()[]{},;.=<>!&|";
@@ -383,20 +388,23 @@ fn foreign_word(word: &str) -> Option<(bool, &'static str, &'static str)> {
             "`always` is written `G` in mtlc",
             "write `G φ` or `G[0, 10] φ`",
         ),
-        "X" | "next" => (
+        "next" => (true, "`next` is written `X` in mtlc", "write `X φ`"),
+        "prev" | "previous" => (true, "`prev` is written `Y` in mtlc", "write `Y φ`"),
+        "once" => (
             true,
-            "mtlc has no next operator `X`",
-            "`F[1, 1] φ` holds exactly when φ holds at the next step",
+            "`once` is written `O` in mtlc",
+            "write `O φ` or `O[0, 10] φ`",
         ),
-        "H" | "O" | "Y" | "P" => (
+        "historically" => (
             true,
-            "past-time operators (`H`, `O`, `Y`) are not supported by mtlc",
-            "mtlc's specs look forward from step 0; restate the property with `F`, `G` and `U`",
+            "`historically` is written `H` in mtlc",
+            "write `H φ` or `H[0, 10] φ`",
         ),
-        "S" => (
+        "P" => (true, "`P` (once) is written `O` in mtlc", "write `O φ`"),
+        "since" => (
             false,
-            "the past-time operator `S` (since) is not supported by mtlc",
-            "mtlc's specs look forward from step 0; restate the property with `F`, `G` and `U`",
+            "`since` is written `S` in mtlc",
+            "write `a S b` or `a S[0, 10] b`",
         ),
         "R" => (
             false,
@@ -712,7 +720,9 @@ pub fn nesting(src: &str) -> Option<Diagnostic> {
                 i += 1;
             }
             b'!' => formula_ops += 1,
-            b'F' | b'G' | b'U' if word_start && word_end(1) => formula_ops += 1,
+            b'F' | b'G' | b'U' | b'X' | b'O' | b'H' | b'Y' | b'S' if word_start && word_end(1) => {
+                formula_ops += 1
+            }
             b'+' | b'-' | b'*' | b'/' => arith_ops += 1,
             _ => {}
         }

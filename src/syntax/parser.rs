@@ -611,16 +611,18 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
             match it.next() {
                 None => Ok(lhs),
                 Some(op) => {
+                    let since = op.as_rule() == Rule::since_op;
                     let interval = optional_interval(op)?;
-                    let rhs = formula(next(&mut it, sp, "until")?)?;
-                    Ok(Formula {
-                        kind: FormulaKind::Until {
-                            lhs: Box::new(lhs),
-                            rhs: Box::new(rhs),
-                            interval,
-                        },
-                        span: sp,
-                    })
+                    let (lhs, rhs) = (
+                        Box::new(lhs),
+                        Box::new(formula(next(&mut it, sp, "until")?)?),
+                    );
+                    let kind = if since {
+                        FormulaKind::Since { lhs, rhs, interval }
+                    } else {
+                        FormulaKind::Until { lhs, rhs, interval }
+                    };
+                    Ok(Formula { kind, span: sp })
                 }
             }
         }
@@ -646,6 +648,16 @@ fn formula(p: Pair<'_, Rule>) -> Res<Formula> {
                         interval: optional_interval(op)?,
                         body: boxed,
                     },
+                    Rule::once => FormulaKind::Once {
+                        interval: optional_interval(op)?,
+                        body: boxed,
+                    },
+                    Rule::historically => FormulaKind::Historically {
+                        interval: optional_interval(op)?,
+                        body: boxed,
+                    },
+                    Rule::next_op => FormulaKind::Next(boxed),
+                    Rule::previous => FormulaKind::Prev(boxed),
                     _ => FormulaKind::Always {
                         interval: optional_interval(op)?,
                         body: boxed,

@@ -103,7 +103,24 @@ fn sat(
         }
         FormulaKind::Until { lhs, rhs, interval } => cap(interval.lo as usize, fin(interval), j)
             .any(|k| sat(f, *rhs, k, weak, h, tr) && (j..k).all(|i| sat(f, *lhs, i, weak, h, tr))),
+        FormulaKind::Once { interval, body } => {
+            past(interval, j).any(|k| sat(f, *body, k, weak, h, tr))
+        }
+        FormulaKind::Historically { interval, body } => {
+            past(interval, j).all(|k| sat(f, *body, k, weak, h, tr))
+        }
+        FormulaKind::Since { lhs, rhs, interval } => past(interval, j).any(|k| {
+            sat(f, *rhs, k, weak, h, tr) && (k + 1..=j).all(|i| sat(f, *lhs, i, weak, h, tr))
+        }),
         FormulaKind::Service(_) => false,
+    }
+}
+
+/// The indices of the past window j − I that are ≥ 0 (empty when j < lo).
+fn past(iv: &Interval, j: usize) -> std::ops::RangeInclusive<usize> {
+    match j.checked_sub(iv.lo as usize) {
+        None => std::ops::RangeInclusive::new(1, 0),
+        Some(top) => fin(iv).map_or(0, |b| j.saturating_sub(b as usize))..=top,
     }
 }
 
@@ -409,6 +426,103 @@ fn iff_for(encoding: Encoding) {
         yes > 50 && no > 50,
         "both outcomes exercised: {yes} satisfying, {no} violating"
     );
+}
+
+/// Specs with past operators and next, whose windows reach into the history (folded to
+/// constants) and past the horizon (where a past window still sees the planned outputs).
+fn past_cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    for which in 0..5 {
+        let (mut m, ad, bd) = mission_1d();
+        let mut b = Build { m: &mut m };
+        let high = lin(&mut b, 1.0, Cmp::Ge, 1.2);
+        let mid = lin(&mut b, 1.0, Cmp::Ge, 0.3);
+        let low = lin(&mut b, 1.0, Cmp::Le, 0.7);
+        let once = |b: &mut Build, lo, hi: Option<u32>, body| {
+            let interval = hi.map_or(Interval::unbounded(lo), |h| Interval::bounded(lo, h));
+            b.node(FormulaKind::Once { interval, body })
+        };
+        let root = match which {
+            0 => {
+                // G[0,3] (x >= 1.2 -> Y x >= 0.3) & F[1,4] x >= 1.2
+                let prev = once(&mut b, 1, Some(1), mid);
+                let nh = b.not(high);
+                let imp = b.or(vec![nh, prev]);
+                let g = b.al(Interval::bounded(0, 3), imp);
+                let f = b.ev(Interval::bounded(1, 4), high);
+                b.and(vec![g, f])
+            }
+            1 => {
+                // F[2,4] (x <= 0.7 S[1,3] x >= 1.2)
+                let since = b.node(FormulaKind::Since {
+                    lhs: low,
+                    rhs: high,
+                    interval: Interval::bounded(1, 3),
+                });
+                b.ev(Interval::bounded(2, 4), since)
+            }
+            2 => {
+                // G[1,4] H[0,2] x >= 0.3 | F O x <= 0.7 & !O[0,1] x >= 1.2
+                let h = b.node(FormulaKind::Historically {
+                    interval: Interval::bounded(0, 2),
+                    body: mid,
+                });
+                let gh = b.al(Interval::bounded(1, 4), h);
+                let o = once(&mut b, 0, None, low);
+                let fo = b.ev(always(), o);
+                let o1 = once(&mut b, 0, Some(1), high);
+                let no1 = b.not(o1);
+                let right = b.and(vec![fo, no1]);
+                b.or(vec![gh, right])
+            }
+            3 => {
+                // !(x >= 0.3 S x >= 1.2) & F[3,4] O[1,2] x >= 1.2 & F X x <= 0.7
+                let since = b.node(FormulaKind::Since {
+                    lhs: mid,
+                    rhs: high,
+                    interval: Interval::unbounded(0),
+                });
+                let ns = b.not(since);
+                let o = once(&mut b, 1, Some(2), high);
+                let fo = b.ev(Interval::bounded(3, 4), o);
+                let x = b.ev(Interval::bounded(1, 1), low);
+                let fx = b.ev(always(), x);
+                b.and(vec![ns, fo, fx])
+            }
+            _ => {
+                // G (Y x >= 1.2 -> x <= 0.7) & F (Y Y x >= 1.2)
+                let prev = once(&mut b, 1, Some(1), high);
+                let np = b.not(prev);
+                let imp = b.or(vec![np, low]);
+                let g = b.al(always(), imp);
+                let pp = once(&mut b, 1, Some(1), prev);
+                let f = b.ev(always(), pp);
+                b.and(vec![g, f])
+            }
+        };
+        b.spec("s", root);
+        out.push(Case { m, ad, bd });
+    }
+    out
+}
+
+#[test]
+fn past_and_next_feasible_iff_weakly_satisfied() {
+    for encoding in [Encoding::Standard, Encoding::Compact] {
+        let (mut yes, mut no) = (0, 0);
+        for (i, case) in past_cases().iter().enumerate() {
+            for pre in [vec![], vec![1.0, 0.0], vec![1.0, 1.0, -1.0]] {
+                let (y, n) = check_iff(case, &pre, 4, encoding);
+                assert!(y + n == 0 || y + n == 81, "case {i}");
+                yes += y;
+                no += n;
+            }
+        }
+        assert!(
+            yes > 50 && no > 50,
+            "both outcomes exercised: {yes} satisfying, {no} violating"
+        );
+    }
 }
 
 #[test]

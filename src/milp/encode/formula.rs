@@ -331,15 +331,42 @@ impl<'a> Enc<'a> {
         }
     }
 
-    /// The indices of the window `j + iv`, clipped: all indices beyond the trace share one value,
-    /// so only the first of them (ℓ+N+1 or the window's start) stands for them.
-    fn window(&self, j: usize, iv: &Interval) -> std::ops::RangeInclusive<usize> {
+    /// The indices of the window `j + iv` of an operand extending `ext` indices past the trace,
+    /// clipped: all indices from ℓ+N+1+ext on share one value, so only the first of them (or
+    /// the window's start) stands for them.
+    fn window(&self, j: usize, iv: &Interval, ext: usize) -> std::ops::RangeInclusive<usize> {
         let lo = j + iv.lo as usize;
         let hi = match iv.hi {
             Bound::Finite(b) => j + b as usize,
             Bound::Unbounded => usize::MAX,
         };
-        lo..=hi.min((self.h + 1).max(lo))
+        lo..=hi.min((self.h + 1 + ext).max(lo))
+    }
+
+    /// The indices `[max(j − hi, 0), j − lo]` of a past window at j, `None` when empty (j < lo).
+    fn past_window(j: usize, iv: &Interval) -> Option<(usize, usize)> {
+        let top = j.checked_sub(iv.lo as usize)?;
+        let bottom = match iv.hi {
+            Bound::Finite(b) => j.saturating_sub(b as usize),
+            Bound::Unbounded => 0,
+        };
+        Some((bottom, top))
+    }
+
+    /// The key under which operand `n` at index k is encoded: past ℓ+N + ext(n) + 1 its literal
+    /// no longer changes, so later indices share that one (unless its tail is a constant and no
+    /// past operator extends it, which [`walk::Demand::ready`] answers directly).
+    fn key(&self, (n, k, req): (usize, usize, bool)) -> (usize, usize, bool) {
+        match self.nnf.nodes.get(n) {
+            Some(node) if k > self.h && !(node.ext == 0 && node.tail.is_some()) => {
+                (n, k.min(self.h + 1 + node.ext), req)
+            }
+            _ => (n, k, req),
+        }
+    }
+
+    fn ext(&self, n: usize) -> usize {
+        self.nnf.nodes.get(n).map_or(0, |x| x.ext)
     }
 
     fn require(&mut self, l: Lit) -> Lit {
@@ -375,9 +402,9 @@ impl<'a> Enc<'a> {
         let dual = u.dual;
         match (u.waiting.take(), input) {
             (None, _) => {
-                if u.k >= u.start {
+                if (u.k >= u.start) != u.back || u.k == u.start {
                     u.waiting = Some(Side::Rhs);
-                    return Ok(walk::Step::Need((u.rhs, u.k, false)));
+                    return Ok(walk::Step::Need(self.key((u.rhs, u.k, false))));
                 }
             }
             (Some(Side::Rhs), Some(r)) => {
@@ -390,13 +417,19 @@ impl<'a> Enc<'a> {
                 u.terms.push(term);
             }
             (Some(Side::Lhs), Some(l)) => {
-                let name = format!("pre_{base}_{}", u.k + 1);
+                let name = if u.back {
+                    format!("pre_{base}_b{}", u.k)
+                } else {
+                    format!("pre_{base}_{}", u.k + 1)
+                };
                 u.prefix = if dual {
                     self.or(vec![u.prefix, l], &name, o(u.k + 1), false)
                 } else {
                     self.and(vec![u.prefix, l], &name, o(u.k + 1), false)
                 };
-                u.k = if u.k > self.h && u.k + 1 < u.start {
+                u.k = if u.back {
+                    u.k - 1
+                } else if u.k > self.h + self.ext(u.lhs) && u.k + 1 < u.start {
                     u.start
                 } else {
                     u.k + 1
@@ -414,7 +447,7 @@ impl<'a> Enc<'a> {
             }));
         }
         u.waiting = Some(Side::Lhs);
-        Ok(walk::Step::Need((u.lhs, u.k, false)))
+        Ok(walk::Step::Need(self.key((u.lhs, u.k, false))))
     }
 
     /// Conjunction with folding: z ≤ zₖ, z continuous.
@@ -872,11 +905,14 @@ enum Items {
 }
 
 /// `[lhs U_I rhs]` at j: the paper's expansion with shared prefix conjunctions, or the dual
-/// release ⋀_{j'} (rhs_{j'} ∨ ⋁_{j ≤ j'' < j'} lhs_{j''}).
+/// release ⋀_{j'} (rhs_{j'} ∨ ⋁_{j ≤ j'' < j'} lhs_{j''}). With `back`, the same expansion
+/// walked from j down to the past window [end, start]: `lhs S_I rhs` (prefix over (j′, j]) or
+/// its dual.
 struct UntilState {
     lhs: usize,
     rhs: usize,
     dual: bool,
+    back: bool,
     start: usize,
     end: usize,
     /// The index being expanded.
@@ -905,11 +941,14 @@ impl walk::Demand for Enc<'_> {
             .nodes
             .get(n)
             .ok_or_else(|| bug(format!("no NNF node {n}")))?;
-        if j > self.h {
+        if j > self.h
+            && node.ext == 0
+            && let Some(tail) = node.tail
+        {
             if matches!(node.kind, NKind::Lit { .. }) {
                 self.stats.const_literals += 1;
             }
-            return Ok(Some(Lit::Const(node.tail)));
+            return Ok(Some(Lit::Const(tail)));
         }
         if let Some(&l) = self.memo.nodes.get(&(n, j)) {
             self.stats.memo_hits += 1;
@@ -944,24 +983,54 @@ impl walk::Demand for Enc<'_> {
             NKind::Ev { iv, body } => {
                 let items = Items::Window {
                     body: *body,
-                    ks: self.window(j, iv),
+                    ks: self.window(j, iv, self.ext(*body)),
                 };
                 gather(items, false, Role::Window, false, true)
             }
             NKind::Al { iv, body } => {
                 let items = Items::Window {
                     body: *body,
-                    ks: self.window(j, iv),
+                    ks: self.window(j, iv, self.ext(*body)),
                 };
                 gather(items, true, Role::Window, req, false)
             }
+            NKind::Past { iv, body, all } => {
+                let items = match Self::past_window(j, iv) {
+                    Some((bottom, top)) => Items::Window {
+                        body: *body,
+                        ks: bottom..=top,
+                    },
+                    None => at(&[]),
+                };
+                if *all {
+                    gather(items, true, Role::Window, req, false)
+                } else {
+                    gather(items, false, Role::Window, false, true)
+                }
+            }
+            NKind::Since { lhs, rhs, iv, dual } => match Self::past_window(j, iv) {
+                None => Work::Leaf(NKind::Const(*dual)),
+                Some((bottom, top)) => Work::Until(Box::new(UntilState {
+                    lhs: *lhs,
+                    rhs: *rhs,
+                    dual: *dual,
+                    back: true,
+                    start: top,
+                    end: bottom,
+                    k: j,
+                    prefix: Lit::Const(!*dual),
+                    terms: Vec::new(),
+                    waiting: None,
+                })),
+            },
             NKind::Until { lhs, rhs, iv } | NKind::Release { lhs, rhs, iv } => {
                 let dual = matches!(node.kind, NKind::Release { .. });
-                let win = self.window(j, iv);
+                let win = self.window(j, iv, self.ext(*lhs).max(self.ext(*rhs)));
                 Work::Until(Box::new(UntilState {
                     lhs: *lhs,
                     rhs: *rhs,
                     dual,
+                    back: false,
                     start: *win.start(),
                     end: *win.end(),
                     k: j,
@@ -1021,7 +1090,7 @@ impl walk::Demand for Enc<'_> {
                     }
                 };
                 if let Some((c, k)) = next {
-                    return Ok(walk::Step::Need((c, k, *child_req)));
+                    return Ok(walk::Step::Need(self.key((c, k, *child_req))));
                 }
                 let o = origin(*role, src, j);
                 let ls = std::mem::take(ls);

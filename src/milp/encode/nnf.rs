@@ -2,9 +2,11 @@
 //!
 //! Consumes: a formula of the IR arena. Produces: a local arena in which negation only sits on
 //! atoms (as a polarity), `¬(φ U ψ)` became a release, `¬F` a `G` and `¬G` an `F`; nodes are
-//! shared by (formula, polarity). Each node also carries its *tail* value: its truth value at
-//! any index beyond the trace, where every literal is true in the weak view (the default) and
-//! false in the strong one.
+//! shared by (formula, polarity); `¬O` became `H¬`, `¬H` `O¬`, and `¬(φ S ψ)` the dual since
+//! (`ext` indices past the trace, a past operator still reads it). Each node also carries its
+//! *tail* value: its truth value at any index beyond the trace plus its `ext`, where every
+//! literal is true in the weak view (the default) and false in the strong one — a constant
+//! unless an unbounded past operator makes it a literal of the trace.
 
 use std::collections::HashMap;
 
@@ -40,6 +42,20 @@ pub(crate) enum NKind {
         rhs: usize,
         iv: Interval,
     },
+    /// O_I body (`H_I` when `all`): body at some (every) index of j − I that is ≥ 0.
+    Past {
+        iv: Interval,
+        body: usize,
+        all: bool,
+    },
+    /// lhs S_I rhs, or when `dual` its negation's form ¬(¬lhs S_I ¬rhs): every index j′ of the
+    /// window satisfies rhs or is followed in (j′, j] by an index satisfying lhs.
+    Since {
+        lhs: usize,
+        rhs: usize,
+        iv: Interval,
+        dual: bool,
+    },
 }
 
 /// A node with the IR formula it came from.
@@ -48,7 +64,11 @@ pub(crate) struct NNode {
     pub(crate) kind: NKind,
     pub(crate) src: FormulaId,
     pub(crate) neg: bool,
-    pub(crate) tail: bool,
+    /// The node's value at every index past the trace's last h + [`NNode::ext`], when it is a
+    /// constant (`None` when an unbounded past operator makes it a literal of the trace).
+    pub(crate) tail: Option<bool>,
+    /// [`crate::ir::past_extension`]: past index h + ext + 1 the literal no longer changes.
+    pub(crate) ext: usize,
 }
 
 impl NNode {
@@ -172,6 +192,20 @@ impl Nnf {
                     }
                 }
             }
+            FormulaKind::Once { interval, body } | FormulaKind::Historically { interval, body } => {
+                let once = matches!(f.kind(id), FormulaKind::Once { .. });
+                NKind::Past {
+                    iv: *interval,
+                    body: self.get(*body, neg)?,
+                    all: once == neg,
+                }
+            }
+            FormulaKind::Since { lhs, rhs, interval } => NKind::Since {
+                lhs: self.get(*lhs, neg)?,
+                rhs: self.get(*rhs, neg)?,
+                iv: *interval,
+                dual: neg,
+            },
             FormulaKind::Service(_) => {
                 return Err(bug(format!(
                     "formula node {} is an unexpanded `service`",
@@ -180,11 +214,19 @@ impl Nnf {
             }
         };
         let tail = self.tail(&kind);
+        let ops: Vec<u64> = f
+            .children(id)
+            .filter_map(|c| self.memo.get(&(c, neg)))
+            .map(|n| self.nodes[*n].ext as u64)
+            .collect();
+        let ext = usize::try_from(crate::ir::past_extension(f.kind(id), &ops))
+            .map_err(|_| bug(format!("past reach of formula node {} out of range", id.0)))?;
         self.nodes.push(NNode {
             kind,
             src: id,
             neg,
             tail,
+            ext,
         });
         Ok(self.nodes.len() - 1)
     }
@@ -208,6 +250,10 @@ impl Nnf {
                 NKind::Const(_) | NKind::Lit { .. } => 1,
                 NKind::And(cs) | NKind::Or(cs) => cs.len() as u64,
                 NKind::Ev { iv, .. } | NKind::Al { iv, .. } => width(iv),
+                NKind::Past { .. } | NKind::Since { .. } => {
+                    // Both operands over at most every index of the trace and past it.
+                    (indices + n.ext as u64 + 2).saturating_mul(2)
+                }
                 NKind::Until { iv, .. } | NKind::Release { iv, .. } => {
                     // Both operands over the prefix [j, j + lo) and the window.
                     width(&Interval::bounded(
@@ -220,22 +266,39 @@ impl Nnf {
                     .saturating_mul(2)
                 }
             })
-            .fold(0u64, |acc, per| {
-                acc.saturating_add(per.saturating_mul(indices))
+            .zip(self.nodes.iter())
+            .fold(0u64, |acc, (per, n)| {
+                // A node a past operator extends is also expanded at h + 1 ..= h + 1 + ext.
+                let at = if n.ext == 0 {
+                    indices
+                } else {
+                    indices.saturating_add(n.ext as u64 + 1)
+                };
+                acc.saturating_add(per.saturating_mul(at))
             })
     }
 
-    /// The value of a node at an index beyond the trace.
-    fn tail(&self, kind: &NKind) -> bool {
+    /// The value of a node at every index far enough beyond the trace, if it is a constant.
+    fn tail(&self, kind: &NKind) -> Option<bool> {
         let t = |n: &usize| self.nodes[*n].tail;
-        match kind {
+        let all = |cs: &[usize]| cs.iter().map(t).collect::<Option<Vec<bool>>>();
+        Some(match kind {
             NKind::Const(b) => *b,
             NKind::Lit { .. } => self.lit_tail,
-            NKind::And(cs) => cs.iter().all(t),
-            NKind::Or(cs) => cs.iter().any(t),
-            NKind::Ev { body, .. } | NKind::Al { body, .. } => t(body),
-            NKind::Until { lhs, rhs, iv } => t(rhs) && (iv.lo == 0 || t(lhs)),
-            NKind::Release { lhs, rhs, iv } => t(rhs) || (iv.lo > 0 && t(lhs)),
-        }
+            NKind::And(cs) => all(cs)?.into_iter().all(|b| b),
+            NKind::Or(cs) => all(cs)?.into_iter().any(|b| b),
+            NKind::Ev { body, .. } | NKind::Al { body, .. } => t(body)?,
+            NKind::Until { lhs, rhs, iv } => t(rhs)? && (iv.lo == 0 || t(lhs)?),
+            NKind::Release { lhs, rhs, iv } => t(rhs)? || (iv.lo > 0 && t(lhs)?),
+            NKind::Past { iv, body, .. } => match iv.hi {
+                crate::ir::Bound::Finite(_) => t(body)?,
+                crate::ir::Bound::Unbounded => return None,
+            },
+            NKind::Since { lhs, rhs, iv, dual } => match iv.hi {
+                crate::ir::Bound::Finite(_) if *dual => t(rhs)? || (iv.lo > 0 && t(lhs)?),
+                crate::ir::Bound::Finite(_) => t(rhs)? && (iv.lo == 0 || t(lhs)?),
+                crate::ir::Bound::Unbounded => return None,
+            },
+        })
     }
 }
