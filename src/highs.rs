@@ -24,6 +24,9 @@ use crate::milp::{Model, Sense, VarKind};
 pub struct HighsOptions {
     /// Wall-clock limit in seconds (default: none).
     pub time_limit: Option<f64>,
+    /// Branch-and-bound node limit, HiGHS's `mip_max_nodes` (default: none; above
+    /// `i32::MAX` it is none).
+    pub node_limit: Option<u64>,
     /// Relative MIP gap at which to stop (default: none, HiGHS's own 1e-4).
     pub mip_rel_gap: Option<f64>,
     /// Number of threads (default: 1, for reproducible runs).
@@ -39,6 +42,7 @@ impl Default for HighsOptions {
     fn default() -> Self {
         Self {
             time_limit: None,
+            node_limit: None,
             mip_rel_gap: None,
             threads: 1,
             seed: 0,
@@ -63,7 +67,13 @@ pub enum HighsStatus {
         /// Whether a feasible solution was found before the limit.
         has_solution: bool,
     },
-    /// Any other end (iteration, solution or memory limit, interrupt, solver error); the text
+    /// The node limit was reached (HiGHS reports its solution limit, which `mip_max_nodes`
+    /// sets; this crate sets no other solution limit).
+    NodeLimit {
+        /// Whether a feasible solution was found before the limit.
+        has_solution: bool,
+    },
+    /// Any other end (iteration or memory limit, interrupt, solver error); the text
     /// names the HiGHS status.
     Other(&'static str),
 }
@@ -180,6 +190,9 @@ fn run(mut highs: hs::Model, opts: &HighsOptions, offset: f64) -> Result<HighsOu
     if let Some(t) = opts.time_limit {
         set(&mut highs, "time_limit", t)?;
     }
+    if let Some(n) = opts.node_limit.and_then(|n| i32::try_from(n).ok()) {
+        set(&mut highs, "mip_max_nodes", n)?;
+    }
     if let Some(g) = opts.mip_rel_gap {
         set(&mut highs, "mip_rel_gap", g)?;
     }
@@ -261,7 +274,7 @@ fn map_status(status: hs::HighsModelStatus, has_solution: bool) -> HighsStatus {
         M::ObjectiveTarget => HighsStatus::Other("objective target reached"),
         M::ReachedIterationLimit => HighsStatus::Other("iteration limit reached"),
         M::Unknown => HighsStatus::Other("unknown"),
-        M::ReachedSolutionLimit => HighsStatus::Other("solution limit reached"),
+        M::ReachedSolutionLimit => HighsStatus::NodeLimit { has_solution },
         M::ReachedInterrupt => HighsStatus::Other("interrupted"),
         M::ReachedMemoryLimit => HighsStatus::Other("memory limit reached"),
         _ => HighsStatus::Other("unrecognised status"),

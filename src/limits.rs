@@ -13,6 +13,7 @@
 //! | facets K of `--distance polyhedral:K` | [`MAX_FACETS`] | the encoder | E0407 |
 //! | literal expansions of one encoding | [`MAX_ENCODING_WORK`] | the encoder | E0409 |
 //! | `--time-limit` seconds | [`MAX_TIME_LIMIT_SECS`], via [`duration`] | the CLI | usage |
+//! | `--node-limit` nodes | at least 1 (a count of work: no allocation grows with it) | the CLI | usage |
 //!
 //! Future intervals need no limit of their own: no stage iterates over a future window's range
 //! beyond the trace or horizon it is evaluated on (windows are clipped, anchored or jumped over).

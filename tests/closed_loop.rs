@@ -1,6 +1,7 @@
 //! The closed loop as a person runs it: Ctrl-C leaves a consistent partial `--out`, `--out` is
-//! checked before the first solve, `--seeds` runs the same unit of work as `--seed`, and the
-//! paper's stop rule gives a prefix of the settled run (what `summarize` reports at N̄).
+//! checked before the first solve, `--seeds` runs the same unit of work as `--seed`, the
+//! paper's stop rule gives a prefix of the settled run (what `summarize` reports at N̄), and
+//! the same run twice at once on a loaded machine writes byte-identical folders.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -339,4 +340,95 @@ fn a_single_agent_run_stops_once_the_spec_is_decided() {
         json(&out_dir.join("verdicts.json"))["strongly_satisfied"],
         true
     );
+}
+
+/// Every file under `dir`, by path relative to it, with its bytes.
+#[cfg(test)]
+fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                out.push((
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The default stopping rule counts work (nodes), not seconds: the same closed loop run twice
+/// at once, beside a thread that burns a core, gives the same `--out` folder byte for byte —
+/// every file, `solves.csv` and `report.html` included.
+#[test]
+fn the_same_closed_loop_twice_under_load_writes_identical_folders() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let base = temp_dir("twice");
+    let spec = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("specs/paper.mtl");
+    let stop = Arc::new(AtomicBool::new(false));
+    let burner = {
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let mut x = 0u64;
+            while !stop.load(Ordering::Relaxed) {
+                x = std::hint::black_box(x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1));
+            }
+        })
+    };
+    // The same command line in two folders (`report.html` shows it): only the cwd differs.
+    let runs: Vec<_> = ["a", "b"]
+        .iter()
+        .map(|d| {
+            let cwd = base.join(d);
+            std::fs::create_dir_all(&cwd).unwrap();
+            Command::new(env!("CARGO_BIN_EXE_mtlc"))
+                .current_dir(&cwd)
+                .args([
+                    "synth",
+                    spec.to_str().unwrap(),
+                    "--spec",
+                    "s1_phi1",
+                    "-N",
+                    "8",
+                ])
+                .args(["--simulate", "--steps", "8", "-q", "--out", "out"])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let outputs: Vec<_> = runs
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect();
+    stop.store(true, Ordering::Relaxed);
+    burner.join().unwrap();
+    let err = |k: usize| String::from_utf8_lossy(&outputs[k].stderr).into_owned();
+    assert_eq!(outputs[0].status.code(), Some(0), "{}", err(0));
+    assert_eq!(outputs[1].status.code(), Some(0), "{}", err(1));
+    assert_eq!(outputs[0].stdout, outputs[1].stdout);
+    let (a, b) = (files(&base.join("a/out")), files(&base.join("b/out")));
+    let names = |f: &[(PathBuf, Vec<u8>)]| f.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a), names(&b));
+    assert!(a.len() >= 10, "{:?}", names(&a));
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "`{}` differs between the two runs", name.display());
+    }
+    let summary = json(&base.join("a/out/summary.json"));
+    assert_eq!(
+        summary["meta"]["solve_limits"]["node_limit"],
+        mtlc::synth::DEFAULT_NODE_LIMIT
+    );
+    assert!(summary["meta"]["solve_limits"]["time_limit_s"].is_null());
+    assert!(summary["solves"].as_u64().unwrap() >= 1, "{summary}");
+    std::fs::remove_dir_all(&base).unwrap();
 }

@@ -4,8 +4,8 @@
 use mtlc::ir::{Plant, Range};
 use mtlc::sim::{
     ExplorerSetup, FailurePolicy, FnPlanner, LinearStep, Plan, PlanFailure, PlanRequest,
-    PlotRegion, PlotShape, RelaySetup, SimSetup, SolveStats, StopReason, Termination, ZeroPlanner,
-    run,
+    PlotRegion, PlotShape, RelaySetup, SimSetup, SolveLimits, SolveStats, StopReason, StoppedBy,
+    Termination, ZeroPlanner, run,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -102,6 +102,7 @@ fn setup(relay_x0: [f64; 2], explorers: Vec<ExplorerSetup>) -> SimSetup {
         unicycle_v_min: mtlc::sim::DEFAULT_V_MIN,
         resolve_every: None,
         stop_when_decided: false,
+        solve_limits: SolveLimits::default(),
     }
 }
 
@@ -120,6 +121,7 @@ fn tracker(target: usize) -> impl FnMut(&PlanRequest<'_>) -> Result<Plan, PlanFa
             inputs,
             stats: SolveStats {
                 status: "optimal".into(),
+                stopped_by: StoppedBy::Proven,
                 objective: Some(0.0),
                 nodes: 1,
                 seconds: 0.0,
@@ -289,6 +291,7 @@ fn planner_failure_is_reported_and_handled_by_policy() {
         Err(PlanFailure {
             message: "no feasible plan".into(),
             status: "infeasible".into(),
+            stopped_by: StoppedBy::Proven,
         })
     };
     let mut s = setup(

@@ -367,27 +367,27 @@ impl Mission {
         text.map_err(|d| one(py, d, &self.name, &self.text))
     }
 
-    /// One open-loop plan at ℓ = 0 with the built-in solver (`time_limit` seconds per solve):
-    /// a dict with the status, objective, bound, gap, nodes, whether the plan weakly satisfies
+    /// One open-loop plan at ℓ = 0 with the built-in solver (at most `node_limit` nodes, and
+    /// `time_limit` seconds when given): a dict with the status, what stopped the solve
+    /// (`stopped_by`: `proven`, `node_limit`, `time_limit` or `other`), objective, bound, gap,
+    /// nodes, whether the plan weakly satisfies
     /// the spec, and the plan's inputs (N × m) and outputs ((N + 1) × p) as numpy arrays
     /// (None without a plan), plus the diagnostics explaining a missing plan.
-    #[pyo3(signature = (spec=None, horizon=None, time_limit=20.0))]
+    #[pyo3(signature = (spec=None, horizon=None, node_limit=mtlc::synth::DEFAULT_NODE_LIMIT, time_limit=None))]
     fn synth<'py>(
         &self,
         py: Python<'py>,
         spec: Option<&str>,
         horizon: Option<u32>,
-        time_limit: f64,
+        node_limit: u64,
+        time_limit: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(time_limit.is_finite() && time_limit > 0.0) {
-            return Err(PyValueError::new_err(
-                "time_limit must be a positive number of seconds",
-            ));
-        }
+        let (node_limit, time_limit) = limits(node_limit, time_limit)?;
         let id = self.spec_id(py, spec)?;
         let opts = mtlc::synth::SynthOptions {
             horizon,
-            time_limit: Some(std::time::Duration::from_secs_f64(time_limit)),
+            node_limit,
+            time_limit,
             ..mtlc::synth::SynthOptions::default()
         };
         let analysed = &self.analysed;
@@ -398,6 +398,7 @@ impl Mission {
         d.set_item("spec", &rep.spec)?;
         d.set_item("horizon", rep.horizon)?;
         d.set_item("status", &rep.solve.status)?;
+        d.set_item("stopped_by", rep.solve.stopped_by.as_str())?;
         d.set_item("objective", rep.solve.objective)?;
         d.set_item("bound", rep.solve.bound)?;
         d.set_item("gap", rep.solve.gap)?;
@@ -424,14 +425,16 @@ impl Mission {
 
     /// The closed loop of `mtlc synth --simulate` (Algorithm 1, the built-in solver; the
     /// mission's termination and failure policies): `horizon` overrides N, `steps` the step
-    /// limit, `seed` the disturbance seed, `time_limit` and `gap` bound each solve. Returns a
+    /// limit, `seed` the disturbance seed, `node_limit`, `time_limit` (none by default) and
+    /// `gap` bound each solve. Returns a
     /// dict: `trace` (column name → float64 array, the columns of `trace.csv`), `solves` (one
-    /// dict per solve: step, reason, status, objective, nodes, seconds, clamped, failure),
+    /// dict per solve: step, reason, status, stopped_by, objective, nodes, seconds, clamped,
+    /// failure),
     /// `verdict` (the data of `verdicts.json`: the spec on the realised trace with its
     /// robustness pair as two floats, per explorer),
     /// `summary` (the data of `summary.json`) and `diagnostics` (the run's messages). Ctrl-C
     /// stops the run at the start of a step and raises KeyboardInterrupt.
-    #[pyo3(signature = (spec=None, horizon=None, steps=None, seed=None, time_limit=20.0, gap=1e-2))]
+    #[pyo3(signature = (spec=None, horizon=None, steps=None, seed=None, node_limit=mtlc::synth::DEFAULT_NODE_LIMIT, time_limit=None, gap=1e-2))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
@@ -440,18 +443,11 @@ impl Mission {
         horizon: Option<u32>,
         steps: Option<u32>,
         seed: Option<u64>,
-        time_limit: f64,
+        node_limit: u64,
+        time_limit: Option<f64>,
         gap: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let limit = mtlc::limits::duration(time_limit)
-            .ok()
-            .filter(|d| !d.is_zero())
-            .ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "time_limit must be a positive number of seconds, at most {:e}",
-                    mtlc::limits::MAX_TIME_LIMIT_SECS
-                ))
-            })?;
+        let (node_limit, time_limit) = limits(node_limit, time_limit)?;
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(PyValueError::new_err("gap must be a finite number >= 0"));
         }
@@ -464,7 +460,8 @@ impl Mission {
         let id = self.spec_id(py, spec)?;
         let opts = mtlc::synth::SynthOptions {
             horizon,
-            time_limit: Some(limit),
+            node_limit,
+            time_limit,
             rel_gap: gap,
             ..mtlc::synth::SynthOptions::default()
         };
@@ -560,6 +557,28 @@ impl mtlc::sim::Observer for Signals {
 }
 
 /// A rows × columns float64 array (0 × 0 when there is no row).
+/// The solve limits of `synth` and `simulate`: a node limit of at least 1 and, when given, a
+/// positive time limit of at most `MAX_TIME_LIMIT_SECS` seconds.
+fn limits(node_limit: u64, time_limit: Option<f64>) -> PyResult<(u64, Option<std::time::Duration>)> {
+    if node_limit == 0 {
+        return Err(PyValueError::new_err("node_limit must be at least 1"));
+    }
+    let time_limit = time_limit
+        .map(|t| {
+            mtlc::limits::duration(t)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "time_limit must be a positive number of seconds, at most {:e}",
+                        mtlc::limits::MAX_TIME_LIMIT_SECS
+                    ))
+                })
+        })
+        .transpose()?;
+    Ok((node_limit, time_limit))
+}
+
 fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     if rows.is_empty() {
         return Ok(PyArray2::zeros(py, [0, 0], false));

@@ -204,14 +204,23 @@ def test_emit_formats():
 
 def test_synth_returns_the_plan_as_arrays():
     p = mtlc.compile(PAPER)
-    r = p.synth("s1_phi1", horizon=3, time_limit=20.0)
+    r = p.synth("s1_phi1", horizon=3)
     assert r["horizon"] == 3
     assert r["status"]
+    assert r["stopped_by"] in ("proven", "node_limit")
+    # The default limit counts nodes: the same call gives the same plan.
+    again = p.synth("s1_phi1", horizon=3)
+    assert (again["nodes"], again["objective"]) == (r["nodes"], r["objective"])
+    small = p.synth("s1_phi1", horizon=3, node_limit=1)
+    assert small["nodes"] <= 1
+    assert p.synth("s1_phi1", horizon=3, time_limit=20.0)["status"]
     if r["inputs"] is not None:
         assert r["inputs"].shape[1] == 4 and r["outputs"].shape == (4, 3)
         assert r["satisfied"]
     with pytest.raises(ValueError):
         p.synth("s1_phi1", horizon=3, time_limit=-1.0)
+    with pytest.raises(ValueError):
+        p.synth("s1_phi1", horizon=3, node_limit=0)
     with pytest.raises(mtlc.MtlcError):
         mtlc.compile(MONITOR).synth("positive")
 
@@ -229,7 +238,8 @@ def test_simulate_runs_the_closed_loop():
     solves = r["solves"]
     assert solves[0]["step"] == 0 and solves[0]["reason"] == "initial"
     assert len(solves) == r["verdict"]["solves"] == r["summary"]["solves"]
-    assert all(s["seconds"] >= 0 and s["status"] for s in solves)
+    assert all(s["seconds"] >= 0 and s["status"] and s["stopped_by"] for s in solves)
+    assert r["summary"]["meta"]["solve_limits"]["time_limit_s"] is None
     assert [e["name"] for e in r["verdict"]["explorers"]] == ["a", "b"]
     assert r["verdict"]["weakly_satisfied"]
     # The realised trace re-checks to the verdict the run reported.
@@ -247,6 +257,7 @@ def test_simulate_runs_the_closed_loop():
 def test_simulate_bad_input_raises():
     m = mtlc.compile(LOOP)
     for bad in ({"time_limit": -1.0}, {"time_limit": float("nan")}, {"gap": -1.0},
+                {"node_limit": 0},
                 {"steps": 0}, {"steps": 10**7}):
         with pytest.raises(ValueError):
             m.simulate(**bad)

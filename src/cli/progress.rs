@@ -218,6 +218,7 @@ mod tests {
                 step: 4,
                 reason: SolveReason::Service,
                 status: "optimal".into(),
+                stopped_by: crate::sim::StoppedBy::Proven,
                 objective: Some(12.5),
                 nodes: 3,
                 seconds: 0.25,

@@ -23,7 +23,7 @@ use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
 use crate::sim::{self, FailurePolicy, StopReason, Termination};
 use crate::synth::{
-    self, DEFAULT_REL_GAP, DEFAULT_TIME_LIMIT_SECS, MissionPlanner, SimulationReport, SolveVerdict,
+    self, DEFAULT_NODE_LIMIT, DEFAULT_REL_GAP, MissionPlanner, SimulationReport, SolveVerdict,
     SolverKind, SynthOptions,
 };
 
@@ -78,9 +78,14 @@ pub struct SynthArgs {
     /// Relative optimality gap at which a solve stops.
     #[arg(help_heading = "Solver", long, default_value_t = DEFAULT_REL_GAP, value_parser = non_negative)]
     pub gap: f64,
-    /// Wall-clock limit of each solve, in seconds (at most 1e7).
-    #[arg(help_heading = "Solver", long, default_value_t = DEFAULT_TIME_LIMIT_SECS, value_parser = seconds)]
-    pub time_limit: f64,
+    /// Node limit of each solve: the default stopping rule counts work, not seconds, so the
+    /// same input gives the same plan on any machine.
+    #[arg(help_heading = "Solver", long, value_name = "N", default_value_t = DEFAULT_NODE_LIMIT, value_parser = clap::value_parser!(u64).range(1..))]
+    pub node_limit: u64,
+    /// Wall-clock limit of each solve, in seconds (at most 1e7; default: none). Opt-in: a
+    /// solve it stops depends on the machine's speed and load.
+    #[arg(help_heading = "Solver", long, value_name = "SECONDS", value_parser = seconds)]
+    pub time_limit: Option<f64>,
     /// Progress of the built-in solver on stderr: 1 a summary per solve, 2 also every improved
     /// plan, 3 also every node.
     #[arg(help_heading = "Solver", long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=3))]
@@ -196,13 +201,10 @@ pub(super) fn run(
             &format!("`--gap {}` is not a non-negative number", a.gap),
         );
     }
-    if !(a.time_limit.is_finite() && a.time_limit > 0.0) {
+    if let Some(t) = a.time_limit.filter(|t| !(t.is_finite() && *t > 0.0)) {
         return usage(
             err,
-            &format!(
-                "`--time-limit {}` is not a positive number of seconds",
-                a.time_limit
-            ),
+            &format!("`--time-limit {t}` is not a positive number of seconds"),
         );
     }
     if !(a.margin.is_finite() && a.margin >= 0.0) {
@@ -249,8 +251,9 @@ pub(super) fn run(
             SolverArg::Highs => SolverKind::Highs,
         },
         rel_gap: a.gap,
+        node_limit: a.node_limit,
         // `seconds` admitted only values `limits::duration` converts.
-        time_limit: crate::limits::duration(a.time_limit).ok(),
+        time_limit: a.time_limit.and_then(|t| crate::limits::duration(t).ok()),
         horizon: a.model.horizon,
         solver_log: a.solver_log,
         lns: !a.no_lns,

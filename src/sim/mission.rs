@@ -15,7 +15,7 @@ use nalgebra::DMatrix;
 
 use super::setup::{
     DEFAULT_RK4_SUBSTEPS, DEFAULT_V_MIN, ExplorerSetup, FailurePolicy, RelaySetup, SimSetup,
-    Termination,
+    SolveLimits, Termination,
 };
 use super::svg::{PlotRegion, PlotShape};
 use crate::diag::{Diagnostic, codes};
@@ -222,6 +222,7 @@ pub fn setup_from_mission(
         unicycle_v_min: DEFAULT_V_MIN,
         resolve_every: alone.then_some(1),
         stop_when_decided: alone,
+        solve_limits: SolveLimits::default(),
     };
     setup.validate()?;
     Ok(setup)

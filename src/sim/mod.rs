@@ -27,12 +27,16 @@ pub mod trace;
 pub use explorer::{Explorer, LinearStep};
 pub use mission::{DEFAULT_MAX_STEPS, plot_regions, setup_from_mission};
 pub use observer::{NoObserver, Observer, StepView};
-pub use planner::{FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, ZeroPlanner};
-pub use result::{ExplorerStats, RunMeta, SimResult, SolveReason, SolveRecord, StopReason};
+pub use planner::{
+    FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, StoppedBy, ZeroPlanner,
+};
+pub use result::{
+    ExplorerStats, RunMeta, SimResult, SolveReason, SolveRecord, StopCounts, StopReason,
+};
 pub use run::{run, run_observed};
 pub use setup::{
     DEFAULT_RK4_SUBSTEPS, DEFAULT_V_MIN, ExplorerSetup, FailurePolicy, RelaySetup, SimSetup,
-    Termination,
+    SolveLimits, Termination,
 };
 pub use svg::{PlotRegion, PlotShape};
 pub use trace::Trace;

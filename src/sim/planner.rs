@@ -31,11 +31,43 @@ pub struct PlanRequest<'a> {
     pub warm_start: Option<&'a [DVector<f64>]>,
 }
 
+/// What ended a solve: a proof, or which of the work limits bound. Written to `solves.csv`,
+/// `summary.json` and the text reports, so a run says whether its plans are proven or cut
+/// short, and by which limit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StoppedBy {
+    /// The solver proved its answer: optimal within the gap, or infeasible (also when the
+    /// encoder proved the history violates the spec).
+    #[default]
+    Proven,
+    /// The node limit (a count of work: the same input stops at the same node on any machine).
+    NodeLimit,
+    /// The wall-clock time limit (results then depend on the machine's speed and load).
+    TimeLimit,
+    /// Anything else: numerical trouble, nodes lost to it, a malformed plan, no solver.
+    Other,
+}
+
+impl StoppedBy {
+    /// The snake-case name (`proven`, `node_limit`, `time_limit`, `other`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StoppedBy::Proven => "proven",
+            StoppedBy::NodeLimit => "node_limit",
+            StoppedBy::TimeLimit => "time_limit",
+            StoppedBy::Other => "other",
+        }
+    }
+}
+
 /// Statistics of one solve, recorded in the solve log.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SolveStats {
     /// Solver status, e.g. `optimal`.
     pub status: String,
+    /// What ended the solve.
+    pub stopped_by: StoppedBy,
     /// Objective value, if the solver reports one.
     pub objective: Option<f64>,
     /// Branch-and-bound nodes explored.
@@ -58,8 +90,10 @@ pub struct Plan {
 pub struct PlanFailure {
     /// Lowercase explanation without final period.
     pub message: String,
-    /// Solver status, e.g. `infeasible` or `time_limit`.
+    /// Solver status, e.g. `infeasible` or `node_limit`.
     pub status: String,
+    /// What ended the failed solve.
+    pub stopped_by: StoppedBy,
 }
 
 /// Computes relay inputs over the horizon (line 3 and line 8 of Algorithm 1).
@@ -86,6 +120,7 @@ impl Planner for ZeroPlanner {
             inputs: vec![DVector::zeros(req.n_inputs); req.horizon],
             stats: SolveStats {
                 status: "zero".to_owned(),
+                stopped_by: StoppedBy::Other,
                 objective: Some(0.0),
                 nodes: 0,
                 seconds: 0.0,

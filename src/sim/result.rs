@@ -2,16 +2,17 @@
 //!
 //! Consumes: the trace and logs produced by [`super::run`]. Produces: the per-explorer
 //! statistics, the cumulative control effort, `trace.csv`, `solves.csv`, `summary.json`,
-//! `summary.txt` and the four SVG figures. Every writer is deterministic; the only field that
-//! may differ between identical runs is the solve time, written to `solves.csv` only.
+//! `summary.txt` and the four SVG figures. Every writer is deterministic: the solve times, the
+//! only values that differ between identical runs, are kept in [`SolveRecord::seconds`] for
+//! callers (progress lines, the Python binding) and written to no file.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 
-use super::planner::{PlanFailure, SolveStats};
-use super::setup::SimSetup;
+use super::planner::{PlanFailure, SolveStats, StoppedBy};
+use super::setup::{SimSetup, SolveLimits};
 use super::svg::{self, PlotRegion};
 use super::trace::Trace;
 use crate::diag::{Diagnostic, codes};
@@ -43,11 +44,14 @@ pub struct SolveRecord {
     pub reason: SolveReason,
     /// Solver status (`malformed` for a plan of the wrong shape).
     pub status: String,
+    /// What ended the solve: a proof or which limit.
+    pub stopped_by: StoppedBy,
     /// Objective value, when reported.
     pub objective: Option<f64>,
     /// Branch-and-bound nodes.
     pub nodes: u64,
-    /// Wall-clock seconds reported by the planner (not written to `summary.json`).
+    /// Wall-clock seconds reported by the planner (written to no file: they differ between
+    /// identical runs).
     #[serde(skip)]
     pub seconds: f64,
     /// Number of input components clamped to the relay's input bounds.
@@ -62,6 +66,7 @@ impl SolveRecord {
             step,
             reason,
             status: s.status,
+            stopped_by: s.stopped_by,
             objective: s.objective,
             nodes: s.nodes,
             seconds: s.seconds,
@@ -75,6 +80,7 @@ impl SolveRecord {
             step,
             reason,
             status: f.status,
+            stopped_by: f.stopped_by,
             objective: None,
             nodes: 0,
             seconds: 0.0,
@@ -236,6 +242,8 @@ pub struct RunMeta {
     pub plane_axes: [usize; 2],
     /// The goal centre Cx_g on the plan-view axes (from the first explorer's C).
     pub goal_plane: [f64; 2],
+    /// The limits each solve ran under.
+    pub solve_limits: SolveLimits,
 }
 
 /// Everything a closed-loop run produced.
@@ -271,9 +279,39 @@ struct SummaryJson<'a> {
     effort_l1: f64,
     solves: usize,
     failed_solves: usize,
+    stopped_by: StopCounts,
     explorers: &'a [ExplorerStats],
     solve_log: &'a [SolveRecord],
     meta: &'a RunMeta,
+}
+
+/// How many solves each [`StoppedBy`] ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct StopCounts {
+    /// Proven optimal within the gap, or infeasible.
+    pub proven: usize,
+    /// Stopped by the node limit.
+    pub node_limit: usize,
+    /// Stopped by the time limit.
+    pub time_limit: usize,
+    /// Stopped otherwise (numerical trouble, malformed plans).
+    pub other: usize,
+}
+
+impl StopCounts {
+    /// Counts `solves` by what ended them.
+    pub fn of(solves: &[SolveRecord]) -> Self {
+        let mut c = Self::default();
+        for s in solves {
+            match s.stopped_by {
+                StoppedBy::Proven => c.proven += 1,
+                StoppedBy::NodeLimit => c.node_limit += 1,
+                StoppedBy::TimeLimit => c.time_limit += 1,
+                StoppedBy::Other => c.other += 1,
+            }
+        }
+        c
+    }
 }
 
 fn write_err(path: &Path, e: &std::io::Error) -> Diagnostic {
@@ -335,6 +373,7 @@ impl SimResult {
                 .collect(),
             plane_axes: setup.plane_axes,
             goal_plane,
+            solve_limits: setup.solve_limits,
         };
         Self {
             trace,
@@ -401,6 +440,7 @@ impl SimResult {
             effort_l1: self.effort_l1,
             solves: self.solves.len(),
             failed_solves: self.solves.iter().filter(|s| s.failure.is_some()).count(),
+            stopped_by: StopCounts::of(&self.solves),
             explorers: &self.explorers,
             solve_log: &self.solves,
             meta: &self.meta,
@@ -410,20 +450,21 @@ impl SimResult {
         text
     }
 
-    /// `solves.csv`: one line per solve, with the planner's reported time.
+    /// `solves.csv`: one line per solve, with what ended it (no times: the file is the same
+    /// for identical runs).
     pub fn solves_csv(&self) -> String {
-        let mut s = String::from("step,reason,status,objective,nodes,seconds,clamped\n");
+        let mut s = String::from("step,reason,status,stopped_by,objective,nodes,clamped\n");
         for r in &self.solves {
             let reason = serde_json::to_string(&r.reason).unwrap_or_default();
             let obj = r.objective.map(|o| format!("{o:.6}")).unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{obj},{},{:.6},{}",
+                "{},{},{},{},{obj},{},{}",
                 r.step,
                 reason.trim_matches('"'),
                 r.status,
+                r.stopped_by.as_str(),
                 r.nodes,
-                r.seconds,
                 r.clamped
             );
         }
@@ -454,6 +495,12 @@ impl SimResult {
         );
         let failed = self.solves.iter().filter(|r| r.failure.is_some()).count();
         let _ = writeln!(s, "solves: {} ({failed} failed)", self.solves.len());
+        let c = StopCounts::of(&self.solves);
+        let _ = writeln!(
+            s,
+            "solves stopped by: {} proven, {} node limit, {} time limit, {} other (limits per solve: {})",
+            c.proven, c.node_limit, c.time_limit, c.other, self.meta.solve_limits
+        );
         let _ = writeln!(
             s,
             "{:<12} {:>8} {:>8} {:>8} {:>10} {:>10}",

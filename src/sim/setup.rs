@@ -86,6 +86,27 @@ pub enum FailurePolicy {
     KeepPreviousPlan,
 }
 
+/// The limits each solve of a run is given, as the planner applies them; recorded in
+/// `summary.json` and `summary.txt` so a run says what bound its solves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SolveLimits {
+    /// Branch-and-bound nodes per solve (`None`: none).
+    pub node_limit: Option<u64>,
+    /// Wall-clock seconds per solve (`None`: none).
+    pub time_limit_s: Option<f64>,
+}
+
+impl std::fmt::Display for SolveLimits {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.node_limit, self.time_limit_s) {
+            (None, None) => f.write_str("none"),
+            (Some(n), None) => write!(f, "{n} nodes"),
+            (None, Some(t)) => write!(f, "{t} s"),
+            (Some(n), Some(t)) => write!(f, "{n} nodes or {t} s"),
+        }
+    }
+}
+
 /// Everything a closed-loop run needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimSetup {
@@ -128,6 +149,8 @@ pub struct SimSetup {
     /// Ask the planner after every step whether the realised trace already decides the spec
     /// ([`super::Planner::decided`]) and stop when it does (single-agent missions).
     pub stop_when_decided: bool,
+    /// The limits of each solve (recorded only: the planner applies its own).
+    pub solve_limits: SolveLimits,
 }
 
 /// Number of RK4 substeps per sample used when none is chosen.

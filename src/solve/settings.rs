@@ -1,7 +1,9 @@
 //! Settings of the branch-and-bound search.
 //!
 //! Consumes: nothing. Produces: [`Settings`], a plain struct whose [`Default`] is the setting
-//! used by the CLI; every field's doc states its default.
+//! used by the CLI except for the limits: `mtlc synth` sets `node_limit` to
+//! `synth::DEFAULT_NODE_LIMIT` (a count of work, so its plans do not depend on the machine)
+//! and a `time_limit` only with `--time-limit`. Every field's doc states its default.
 
 use std::time::Duration;
 
@@ -40,9 +42,12 @@ pub struct Settings {
     pub abs_gap: f64,
     /// Stop when (incumbent − bound) / max(|incumbent|, 1e-9) ≤ `rel_gap`. Default `1e-4`.
     pub rel_gap: f64,
-    /// Maximum number of nodes (relaxations solved in the tree). Default `100_000`.
+    /// Maximum number of nodes (relaxations solved in the tree). Default `100_000`; `mtlc
+    /// synth` uses `synth::DEFAULT_NODE_LIMIT`. The deterministic stopping rule: every node's
+    /// work is itself bounded by iteration caps (`max_ipm_iterations`, the dual simplex's cap).
     pub node_limit: u64,
-    /// Wall-clock limit of the whole solve. Default `None` (no limit).
+    /// Wall-clock limit of the whole solve, checked between nodes. Default `None` (no limit);
+    /// with a limit, a solve it stops depends on the machine's speed and load.
     pub time_limit: Option<Duration>,
     /// Branching rule. Default [`Branching::Reliability`] (see `docs/solver.md` for the
     /// models it was chosen on).

@@ -8,9 +8,9 @@
 //! remaining conjuncts over shorter horizons (a bisection on N: under weak satisfaction a
 //! shorter horizon only drops constraints). Each re-solve only needs a feasible point, so it
 //! stops at the first plan; a re-solve that ends without an answer (a limit) abandons the
-//! explanation. At most [`MAX_CONJUNCTS`] conjuncts are tried.
-
-use std::time::Duration;
+//! explanation. Each re-solve has at most [`RESOLVE_NODES`] nodes (and no more time than the
+//! options' time limit, when one is set), so the explanation is the same on any machine. At
+//! most [`MAX_CONJUNCTS`] conjuncts are tried.
 
 use super::solver::{Verdict, solve_model};
 use super::{EncodeAt, SynthOptions, relay_discrete};
@@ -22,8 +22,9 @@ use crate::milp::encode::{self, EncodeInput};
 /// Most top-level conjuncts an explanation re-solves with (each costs one solve).
 pub const MAX_CONJUNCTS: usize = 16;
 
-/// Time limit of each re-solve.
-const RESOLVE_LIMIT: Duration = Duration::from_secs(5);
+/// Node limit of each re-solve (a quarter of the default limit of a solve: the re-solves only
+/// look for a first plan).
+pub const RESOLVE_NODES: u64 = super::DEFAULT_NODE_LIMIT / 4;
 
 /// The result of [`explain`].
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -60,10 +61,7 @@ pub fn explain(
     }
     let opts = SynthOptions {
         rel_gap: 1e9,
-        time_limit: Some(
-            opts.time_limit
-                .map_or(RESOLVE_LIMIT, |t| t.min(RESOLVE_LIMIT)),
-        ),
+        node_limit: opts.node_limit.min(RESOLVE_NODES),
         lns: false,
         solver_log: 0,
         ..opts.clone()

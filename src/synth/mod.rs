@@ -41,8 +41,11 @@ pub use solver::{Solved, SolverKind, Verdict as SolveVerdict, solve_model};
 
 /// Default relative gap of a solve.
 pub const DEFAULT_REL_GAP: f64 = 1e-2;
-/// Default wall-clock limit of one solve, in seconds.
-pub const DEFAULT_TIME_LIMIT_SECS: f64 = 20.0;
+/// Default node limit of one solve: the default stopping rule counts work, not seconds, so
+/// the same input gives the same plan on any machine. Chosen as what the shipped specs reach
+/// in about 20 s of CPU (the earlier default wall-clock limit); `docs/cli.md` has the
+/// measurement.
+pub const DEFAULT_NODE_LIMIT: u64 = 2_000;
 /// Tolerance of the re-checks: a plan or run whose weak robustness is at least `−CHECK_TOL`
 /// counts as weakly satisfying the spec (solvers meet constraints only to their tolerance, so
 /// a plan on a region's boundary can miss it by 1e-12).
@@ -59,7 +62,9 @@ pub struct SynthOptions {
     pub solver: SolverKind,
     /// Relative gap at which a solve stops.
     pub rel_gap: f64,
-    /// Wall-clock limit of each solve.
+    /// Node limit of each solve (the built-in solver's nodes; HiGHS's `mip_max_nodes`).
+    pub node_limit: u64,
+    /// Wall-clock limit of each solve (opt-in: with it, results depend on the machine).
     pub time_limit: Option<Duration>,
     /// Horizon N; `None` takes the mission's `N` parameter.
     pub horizon: Option<u32>,
@@ -73,7 +78,8 @@ pub struct SynthOptions {
 
 impl Default for SynthOptions {
     /// The CLI's defaults: built-in solver, 1-norm objective, polyhedral distance with 16
-    /// facets, standard encoding, relative gap 1e-2 and 20 s per solve.
+    /// facets, standard encoding, relative gap 1e-2, [`DEFAULT_NODE_LIMIT`] nodes and no time
+    /// limit per solve.
     fn default() -> Self {
         Self {
             encode: EncodeOptions {
@@ -83,7 +89,8 @@ impl Default for SynthOptions {
             },
             solver: SolverKind::Bnb,
             rel_gap: DEFAULT_REL_GAP,
-            time_limit: Some(Duration::from_secs_f64(DEFAULT_TIME_LIMIT_SECS)),
+            node_limit: DEFAULT_NODE_LIMIT,
+            time_limit: None,
             horizon: None,
             solver_log: 0,
             lns: true,
@@ -253,6 +260,10 @@ pub fn closed_loop_setup(
     if let Some(axes) = &m.service_axes {
         setup.service_axes = axes.value.clone();
     }
+    setup.solve_limits = sim::SolveLimits {
+        node_limit: Some(opts.node_limit),
+        time_limit_s: opts.time_limit.map(|t| t.as_secs_f64()),
+    };
     Ok(setup)
 }
 

@@ -26,7 +26,7 @@ use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
 use crate::milp::encode::Encoded;
 use crate::milp::{VarId, VarKind, VarOrigin};
-use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats};
+use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats, StoppedBy};
 use crate::solve::{self, Settings};
 
 /// Plans the relay with the encoder and the chosen solver.
@@ -55,6 +55,7 @@ impl<'a> MissionPlanner<'a> {
     /// completed, else its shifted inputs completed, else `None`.
     fn warm_start(&self, enc: &Encoded, shifted: Option<&[DVector<f64>]>) -> Option<Vec<f64>> {
         let settings = Settings {
+            node_limit: self.opts.node_limit,
             time_limit: self.opts.time_limit,
             ..Settings::default()
         };
@@ -129,11 +130,13 @@ fn encode_failure(mission: &Mission, d: &Diagnostics) -> PlanFailure {
                     None => v.message.clone(),
                 },
                 status: "violated".to_owned(),
+                stopped_by: StoppedBy::Proven,
             }
         }
         None => PlanFailure {
             message: first_message(d),
             status: "encode_error".to_owned(),
+            stopped_by: StoppedBy::Other,
         },
     }
 }
@@ -184,6 +187,7 @@ impl sim::Planner for MissionPlanner<'_> {
         let solved = solve_model(&enc.model, &self.opts, start.as_deref());
         let stats = SolveStats {
             status: solved.status.clone(),
+            stopped_by: solved.stopped_by,
             objective: solved.objective,
             nodes: solved.nodes,
             seconds: solved.seconds,
@@ -201,6 +205,7 @@ impl sim::Planner for MissionPlanner<'_> {
                     |d| d.message.clone(),
                 ),
                 status: solved.status,
+                stopped_by: solved.stopped_by,
             }),
         }
     }

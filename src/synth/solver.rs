@@ -1,13 +1,15 @@
 //! One interface over the built-in branch-and-bound and the HiGHS backend.
 //!
-//! Consumes: a [`Model`], the [`SynthOptions`] (solver, gap, time limit) and an optional start
-//! point. Produces: a [`Solved`] — a coarse [`Verdict`], the solver's status name, the point,
-//! objective, bound, gap, nodes and time — and, when there is no point, the diagnostic to show.
+//! Consumes: a [`Model`], the [`SynthOptions`] (solver, gap, node and time limits) and an
+//! optional start point. Produces: a [`Solved`] — a coarse [`Verdict`], the solver's status
+//! name, what stopped it ([`StoppedBy`]: a proof or which limit), the point, objective, bound,
+//! gap, nodes and time — and, when there is no point, the diagnostic to show.
 
 use std::fmt::Write as _;
 
 use crate::diag::{Diagnostic, codes};
 use crate::milp::Model;
+pub use crate::sim::StoppedBy;
 use crate::solve::{self, Settings, Status};
 
 use super::SynthOptions;
@@ -40,8 +42,10 @@ pub enum Verdict {
 pub struct Solved {
     /// Coarse verdict.
     pub verdict: Verdict,
-    /// The solver's status, snake case (e.g. `optimal`, `time_limit`, `infeasible`).
+    /// The solver's status, snake case (e.g. `optimal`, `node_limit`, `infeasible`).
     pub status: String,
+    /// What ended the solve: a proof, the node limit or the time limit.
+    pub stopped_by: StoppedBy,
     /// The point, indexed like the model's variables.
     pub x: Option<Vec<f64>>,
     /// Objective at `x`.
@@ -64,6 +68,7 @@ impl Solved {
         Self {
             verdict: Verdict::Infeasible,
             status: "infeasible".to_owned(),
+            stopped_by: StoppedBy::Proven,
             x: None,
             objective: None,
             bound: None,
@@ -74,10 +79,11 @@ impl Solved {
         }
     }
 
-    /// `status`, `objective`, `gap`, `nodes` and `time` lines.
+    /// `status`, `stopped by`, `objective`, `gap`, `nodes` and `time` lines.
     pub fn render_text(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "status: {}", self.status);
+        let _ = writeln!(s, "stopped by: {}", self.stopped_by.as_str());
         if let Some(o) = self.objective {
             let _ = writeln!(s, "objective: {o:.6}");
         }
@@ -95,6 +101,7 @@ impl Solved {
         serde_json::json!({
             "verdict": self.verdict,
             "status": self.status,
+            "stopped_by": self.stopped_by,
             "objective": num(self.objective),
             "bound": num(self.bound),
             "gap": num(self.gap),
@@ -125,9 +132,23 @@ pub fn solve_model(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) ->
     }
 }
 
+/// What ended a built-in solve with `status`.
+fn stopped_by(status: &Status) -> StoppedBy {
+    match status {
+        Status::Optimal | Status::Infeasible => StoppedBy::Proven,
+        Status::NodeLimit { .. } => StoppedBy::NodeLimit,
+        Status::TimeLimit { .. } => StoppedBy::TimeLimit,
+        Status::FeasibleWithGap
+        | Status::Unbounded
+        | Status::NumericalTrouble { .. }
+        | Status::Invalid { .. } => StoppedBy::Other,
+    }
+}
+
 fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solved {
     let settings = Settings {
         rel_gap: opts.rel_gap,
+        node_limit: opts.node_limit,
         time_limit: opts.time_limit,
         verbosity: opts.solver_log,
         lns: opts.lns,
@@ -144,6 +165,7 @@ fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solve
     Solved {
         verdict,
         status: status_name(&out.status).to_owned(),
+        stopped_by: stopped_by(&out.status),
         diagnostic: out.diagnostic(),
         objective: has_x.then_some(out.objective),
         bound: Some(out.bound).filter(|b| b.is_finite()),
@@ -159,6 +181,7 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
     use crate::highs::{self, HighsOptions, HighsStatus};
     let ho = HighsOptions {
         time_limit: opts.time_limit.map(|d| d.as_secs_f64()),
+        node_limit: Some(opts.node_limit),
         mip_rel_gap: Some(opts.rel_gap),
         ..HighsOptions::default()
     };
@@ -166,17 +189,29 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
         Ok(o) => o,
         Err(d) => return failed("highs_error", d),
     };
-    let (verdict, status) = match out.status {
-        HighsStatus::Optimal => (Verdict::Optimal, "optimal"),
-        HighsStatus::Infeasible => (Verdict::Infeasible, "infeasible"),
-        HighsStatus::Unbounded => (Verdict::Failed, "unbounded"),
-        HighsStatus::InfeasibleOrUnbounded => (Verdict::Infeasible, "infeasible_or_unbounded"),
-        HighsStatus::TimeLimit { has_solution: true } => (Verdict::Feasible, "time_limit"),
-        HighsStatus::TimeLimit {
-            has_solution: false,
-        } => (Verdict::Failed, "time_limit"),
-        HighsStatus::Other(_) if out.x.is_some() => (Verdict::Feasible, "other"),
-        HighsStatus::Other(_) => (Verdict::Failed, "other"),
+    let found = |yes: bool| {
+        if yes {
+            Verdict::Feasible
+        } else {
+            Verdict::Failed
+        }
+    };
+    let (verdict, status, stopped_by) = match out.status {
+        HighsStatus::Optimal => (Verdict::Optimal, "optimal", StoppedBy::Proven),
+        HighsStatus::Infeasible => (Verdict::Infeasible, "infeasible", StoppedBy::Proven),
+        HighsStatus::Unbounded => (Verdict::Failed, "unbounded", StoppedBy::Other),
+        HighsStatus::InfeasibleOrUnbounded => (
+            Verdict::Infeasible,
+            "infeasible_or_unbounded",
+            StoppedBy::Proven,
+        ),
+        HighsStatus::TimeLimit { has_solution } => {
+            (found(has_solution), "time_limit", StoppedBy::TimeLimit)
+        }
+        HighsStatus::NodeLimit { has_solution } => {
+            (found(has_solution), "node_limit", StoppedBy::NodeLimit)
+        }
+        HighsStatus::Other(_) => (found(out.x.is_some()), "other", StoppedBy::Other),
     };
     let diagnostic = match verdict {
         Verdict::Optimal | Verdict::Feasible => None,
@@ -186,12 +221,13 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
                 codes::E0673_SOLVER_FAILED,
                 format!("HiGHS stopped (`{status}`) without a plan"),
             )
-            .with_help("raise `--time-limit`, shorten the horizon or try `--solver bnb`"),
+            .with_help("raise `--node-limit`, shorten the horizon or try `--solver bnb`"),
         ),
     };
     Solved {
         verdict,
         status: status.to_owned(),
+        stopped_by,
         x: out.x,
         objective: out.objective,
         bound: out.bound,
@@ -227,6 +263,7 @@ fn failed(status: &str, d: Diagnostic) -> Solved {
     Solved {
         verdict: Verdict::Failed,
         status: status.to_owned(),
+        stopped_by: StoppedBy::Other,
         x: None,
         objective: None,
         bound: None,

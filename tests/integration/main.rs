@@ -9,6 +9,8 @@
 mod cli;
 mod corpus;
 mod diagnostics;
+mod entry_points;
+mod generate;
 mod limits;
 mod monitor;
 mod newcomer;

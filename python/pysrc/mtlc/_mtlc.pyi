@@ -34,6 +34,8 @@ class SynthResult(TypedDict):
     spec: str
     horizon: int
     status: str
+    stopped_by: str
+    """``proven``, ``node_limit``, ``time_limit`` or ``other``."""
     objective: Optional[float]
     bound: Optional[float]
     gap: Optional[float]
@@ -47,6 +49,7 @@ class SolveRecord(TypedDict):
     step: int
     reason: str
     status: str
+    stopped_by: str
     objective: Optional[float]
     nodes: int
     seconds: float
@@ -79,7 +82,11 @@ class Mission:
         self, spec: Optional[str] = None, format: str = "lp", horizon: Optional[int] = None
     ) -> str: ...
     def synth(
-        self, spec: Optional[str] = None, horizon: Optional[int] = None, time_limit: float = 20.0
+        self,
+        spec: Optional[str] = None,
+        horizon: Optional[int] = None,
+        node_limit: int = ...,
+        time_limit: Optional[float] = None,
     ) -> SynthResult: ...
     def simulate(
         self,
@@ -87,7 +94,8 @@ class Mission:
         horizon: Optional[int] = None,
         steps: Optional[int] = None,
         seed: Optional[int] = None,
-        time_limit: float = 20.0,
+        node_limit: int = ...,
+        time_limit: Optional[float] = None,
         gap: float = 1e-2,
     ) -> SimulateResult: ...
     def monitor(self, spec: Optional[str] = None) -> Monitor: ...
