@@ -18,9 +18,11 @@
 //! `1000000,10000000`); `MONITOR_LONG` length of the long stream (default 10⁸, 0 skips it).
 //! Beside those two, the per-sample signal of `mtlc check --trace --signal` on the same stream:
 //! [`Trace::for_mission`], then [`semantics::signal::signals`] (the verdicts and the robustness
-//! pair of the spec at every index) and [`SignalTable::write_csv`] into a sink (path `signal
-//! (--signal table + CSV)`); the CLI runs it after the checker's report, so `check --trace
-//! --signal` costs about the two rows together.
+//! pair of the spec at every index), once alone (path `signal (table only, no CSV)`, the same
+//! work as the offline path's but for every index instead of the fixing index and witness) and
+//! once with [`SignalTable::write_csv`] into a sink (path `signal (--signal: table + CSV)`). The
+//! CLI also runs the checker for its report, so `check --trace --signal` costs about the offline
+//! row plus the difference between the two signal rows.
 //!
 //! Rows are written as JSON to `MONITOR_JSON` (default `target/monitor.json`) and the table
 //! printed is rendered from that JSON; `MONITOR_TABLE=file.json cargo bench --bench monitor`
@@ -280,22 +282,33 @@ fn main() -> Result<(), String> {
             record(
                 json!({"formula": formula, "samples": n, "path": "online (monitor)", "cpu_s": c, "msamples_per_s": rate(n, c), "peak_mib": peak_mib(), "held": summary.peak_retained, "counts": summary.counts[0]}),
             );
-            reset_peak();
-            let clock = cpu_s(Instant::now());
-            let trace = Trace::for_mission(io::BufReader::new(Csv::new(&cells, n, Vec::new())), m)
-                .map_err(|d| format!("{d:?}"))?;
-            let samples = trace.samples(m).map_err(|d| format!("{d:?}"))?;
-            let targets = semantics::signal::targets(m, &[s], &[]).map_err(|d| format!("{d:?}"))?;
-            let table: SignalTable =
-                semantics::signal::signals(m, &samples, targets).map_err(|d| format!("{d:?}"))?;
-            let mut bytes = Counted(0);
-            table
-                .write_csv(trace.time(), &mut bytes)
-                .map_err(|e| e.to_string())?;
-            let c = clock();
-            record(
-                json!({"formula": formula, "samples": n, "path": "signal (--signal table + CSV)", "cpu_s": c, "msamples_per_s": rate(n, c), "peak_mib": peak_mib(), "csv_bytes": bytes.0}),
-            );
+            for write in [false, true] {
+                reset_peak();
+                let clock = cpu_s(Instant::now());
+                let trace =
+                    Trace::for_mission(io::BufReader::new(Csv::new(&cells, n, Vec::new())), m)
+                        .map_err(|d| format!("{d:?}"))?;
+                let samples = trace.samples(m).map_err(|d| format!("{d:?}"))?;
+                let targets =
+                    semantics::signal::targets(m, &[s], &[]).map_err(|d| format!("{d:?}"))?;
+                let table: SignalTable = semantics::signal::signals(m, &samples, targets)
+                    .map_err(|d| format!("{d:?}"))?;
+                let mut bytes = Counted(0);
+                if write {
+                    table
+                        .write_csv(trace.time(), &mut bytes)
+                        .map_err(|e| e.to_string())?;
+                }
+                let c = clock();
+                let path = if write {
+                    "signal (--signal: table + CSV)"
+                } else {
+                    "signal (table only, no CSV)"
+                };
+                record(
+                    json!({"formula": formula, "samples": n, "path": path, "cpu_s": c, "msamples_per_s": rate(n, c), "peak_mib": peak_mib(), "csv_bytes": bytes.0}),
+                );
+            }
         }
     }
     let out = std::env::var("MONITOR_JSON").map_or_else(

@@ -244,13 +244,17 @@ pub fn number(v: f64) -> String {
     s
 }
 
-/// Appends [`number`]`(v)` to `out` without allocating (for writers of long tables).
+/// Appends [`number`]`(v)` to `out` without allocating (for writers of long tables). A whole
+/// number below 10¹⁵ in magnitude, which `{v:?}` prints as its digits and `.0`, is written by
+/// integer formatting directly.
 pub fn push_number(out: &mut String, v: f64) {
     use std::fmt::Write as _;
     if v == 0.0 {
         out.push('0');
     } else if v.is_infinite() {
         out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+    } else if v.abs() < 1e15 && v.fract() == 0.0 {
+        let _ = write!(out, "{}", v as i64);
     } else {
         let start = out.len();
         let _ = write!(out, "{v:?}");
@@ -662,6 +666,27 @@ mod tests {
         assert_eq!(num(9.81), "9.8100");
         assert_eq!(num(-2.5), "-2.5000");
         assert_eq!(num(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn whole_numbers_print_as_the_float_formatter_does() {
+        let mut values = vec![
+            1.0,
+            -1.0,
+            7.0,
+            1e14,
+            -1e14,
+            999_999_999_999_999.0,
+            1e15,
+            1e16,
+        ];
+        values.extend((0..2000).map(|k| f64::from(k) * 37.0 - 30_000.0));
+        for v in values {
+            let slow = format!("{v:?}");
+            let slow = slow.strip_suffix(".0").unwrap_or(&slow);
+            let slow = if v == 0.0 { "0" } else { slow };
+            assert_eq!(number(v), slow, "{v}");
+        }
     }
 
     #[test]

@@ -242,17 +242,20 @@ impl SignalTable {
             }
         }
         buf.push('\n');
+        let mut last: Vec<[Cell; 2]> = vec![Default::default(); self.targets.len()];
         for (j, time) in times.iter().enumerate() {
             let _ = write!(buf, "{j},");
             print::push_number(&mut buf, *time);
-            for (v, r) in self.verdicts.iter().zip(&self.robustness) {
+            for ((v, r), [strong, weak]) in
+                self.verdicts.iter().zip(&self.robustness).zip(&mut last)
+            {
                 let v = v.at(j);
                 buf.push_str(if v.strong() { ",1" } else { ",0" });
                 buf.push_str(if v.weak() { ",1," } else { ",0," });
                 let r = r.at(j);
-                print::push_number(&mut buf, r.strong);
+                buf.push_str(strong.text(r.strong));
                 buf.push(',');
-                print::push_number(&mut buf, r.weak);
+                buf.push_str(weak.text(r.weak));
             }
             buf.push('\n');
             if buf.len() >= WRITE_BLOCK {
@@ -261,5 +264,24 @@ impl SignalTable {
             }
         }
         out.write_all(buf.as_bytes())
+    }
+}
+
+/// The text of the last value written in one robustness column: windowed extrema repeat from
+/// row to row, so a repeated value is copied instead of formatted again.
+#[derive(Clone, Debug, Default)]
+struct Cell {
+    bits: Option<u64>,
+    text: String,
+}
+
+impl Cell {
+    fn text(&mut self, v: f64) -> &str {
+        if self.bits != Some(v.to_bits()) {
+            self.bits = Some(v.to_bits());
+            self.text.clear();
+            print::push_number(&mut self.text, v);
+        }
+        &self.text
     }
 }
