@@ -1,4 +1,4 @@
-//! Shared by the benches whose tables appear in the docs (`closed_loop`, `paper`, `monitor`).
+//! Shared by the benches whose tables appear in the docs (`closed_loop`, `paper`, `monitor`, `lp`).
 //!
 //! A run writes everything it measured as one JSON file, and every table shown is rendered from
 //! such a file. With `BENCH_DOCS=1` the rendered markdown replaces the text between the markers
@@ -57,4 +57,34 @@ pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(),
     write_json(&copy, &value)?;
     println!("{} copied to {}", json.display(), copy.display());
     Ok(())
+}
+
+/// Today's date (UTC) as `YYYY-MM-DD`.
+pub fn today() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    // Days since 1970-01-01 to a civil date (proleptic Gregorian).
+    let z = (secs / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
+}
+
+/// The checked-out commit, short form.
+pub fn commit() -> Option<String> {
+    let out = std::process::Command::new("git")
+        .args(["rev-parse", "--short", "HEAD"])
+        .current_dir(root())
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
 }

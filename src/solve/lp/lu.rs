@@ -1,8 +1,8 @@
-//! Sparse LU factorisation of a simplex basis with product-form updates.
+//! Sparse LU factorisation of a simplex basis with Forrest–Tomlin updates.
 //!
 //! Consumes: the basis columns (sparse, indexed by basis position). Produces: a [`Factor`] that
 //! solves `B x = b` ([`Factor::ftran`]) and `Bᵀ y = c` ([`Factor::btran`]) and absorbs basis
-//! changes as eta columns ([`Factor::update`]) until the caller refactorises.
+//! changes ([`Factor::update`]) until the caller refactorises.
 //!
 //! The factorisation is Gaussian elimination recorded as a list of pivot steps. The bases the
 //! relay models meet are mostly slack columns, so the elimination first takes column and row
@@ -11,6 +11,13 @@
 //! `c_k`; its L part lists the multipliers of the rows it eliminates, its U part the entries of
 //! row `r_k` in positions pivoted later. With `Lₖ = I − lₖ e_{r_k}ᵀ` the elimination gives
 //! `L_K ⋯ L_1 B = U'`, a row- and column-permuted upper triangle.
+//!
+//! Updates follow Forrest and Tomlin: the replaced column of `U` becomes the entering column
+//! transformed by `L` (and earlier updates) only, which on these models is nearly as sparse as
+//! the column itself, where the product form would store the fully solved `B⁻¹ a_q` (about a
+//! quarter of the rows on the paper's N = 20 models). An update is checked against the pivot
+//! the simplex computed (the determinant identity `d = α_p · u_tt`) and reported unstable when
+//! they disagree.
 
 /// Magnitude below which an entry of a computed factor is dropped.
 const DROP: f64 = 1e-14;
@@ -19,8 +26,7 @@ const PIVOT_REL: f64 = 1e-9;
 /// Smallest acceptable absolute pivot magnitude.
 const PIVOT_ABS: f64 = 1e-11;
 
-/// One elimination step.
-#[derive(Clone, Debug)]
+/// One elimination step of the factorisation (before conversion to [`Factor`]'s arrays).
 struct Step {
     row: usize,
     pos: usize,
@@ -29,15 +35,6 @@ struct Step {
     lower: Vec<(usize, f64)>,
     /// `(position, value)` pairs of row `row` in positions pivoted later.
     upper: Vec<(usize, f64)>,
-}
-
-/// A basis change: position `pos` now holds a column whose representation in the previous
-/// basis is `alpha` (`alpha[pos]` is the pivot).
-#[derive(Clone, Debug)]
-struct Eta {
-    pos: usize,
-    pivot: f64,
-    others: Vec<(usize, f64)>,
 }
 
 /// The factorisation could not pivot every position: the listed positions are dependent on the
@@ -51,16 +48,58 @@ pub struct Singular {
     pub rows: Vec<usize>,
 }
 
-/// An LU factorisation of a basis plus its eta file.
+/// A basis change that [`Factor::update`] could not absorb stably: refactorise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Unstable;
+
+/// An LU factorisation of a basis with Forrest–Tomlin updates.
+///
+/// `U` is kept as a list of *steps* (a row, a basis position, a pivot) in triangular order:
+/// the entries of a step's row lie in columns of steps later in [`Factor::order`]. Entries of
+/// the factorisation's own rows are stored once, flat ([`Factor::u_start`]); entries that
+/// updates add are kept per row ([`Factor::extra`]). An update replaces the column of one
+/// step by the *spike* `R L a_q` (the entering column transformed by `L` and the row etas so
+/// far), moves that step's row and the new column to the end of the order, and eliminates the
+/// row's entries with a new row eta `R = I − e_r μᵀ`, so that `R_s ⋯ R_1 L B = U`.
 #[derive(Clone, Debug)]
 pub struct Factor {
     m: usize,
-    steps: Vec<Step>,
-    etas: Vec<Eta>,
-    /// Nonzeros held by the eta file (refactorisation trigger).
-    eta_nonzeros: usize,
+    /// Per step: its row, its basis position and its pivot. Steps `0..n_orig` come from the
+    /// factorisation, later ones from updates; a replaced step stays but leaves `order`.
+    row_of: Vec<usize>,
+    pos_of: Vec<usize>,
+    pivot: Vec<f64>,
+    n_orig: usize,
+    /// The live steps in triangular order.
+    order: Vec<usize>,
+    /// The live step of each basis position.
+    step_of_pos: Vec<usize>,
+    /// `U` entries of the factorisation's steps: step `k`'s row holds `u_val[e]` in the column
+    /// of step `u_step[e]` for `e` in `u_start[k]..u_start[k + 1]` (entries in replaced
+    /// steps' columns are stale and meet a zero or are never read).
+    u_start: Vec<usize>,
+    u_step: Vec<usize>,
+    u_val: Vec<f64>,
+    /// `U` entries added by updates, per row: `(step, value)`.
+    extra: Vec<Vec<(usize, f64)>>,
+    /// `L` as elimination operations in order: row `l_row[k]` is subtracted, times
+    /// `l_val[e]`, from row `l_idx[e]` for `e` in `l_start[k]..l_start[k + 1]`.
+    l_row: Vec<usize>,
+    l_start: Vec<usize>,
+    l_idx: Vec<usize>,
+    l_val: Vec<f64>,
+    /// Row etas in order: `b[eta_row[k]] −= Σ eta_val[e] · b[eta_idx[e]]`.
+    eta_row: Vec<usize>,
+    eta_start: Vec<usize>,
+    eta_idx: Vec<usize>,
+    eta_val: Vec<f64>,
+    /// Nonzeros added by updates (refactorisation trigger).
+    update_nonzeros: usize,
     /// Nonzeros of the LU factors.
     lu_nonzeros: usize,
+    /// Step-indexed and row-indexed scratch of [`Factor::update`].
+    scratch: Vec<f64>,
+    dense: Vec<f64>,
 }
 
 impl Factor {
@@ -225,17 +264,58 @@ impl Factor {
                 return Err(singular);
             }
         }
-        let lu_nonzeros = steps
-            .iter()
-            .map(|s| 1 + s.lower.len() + s.upper.len())
-            .sum();
-        Ok(Self {
+        Ok(Self::assemble(m, &steps))
+    }
+
+    /// Converts the elimination steps into the factor's arrays.
+    fn assemble(m: usize, steps: &[Step]) -> Self {
+        let mut step_of_pos = vec![0; m];
+        for (k, st) in steps.iter().enumerate() {
+            step_of_pos[st.pos] = k;
+        }
+        let mut f = Self {
             m,
-            steps,
-            etas: Vec::new(),
-            eta_nonzeros: 0,
-            lu_nonzeros,
-        })
+            row_of: steps.iter().map(|st| st.row).collect(),
+            pos_of: steps.iter().map(|st| st.pos).collect(),
+            pivot: steps.iter().map(|st| st.pivot).collect(),
+            n_orig: steps.len(),
+            order: (0..steps.len()).collect(),
+            step_of_pos,
+            u_start: Vec::with_capacity(steps.len() + 1),
+            u_step: Vec::new(),
+            u_val: Vec::new(),
+            extra: vec![Vec::new(); m],
+            l_row: Vec::new(),
+            l_start: vec![0],
+            l_idx: Vec::new(),
+            l_val: Vec::new(),
+            eta_row: Vec::new(),
+            eta_start: vec![0],
+            eta_idx: Vec::new(),
+            eta_val: Vec::new(),
+            update_nonzeros: 0,
+            lu_nonzeros: 0,
+            scratch: Vec::new(),
+            dense: Vec::new(),
+        };
+        f.u_start.push(0);
+        for st in steps {
+            for &(q, u) in &st.upper {
+                f.u_step.push(f.step_of_pos[q]);
+                f.u_val.push(u);
+            }
+            f.u_start.push(f.u_step.len());
+            if !st.lower.is_empty() {
+                f.l_row.push(st.row);
+                for &(i, l) in &st.lower {
+                    f.l_idx.push(i);
+                    f.l_val.push(l);
+                }
+                f.l_start.push(f.l_idx.len());
+            }
+        }
+        f.lu_nonzeros = steps.len() + f.u_val.len() + f.l_val.len();
+        f
     }
 
     /// Number of rows.
@@ -245,88 +325,196 @@ impl Factor {
 
     /// Updates since the last factorisation.
     pub fn updates(&self) -> usize {
-        self.etas.len()
+        self.row_of.len() - self.n_orig
     }
 
-    /// Whether the eta file has grown past the factors' own size (time to refactorise).
+    /// Whether the updates have grown past the factors' own size (time to refactorise).
     pub fn bloated(&self) -> bool {
-        self.eta_nonzeros > 2 * self.lu_nonzeros + 10 * self.m
+        self.update_nonzeros > self.lu_nonzeros + 4 * self.m
+    }
+
+    /// Applies `L` and the row etas to the row-indexed `b`.
+    fn forward(&self, b: &mut [f64]) {
+        for k in 0..self.l_row.len() {
+            let br = b[self.l_row[k]];
+            if br != 0.0 {
+                for e in self.l_start[k]..self.l_start[k + 1] {
+                    b[self.l_idx[e]] -= self.l_val[e] * br;
+                }
+            }
+        }
+        for k in 0..self.eta_row.len() {
+            let mut v = 0.0;
+            for e in self.eta_start[k]..self.eta_start[k + 1] {
+                v += self.eta_val[e] * b[self.eta_idx[e]];
+            }
+            b[self.eta_row[k]] -= v;
+        }
+    }
+
+    /// Solves `U x = b` (`b` row-indexed on entry, `x` position-indexed on exit).
+    fn backward(&self, b: &mut [f64], work: &mut Vec<f64>) {
+        work.clear();
+        work.resize(self.row_of.len(), 0.0);
+        for &k in self.order.iter().rev() {
+            let r = self.row_of[k];
+            let mut v = b[r];
+            if k < self.n_orig {
+                for e in self.u_start[k]..self.u_start[k + 1] {
+                    v -= self.u_val[e] * work[self.u_step[e]];
+                }
+            }
+            for &(kk, u) in &self.extra[r] {
+                v -= u * work[kk];
+            }
+            work[k] = v / self.pivot[k];
+        }
+        for &k in &self.order {
+            b[self.pos_of[k]] = work[k];
+        }
     }
 
     /// Solves `B x = b` in place: on entry `b` is indexed by row, on exit `x` by position.
     pub fn ftran(&self, b: &mut [f64], work: &mut Vec<f64>) {
-        for s in &self.steps {
-            let br = b[s.row];
-            if br != 0.0 {
-                for &(i, l) in &s.lower {
-                    b[i] -= l * br;
-                }
-            }
-        }
-        work.clear();
-        work.resize(self.m, 0.0);
-        for s in self.steps.iter().rev() {
-            let mut v = b[s.row];
-            for &(q, u) in &s.upper {
-                v -= u * work[q];
-            }
-            work[s.pos] = v / s.pivot;
-        }
-        b.copy_from_slice(work);
-        for e in &self.etas {
-            let xp = b[e.pos] / e.pivot;
-            if xp != 0.0 {
-                for &(i, a) in &e.others {
-                    b[i] -= a * xp;
-                }
-            }
-            b[e.pos] = xp;
-        }
+        self.forward(b);
+        self.backward(b, work);
+    }
+
+    /// [`Factor::ftran`] that also returns, in `spike`, the nonzeros of the transformed column
+    /// [`Factor::update`] needs when this column enters the basis.
+    pub fn ftran_spike(&self, b: &mut [f64], work: &mut Vec<f64>, spike: &mut Vec<(usize, f64)>) {
+        self.forward(b);
+        spike.clear();
+        spike.extend(
+            b.iter()
+                .enumerate()
+                .filter(|&(_, &v)| v.abs() > DROP)
+                .map(|(i, &v)| (i, v)),
+        );
+        self.backward(b, work);
     }
 
     /// Solves `Bᵀ y = c` in place: on entry `c` is indexed by position, on exit `y` by row.
     pub fn btran(&self, c: &mut [f64], work: &mut Vec<f64>) {
-        for e in self.etas.iter().rev() {
-            let mut v = c[e.pos];
-            for &(i, a) in &e.others {
-                v -= a * c[i];
-            }
-            c[e.pos] = v / e.pivot;
-        }
         work.clear();
-        work.resize(self.m, 0.0);
-        for s in &self.steps {
-            let w = c[s.pos] / s.pivot;
-            work[s.row] = w;
+        work.resize(self.row_of.len(), 0.0);
+        for &k in &self.order {
+            work[k] = c[self.pos_of[k]];
+        }
+        for &k in &self.order {
+            let w = work[k] / self.pivot[k];
+            work[k] = w;
             if w != 0.0 {
-                for &(q, u) in &s.upper {
-                    c[q] -= u * w;
+                if k < self.n_orig {
+                    for e in self.u_start[k]..self.u_start[k + 1] {
+                        work[self.u_step[e]] -= self.u_val[e] * w;
+                    }
+                }
+                for &(kk, u) in &self.extra[self.row_of[k]] {
+                    work[kk] -= u * w;
                 }
             }
         }
-        for s in self.steps.iter().rev() {
-            let mut v = work[s.row];
-            for &(i, l) in &s.lower {
-                v -= l * work[i];
-            }
-            work[s.row] = v;
+        for &k in &self.order {
+            c[self.row_of[k]] = work[k];
         }
-        c.copy_from_slice(work);
+        for k in (0..self.eta_row.len()).rev() {
+            let w = c[self.eta_row[k]];
+            if w != 0.0 {
+                for e in self.eta_start[k]..self.eta_start[k + 1] {
+                    c[self.eta_idx[e]] -= self.eta_val[e] * w;
+                }
+            }
+        }
+        for k in (0..self.l_row.len()).rev() {
+            let mut v = c[self.l_row[k]];
+            for e in self.l_start[k]..self.l_start[k + 1] {
+                v -= self.l_val[e] * c[self.l_idx[e]];
+            }
+            c[self.l_row[k]] = v;
+        }
     }
 
-    /// Records that position `pos` now holds the column whose `ftran` is `alpha`.
-    pub fn update(&mut self, pos: usize, alpha: &[f64]) {
-        let others: Vec<(usize, f64)> = alpha
+    /// Records that position `pos` now holds the column whose [`Factor::ftran_spike`] gave
+    /// `spike` and whose `ftran` has `alpha_pos` at `pos`. On [`Unstable`] the factor is no
+    /// longer valid and must be rebuilt.
+    pub fn update(
+        &mut self,
+        pos: usize,
+        alpha_pos: f64,
+        spike: &[(usize, f64)],
+    ) -> Result<(), Unstable> {
+        let t = self.step_of_pos[pos];
+        let r = self.row_of[t];
+        let at = self
+            .order
             .iter()
-            .enumerate()
-            .filter(|&(i, &a)| i != pos && a.abs() > DROP)
-            .map(|(i, &a)| (i, a))
-            .collect();
-        self.eta_nonzeros += others.len() + 1;
-        self.etas.push(Eta {
-            pos,
-            pivot: alpha[pos],
-            others,
-        });
+            .position(|&k| k == t)
+            .expect("a live step is in the order");
+        self.order.remove(at);
+        // Row r's entries (in columns after t), to be eliminated.
+        let mut res = std::mem::take(&mut self.scratch);
+        res.clear();
+        res.resize(self.row_of.len(), 0.0);
+        if t < self.n_orig {
+            for e in self.u_start[t]..self.u_start[t + 1] {
+                res[self.u_step[e]] += self.u_val[e];
+            }
+        }
+        for (kk, u) in self.extra[r].drain(..) {
+            res[kk] += u;
+        }
+        let mut dense_spike = std::mem::take(&mut self.dense);
+        dense_spike.clear();
+        dense_spike.resize(self.m, 0.0);
+        for &(i, v) in spike {
+            dense_spike[i] = v;
+        }
+        let mut diag = dense_spike[r];
+        let eta_first = self.eta_idx.len();
+        for &k in &self.order[at..] {
+            let v = res[k];
+            if v.abs() <= DROP {
+                continue;
+            }
+            let mu = v / self.pivot[k];
+            let rk = self.row_of[k];
+            self.eta_idx.push(rk);
+            self.eta_val.push(mu);
+            diag -= mu * dense_spike[rk];
+            if k < self.n_orig {
+                for e in self.u_start[k]..self.u_start[k + 1] {
+                    res[self.u_step[e]] -= mu * self.u_val[e];
+                }
+            }
+            for &(kk, u) in &self.extra[rk] {
+                res[kk] -= mu * u;
+            }
+        }
+        self.scratch = res;
+        self.dense = dense_spike;
+        let expected = alpha_pos * self.pivot[t];
+        if diag.abs() < PIVOT_ABS || (diag - expected).abs() > 1e-6 * expected.abs().max(1.0) {
+            self.eta_idx.truncate(eta_first);
+            self.eta_val.truncate(eta_first);
+            return Err(Unstable);
+        }
+        if self.eta_idx.len() > eta_first {
+            self.eta_row.push(r);
+            self.eta_start.push(self.eta_idx.len());
+        }
+        let new = self.row_of.len();
+        self.row_of.push(r);
+        self.pos_of.push(pos);
+        self.pivot.push(diag);
+        self.step_of_pos[pos] = new;
+        self.order.push(new);
+        for &(i, v) in spike {
+            if i != r {
+                self.extra[i].push((new, v));
+            }
+        }
+        self.update_nonzeros += spike.len() + self.eta_idx.len() - eta_first;
+        Ok(())
     }
 }

@@ -239,7 +239,7 @@ fn warm_solves_match_cold_solves_on_the_relay_model() {
 
 #[test]
 fn factor_solves_agree_with_the_matrix() {
-    // A 5×5 basis mixing singletons and a dense 3×3 nucleus, then two eta updates.
+    // A 5×5 basis mixing singletons and a dense 3×3 nucleus, then three Forrest–Tomlin updates.
     let cols: Vec<Vec<(usize, f64)>> = vec![
         vec![(0, 2.0), (3, 1.0)],
         vec![(1, 1.0), (2, 4.0), (4, -1.0)],
@@ -280,9 +280,99 @@ fn factor_solves_agree_with_the_matrix() {
         for &(i, v) in &new {
             alpha[i] = v;
         }
-        f.ftran(&mut alpha, &mut work);
-        f.update(step, &alpha);
+        let mut spike = Vec::new();
+        f.ftran_spike(&mut alpha, &mut work, &mut spike);
+        f.update(step, alpha[step], &spike).expect("stable update");
         cur[step] = new;
     }
     assert!(Factor::new(2, &[vec![(0, 1.0)], vec![(0, 2.0)]]).is_err());
+}
+
+/// Dense `B x` for a basis given by columns.
+fn times(cols: &[Vec<(usize, f64)>], x: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; cols.len()];
+    for (p, c) in cols.iter().enumerate() {
+        for &(i, v) in c {
+            out[i] += v * x[p];
+        }
+    }
+    out
+}
+
+#[test]
+fn forrest_tomlin_updates_agree_with_the_matrix() {
+    // Random sparse 14×14 bases (a slack diagonal plus random entries), 60 column
+    // replacements each, some at the same position twice in a row: after every update ftran
+    // and btran solve the current matrix, and an update the factor calls unstable is followed
+    // by a fresh factorisation.
+    let m = 14;
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut rebuilt = 0;
+    for _ in 0..20 {
+        let mut cols: Vec<Vec<(usize, f64)>> = (0..m).map(|p| vec![(p, 1.0)]).collect();
+        let mut f = Factor::new(m, &cols).expect("identity");
+        for update in 0..60 {
+            let p = if update % 7 == 3 {
+                (next() % m as u64) as usize
+            } else {
+                update % m
+            };
+            let mut col: Vec<(usize, f64)> = Vec::new();
+            for _ in 0..1 + next() % 4 {
+                let i = (next() % m as u64) as usize;
+                let v = (next() % 2000) as f64 / 500.0 - 2.0;
+                if v != 0.0 && !col.iter().any(|&(r, _)| r == i) {
+                    col.push((i, v));
+                }
+            }
+            let mut alpha = vec![0.0; m];
+            for &(i, v) in &col {
+                alpha[i] = v;
+            }
+            let mut spike = Vec::new();
+            let mut work = Vec::new();
+            f.ftran_spike(&mut alpha, &mut work, &mut spike);
+            if alpha[p].abs() < 1e-3 {
+                continue;
+            }
+            cols[p] = col;
+            if f.update(p, alpha[p], &spike).is_err() {
+                rebuilt += 1;
+                f = Factor::new(m, &cols).expect("the new column keeps the basis nonsingular");
+            }
+            let rhs: Vec<f64> = (0..m).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut x = rhs.clone();
+            f.ftran(&mut x, &mut work);
+            let bx = times(&cols, &x);
+            let scale = 1.0 + x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for i in 0..m {
+                assert!((bx[i] - rhs[i]).abs() < 1e-8 * scale, "ftran row {i}");
+            }
+            let mut y = rhs.clone();
+            f.btran(&mut y, &mut work);
+            let scale = 1.0 + y.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for (p, c) in cols.iter().enumerate() {
+                let v: f64 = c.iter().map(|&(i, a)| a * y[i]).sum();
+                assert!((v - rhs[p]).abs() < 1e-8 * scale, "btran position {p}");
+            }
+        }
+    }
+    assert!(rebuilt < 60, "{rebuilt} of 1200 updates were unstable");
+}
+
+#[test]
+fn an_update_whose_pivot_disagrees_is_unstable() {
+    let cols: Vec<Vec<(usize, f64)>> = vec![vec![(0, 2.0), (1, 1.0)], vec![(1, 1.0)]];
+    let mut f = Factor::new(2, &cols).expect("nonsingular");
+    let mut alpha = vec![1.0, 0.5];
+    let (mut spike, mut work) = (Vec::new(), Vec::new());
+    f.ftran_spike(&mut alpha, &mut work, &mut spike);
+    // The true pivot at position 0 is alpha[0]; claiming another one must be refused.
+    assert!(f.update(0, alpha[0] * 3.0, &spike).is_err());
 }
