@@ -60,6 +60,7 @@ pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(),
 }
 
 /// Today's date (UTC) as `YYYY-MM-DD`.
+#[allow(dead_code)] // every bench compiles this module; `monitor` and `closed_loop` do not stamp runs
 pub fn today() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -78,6 +79,7 @@ pub fn today() -> String {
 }
 
 /// The checked-out commit, short form.
+#[allow(dead_code)] // as `today`
 pub fn commit() -> Option<String> {
     let out = std::process::Command::new("git")
         .args(["rev-parse", "--short", "HEAD"])
