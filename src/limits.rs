@@ -12,6 +12,7 @@
 //! | closed-loop steps (`param max_steps`, `--steps`) | [`MAX_STEPS`] | lowering, the CLI | E0209, usage |
 //! | facets K of `--distance polyhedral:K` | [`MAX_FACETS`] | the encoder | E0407 |
 //! | literal expansions of one encoding | [`MAX_ENCODING_WORK`] | the encoder | E0409 |
+//! | big-M of a predicate row a·y ≤ b | [`MAX_BIG_M_RATIO`] · (1 + \|b\|) | the encoder | E0410 |
 //! | `--time-limit` seconds | [`MAX_TIME_LIMIT_SECS`], via [`duration`] | the CLI | usage |
 //! | `--node-limit` nodes | at least 1 (a count of work: no allocation grows with it) | the CLI | usage |
 //!
@@ -33,6 +34,12 @@ pub const MAX_FACETS: u32 = 1_024;
 /// Most (node, index) literal expansions one encoding may need (an upper bound computed before
 /// any variable is created: Σ over the spec's nodes of (ℓ + N + 1) × the operands read per index).
 pub const MAX_ENCODING_WORK: u64 = 50_000_000;
+/// Largest big-M of a predicate row a·y ≤ b (or a ball of radius b), relative to the row's
+/// scale 1 + |b|. A literal z relaxed to 1 − ε leaves the row slack M·ε: at the solver's
+/// integrality tolerance (10⁻⁵) and this ratio, at most 100 (1 + |b|), which the plan's
+/// re-check still catches; past it the model is too badly scaled to plan with (the LP writers
+/// would print values solvers refuse), and the fix is the user's: tighter bounds, other units.
+pub const MAX_BIG_M_RATIO: f64 = 1e7;
 /// Longest wall-clock limit of a solve, in seconds (about 116 days).
 pub const MAX_TIME_LIMIT_SECS: f64 = 1e7;
 

@@ -46,6 +46,9 @@ pub enum Exit {
     Unmet,
     /// 130: the closed loop was interrupted (SIGINT, SIGTERM); its results so far were written.
     Interrupted,
+    /// 141 (128 + SIGPIPE, what a shell reports for a tool the signal ended): the reader of
+    /// standard output went away (`mtlc check F | head -c1`); mtlc stops quietly.
+    BrokenPipe,
 }
 
 impl Exit {
@@ -60,6 +63,7 @@ impl Exit {
             Exit::SolverFailure => 5,
             Exit::Unmet => 6,
             Exit::Interrupted => 130,
+            Exit::BrokenPipe => 141,
         }
     }
 }
@@ -172,6 +176,8 @@ where
     .and_then(|exit| out.flush().map(|()| exit));
     match result {
         Ok(exit) => exit,
+        // The reader of standard output has gone (`| head`): stop quietly, as Unix tools do.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Exit::BrokenPipe,
         Err(e) => {
             // Standard output (or error) is closed or its disk is full: say so where we still
             // can, and exit as for any file that cannot be written.

@@ -1,12 +1,13 @@
 //! Rendering diagnostics through miette, with the source attached once per file.
 //!
 //! What the input contributes to the output is made safe first: control characters and bidi
-//! overrides in messages, labels, help and file names are written as escapes (`\u{1b}`), and in
-//! source excerpts replaced byte for byte by `?` (so spans stay valid), so a mission or trace
-//! cannot send escape sequences to the terminal. A labelled line longer than
-//! [`EXCERPT_LINE_MAX`] bytes is not echoed: the label's line and column are given instead, so
-//! a 50 MB trace cell costs a few lines of output. JSON is written by `serde_json`, so every
-//! string is valid JSON whatever it contains.
+//! overrides in messages, labels, help, file names and echoed source lines are written as
+//! visible escapes (`\u{1b}`; labels are moved to match and the location line keeps the
+//! original's column), so a mission or trace cannot send escape sequences to the terminal. A
+//! labelled line longer than [`EXCERPT_LINE_MAX`] bytes is not echoed: the label's line and
+//! column are given instead, so a 50 MB trace cell costs a few lines of output. JSON strings
+//! are written by `serde_json`, with DEL, the C1 controls and the bidi characters also
+//! escaped (`\u007f`), so every line is valid JSON and none of it acts on a terminal.
 
 use std::borrow::Cow;
 use std::fmt;
@@ -56,18 +57,23 @@ impl Renderer {
             return out;
         }
         let safe_name = sanitize(name);
-        let mut source: Option<NamedSource<String>> = None;
+        let mut source: Option<Shown> = None;
         for d in diags {
-            let (diag, echo) = prepare(d, text);
+            let (mut diag, echo) = prepare(d, text);
             let source = match (&source, echo) {
                 (Some(s), true) => Some(s),
                 (None, true) => {
-                    let safe = sanitize_source(text).into_owned();
-                    source = Some(NamedSource::new(safe_name.as_ref(), safe));
+                    source = Some(Shown::new(safe_name.as_ref(), text));
                     source.as_ref()
                 }
                 (_, false) => None,
             };
+            if let Some(shown) = source {
+                for l in &mut diag.labels {
+                    l.span =
+                        crate::diag::Span::new(shown.shown(l.span.start), shown.shown(l.span.end));
+                }
+            }
             let with = WithSource {
                 diag: &diag,
                 source,
@@ -161,20 +167,86 @@ pub fn sanitize(s: &str) -> Cow<'_, str> {
     Cow::Owned(out)
 }
 
-/// `s` with every unsafe character replaced by as many `?` as it has bytes (offsets unchanged).
-fn sanitize_source(s: &str) -> Cow<'_, str> {
-    if !s.chars().any(unsafe_char) {
-        return Cow::Borrowed(s);
-    }
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        if unsafe_char(c) {
-            out.extend(std::iter::repeat_n('?', c.len_utf8()));
-        } else {
-            out.push(c);
+/// A source as it is echoed: every unsafe character written as its `\u{..}` escape, with the
+/// map between offsets in the original and in the shown text.
+struct Shown {
+    source: NamedSource<String>,
+    original: String,
+    /// For each escaped character: its offset in the original, the offset of its escape in
+    /// the shown text, and the bytes the shown text has gained up to the escape's end.
+    escapes: Vec<(usize, usize, usize)>,
+}
+
+impl Shown {
+    fn new(name: &str, text: &str) -> Self {
+        let mut shown = String::with_capacity(text.len());
+        let mut escapes = Vec::new();
+        for (i, c) in text.char_indices() {
+            if unsafe_char(c) {
+                let at = shown.len();
+                shown.push_str(&c.escape_unicode().to_string());
+                escapes.push((i, at, shown.len() - (i + c.len_utf8())));
+            } else {
+                shown.push(c);
+            }
+        }
+        Self {
+            source: NamedSource::new(name, shown),
+            original: text.to_owned(),
+            escapes,
         }
     }
-    Cow::Owned(out)
+
+    /// The shown offset of original offset `at`.
+    fn shown(&self, at: usize) -> usize {
+        let k = self.escapes.partition_point(|e| e.0 < at);
+        k.checked_sub(1)
+            .and_then(|k| self.escapes.get(k))
+            .map_or(at, |e| at + e.2)
+    }
+
+    /// The original offset of shown offset `at` (an escaped character's own for a place
+    /// inside its escape).
+    fn original(&self, at: usize) -> usize {
+        let k = self.escapes.partition_point(|e| e.1 < at);
+        match k.checked_sub(1).and_then(|k| self.escapes.get(k)) {
+            None => at,
+            Some(&(orig, start, gained)) => {
+                let end = self.source.inner()[start..]
+                    .find('}')
+                    .map_or(start, |i| start + i + 1);
+                if at >= end { at - gained } else { orig }
+            }
+        }
+    }
+}
+
+impl SourceCode for Shown {
+    /// The shown text's lines; for a span read alone (miette's location line), the column is
+    /// the original's, so `FILE:LINE:COLUMN` points into the file as it is.
+    fn read_span<'a>(
+        &'a self,
+        span: &miette::SourceSpan,
+        context_lines_before: usize,
+        context_lines_after: usize,
+    ) -> Result<Box<dyn miette::SpanContents<'a> + 'a>, miette::MietteError> {
+        let inner = self
+            .source
+            .read_span(span, context_lines_before, context_lines_after)?;
+        if context_lines_before > 0 || context_lines_after > 0 || self.escapes.is_empty() {
+            return Ok(inner);
+        }
+        let at = self.original(span.offset()).min(self.original.len());
+        let line_start = self.original[..at].rfind('\n').map_or(0, |i| i + 1);
+        Ok(Box::new(miette::MietteSpanContents::new_named(
+            self.source.name().to_owned(),
+            inner.data(),
+            *inner.span(),
+            inner.line(),
+            at - line_start,
+            inner.line_count(),
+        )))
+    }
 }
 
 /// The line (1-based), column (1-based, in characters) and byte range of the line holding
@@ -244,7 +316,7 @@ pub fn json_values(diags: &Diagnostics, name: &str, text: &str) -> Vec<serde_jso
 /// `serde_json`: control characters in a message stay valid JSON. A label's span carries its
 /// 1-based `line` and `column` (in characters) in `text` besides the byte offset.
 fn json(d: &Diagnostic, name: &str, text: &str) -> String {
-    let q = |s: &str| serde_json::to_string(s).unwrap_or_else(|_| "\"\"".to_string());
+    let q = json_string;
     let severity = match d.severity {
         crate::diag::Severity::Advice => "advice",
         crate::diag::Severity::Warning => "warning",
@@ -282,10 +354,29 @@ fn json(d: &Diagnostic, name: &str, text: &str) -> String {
     out
 }
 
+/// `s` as a JSON string: `serde_json` escapes the quote, the backslash and U+0000–U+001F;
+/// DEL, the C1 controls and the bidi characters (valid JSON, but live on a terminal) are
+/// escaped as `\uXXXX` too.
+fn json_string(s: &str) -> String {
+    let quoted = serde_json::to_string(s).unwrap_or_else(|_| "\"\"".to_string());
+    if !quoted.chars().any(unsafe_char) {
+        return quoted;
+    }
+    let mut out = String::with_capacity(quoted.len() + 8);
+    for c in quoted.chars() {
+        if unsafe_char(c) {
+            let _ = write!(out, "\\u{:04x}", u32::from(c));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// A diagnostic paired with the source it points into.
 struct WithSource<'a> {
     diag: &'a Diagnostic,
-    source: Option<&'a NamedSource<String>>,
+    source: Option<&'a Shown>,
 }
 
 impl fmt::Debug for WithSource<'_> {

@@ -143,6 +143,9 @@ pub const E0223_CONSTANT_COMPARISON: Code = Code::new("E0223", "constant compari
 pub const W0224_INEXACT_SECONDS: Code = Code::new("W0224", "inexact seconds interval");
 /// A `let` or `spec` formula deeper or larger (with its `let`s expanded) than lowering accepts.
 pub const E0225_FORMULA_TOO_LARGE: Code = Code::new("E0225", "formula too large");
+/// A region without interior: a box of zero width on an axis, a ball of radius 0, a polytope
+/// between two opposite facets that touch.
+pub const W0226_DEGENERATE_REGION: Code = Code::new("W0226", "degenerate region");
 
 /// The codes of this section.
 pub const NAMES: &[Code] = &[
@@ -171,6 +174,7 @@ pub const NAMES: &[Code] = &[
     E0223_CONSTANT_COMPARISON,
     W0224_INEXACT_SECONDS,
     E0225_FORMULA_TOO_LARGE,
+    W0226_DEGENERATE_REGION,
     E0240_NOT_CONVEX,
     E0241_TWO_VIEWS,
 ];
@@ -263,6 +267,8 @@ pub const E0407_FACETS: Code =
 pub const E0408_HORIZON_TOO_LONG: Code = Code::new("E0408", "horizon too long");
 /// The encoding would need more than [`crate::limits::MAX_ENCODING_WORK`] literal expansions.
 pub const E0409_MODEL_TOO_LARGE: Code = Code::new("E0409", "model too large");
+/// A big-M value above `limits::MAX_BIG_M_RATIO` times its row's scale 1 + |b|.
+pub const E0410_BIG_M_TOO_LARGE: Code = Code::new("E0410", "big-M too large for the model's scale");
 
 /// The codes of this section.
 pub const ENCODING: &[Code] = &[
@@ -275,6 +281,7 @@ pub const ENCODING: &[Code] = &[
     E0407_FACETS,
     E0408_HORIZON_TOO_LONG,
     E0409_MODEL_TOO_LARGE,
+    E0410_BIG_M_TOO_LARGE,
     E0450_INVALID_NAME,
     E0451_DUPLICATE_NAME,
     E0452_INVALID_BOUNDS,
@@ -450,6 +457,12 @@ pub const E0679_BAD_RUN_FOLDER: Code =
     Code::new("E0679", "a closed-loop run folder cannot be read");
 /// A plan satisfies a liveness obligation only because its window reaches past the horizon.
 pub const W0680_DEFERRED: Code = Code::new("W0680", "an obligation is met only past the horizon");
+/// The solver's plan fails its re-check by the semantics checker: numerical trouble (a badly
+/// scaled model), not a verdict.
+pub const E0681_PLAN_FAILS_RECHECK: Code = Code::new(
+    "E0681",
+    "the solved plan fails its re-check (numerical trouble)",
+);
 
 /// The codes of this section.
 pub const SOLVE: &[Code] = &[
@@ -478,6 +491,7 @@ pub const SOLVE: &[Code] = &[
     E0678_NO_RUNS,
     E0679_BAD_RUN_FOLDER,
     W0680_DEFERRED,
+    E0681_PLAN_FAILS_RECHECK,
 ];
 
 /// Every declared code, section by section.

@@ -224,6 +224,16 @@ pub(super) fn structure(cx: &mut Ctx, ast: &ast::Mission) {
             let Some(kind) = region_kind(cx, shape, relay_dim) else {
                 continue;
             };
+            if let Some(why) = degenerate(&kind) {
+                cx.diags.push(
+                    Diagnostic::warning(
+                        codes::W0226_DEGENERATE_REGION,
+                        format!("region `{}` has no interior: {why}", name.name),
+                    )
+                    .with_label(*span, "declared here")
+                    .with_help("a plan meets it only to the solver's tolerance (the planner takes no margin from it and re-checks plans to 1e-6), and an executed trajectory almost never lies in it exactly: give it a positive size if it stands for a tolerance"),
+                );
+            }
             if cx
                 .names
                 .get(&name.name)
@@ -800,6 +810,28 @@ fn explorer(cx: &mut Ctx, name: &Ident, items: &Items<'_>, span: Span) -> Option
         plant: plant?,
         span,
     })
+}
+
+/// Why `kind` has no interior (a zero-width axis, radius 0, opposite facets that touch), or
+/// `None`.
+fn degenerate(kind: &ir::RegionKind) -> Option<String> {
+    match kind {
+        ir::RegionKind::Box { lo, hi } => (0..lo.len())
+            .find(|&i| lo[i] == hi[i])
+            .map(|i| format!("its width on axis {} is 0 (lo = hi = {})", i + 1, lo[i])),
+        ir::RegionKind::Ball { radius, .. } => (*radius == 0.0).then(|| "its radius is 0".into()),
+        ir::RegionKind::Polytope { h, rhs } => (0..h.nrows()).find_map(|i| {
+            let hi = h.row(i);
+            let ni2 = hi.norm_squared();
+            (i + 1..h.nrows()).find_map(|k| {
+                let hk = h.row(k);
+                let c = -hk.dot(&hi) / ni2;
+                let opposite = ni2 > 0.0 && c > 0.0 && (hk + hi * c).norm() <= 1e-12 * hk.norm();
+                (opposite && rhs[i] + rhs[k] / c == 0.0)
+                    .then(|| format!("its facets {} and {} are opposite and touch", i + 1, k + 1))
+            })
+        }),
+    }
 }
 
 fn region_kind(cx: &mut Ctx, shape: &Shape, relay_dim: Option<usize>) -> Option<ir::RegionKind> {

@@ -99,8 +99,8 @@ fn diagnose(format: &str) -> String {
 fn terminal_escapes_in_the_input_are_not_echoed() {
     let human = diagnose("human");
     assert!(
-        human.contains("spec s?[2J = F (x > ???0);"),
-        "same-length placeholders: {human}"
+        human.contains(r"spec s\u{1b}[2J = F (x > \u{202e}0);"),
+        "visible escapes: {human}"
     );
     for format in ["human", "plain"] {
         let text = diagnose(format);
@@ -290,4 +290,211 @@ fn out_directories_are_replaced_whole() {
         );
     }
     std::fs::remove_dir_all(&base).unwrap();
+}
+
+/// A synth transcript without what the search's path decides (node count, which of several
+/// equally good inputs, on which side of a zero-width region's boundary round-off lands the
+/// plan): the snapshots are of the messages; the tests assert the verdicts.
+fn solved(text: &str) -> String {
+    text.lines()
+        .filter(|l| {
+            let input_row = l.trim_start().split_once(": [").is_some_and(|(k, _)| {
+                l.starts_with("    ") && k.chars().all(|c| c.is_ascii_digit())
+            });
+            !l.starts_with("nodes: ")
+                && !l.starts_with("inputs [")
+                && !l.starts_with("plan check: ")
+                && !input_row
+        })
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+/// Issue 12, item 6: a point goal, a zero-width slab, a radius-0 ball and regions 1e-7 wide are
+/// feasible, and the planning margin (capped at a quarter of a region's extent) keeps them so;
+/// a region without interior gets W0226.
+#[test]
+fn small_and_degenerate_regions_stay_feasible() {
+    insta::assert_snapshot!(
+        "degenerate_region_warning",
+        crate::transcript(&["check", "tests/fixtures/robust/point_goal.mtl"])
+    );
+    let cases: &[(&str, &str)] = &[
+        ("point_goal", "reach"),
+        ("point_goal", "slab"),
+        ("ball_radius0", "reach"),
+        ("micro_regions", "reach"),
+        ("micro_regions", "corner"),
+    ];
+    for (file, spec) in cases {
+        let path = format!("tests/fixtures/robust/{file}.mtl");
+        let text = crate::transcript(&["synth", path.as_str(), "--spec", spec]);
+        assert!(text.contains("\nexit: 0\n"), "{text}");
+        assert!(text.contains("weakly satisfied within 1e-6: yes"), "{text}");
+        insta::assert_snapshot!(format!("small_regions_{file}_{spec}"), solved(&text));
+    }
+}
+
+/// A writer whose reader has gone, as standard output under `| head -c1`.
+struct Gone;
+
+impl Write for Gone {
+    fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+        Err(std::io::ErrorKind::BrokenPipe.into())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Err(std::io::ErrorKind::BrokenPipe.into())
+    }
+}
+
+/// Issue 12, item 12: a closed standard output ends mtlc quietly with 141 (as SIGPIPE ends
+/// other tools), in-process and for the binary.
+#[test]
+fn a_closed_pipe_exits_quietly() {
+    let mut err = Vec::new();
+    let code = run(["mtlc", "check", "specs/monitor.mtl"], &mut Gone, &mut err);
+    assert_eq!(code, Exit::BrokenPipe);
+    assert_eq!(code.code(), 141);
+    assert!(err.is_empty(), "{}", String::from_utf8_lossy(&err));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mtlc"))
+        .args(["emit", "specs/paper.mtl", "-q", "-N", "20"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(141));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Every control character U+0000–U+001F and DEL, in a mission and in a trace, gives JSON
+/// diagnostics that `serde_json` parses, with no raw control character in them.
+#[test]
+fn json_diagnostics_escape_every_control_character() {
+    let controls: Vec<char> = (0u8..0x20).chain([0x7f]).map(char::from).collect();
+    let mut mission = String::from("param Ts = 1;\nsignal x;\n");
+    let mut csv = String::from("time,x\n");
+    for (i, c) in controls.iter().enumerate() {
+        mission.push_str(&format!("spec s{i} = F (x > {c}0{c});\n"));
+        if !matches!(c, '\n' | '\r') {
+            csv.push_str(&format!("{i},{c}1{c}\n"));
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("mtlc-controls-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = dir.join("m\u{1}\u{7f}.mtl");
+    std::fs::write(&m, &mission).unwrap();
+    let t = dir.join("t.csv");
+    std::fs::write(&t, &csv).unwrap();
+    std::fs::write(
+        dir.join("ok.mtl"),
+        "param Ts = 1;\nsignal x;\nspec s = F (x > 0);\n",
+    )
+    .unwrap();
+    let runs = [
+        vec!["check".to_string(), m.display().to_string()],
+        vec![
+            "check".to_string(),
+            dir.join("ok.mtl").display().to_string(),
+            "--trace".to_string(),
+            t.display().to_string(),
+        ],
+    ];
+    for args in runs {
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let argv = ["mtlc", "--error-format", "json"]
+            .into_iter()
+            .map(String::from)
+            .chain(args);
+        let code = run(argv, &mut out, &mut err);
+        assert_eq!(code, Exit::Invalid);
+        let text = String::from_utf8(err).unwrap();
+        assert!(!text.is_empty());
+        for line in text.lines() {
+            let v: serde_json::Value =
+                serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line:?}"));
+            assert!(v["code"].as_str().unwrap().starts_with("mtlc::E0"), "{v}");
+            assert!(
+                !line.chars().any(|c| c.is_control()),
+                "a raw control character: {line:?}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Issue 12, item 12: the messages of a mission and a trace holding terminal escape codes, as
+/// a user sees them (snapshots), and as JSON.
+#[test]
+fn escape_codes_are_shown_not_sent() {
+    for (name, args) in [
+        (
+            "mission",
+            &["check", "tests/fixtures/robust/escape_codes.mtl"][..],
+        ),
+        (
+            "trace",
+            &[
+                "check",
+                "tests/fixtures/robust/escape_trace.mtl",
+                "--trace",
+                "tests/fixtures/robust/escape_codes.csv",
+            ][..],
+        ),
+        (
+            "json",
+            &[
+                "--error-format",
+                "json",
+                "check",
+                "tests/fixtures/robust/escape_codes.mtl",
+            ][..],
+        ),
+    ] {
+        let text = crate::transcript(args);
+        assert!(
+            !text.contains('\u{1b}') && !text.contains('\u{7}'),
+            "{text:?}"
+        );
+        insta::assert_snapshot!(format!("escape_codes_{name}"), text);
+    }
+}
+
+/// Issue 12, item 5: big-M values beyond 1e7 · (1 + |b|) are refused with E0410 (input bounds
+/// of 1e50, large B and C entries); a plan that fails its re-check is E0681 (exit 5); state
+/// bounds of 1e6 are planned and re-check.
+#[test]
+fn badly_scaled_models_are_refused_with_a_hint() {
+    for file in ["huge_input_bounds", "large_bc"] {
+        let path = format!("tests/fixtures/robust/{file}.mtl");
+        for cmd in ["synth", "emit"] {
+            let text = crate::transcript(&[cmd, path.as_str()]);
+            assert!(
+                text.contains("\nexit: 1\n") && text.contains("E0410"),
+                "{text}"
+            );
+            if cmd == "synth" {
+                insta::assert_snapshot!(format!("badly_scaled_{file}"), text);
+            }
+        }
+    }
+    // Within the limit, a plan the re-check rejects is numerical trouble: E0681, exit 5.
+    let text = crate::transcript(&["synth", "tests/fixtures/robust/scaled_miss.mtl"]);
+    assert!(
+        text.contains("\nexit: 5\n") && text.contains("E0681"),
+        "{text}"
+    );
+    assert!(text.contains("weakly satisfied within 1e-6: no"), "{text}");
+    assert!(!text.contains("a bug in mtlc"), "{text}");
+    insta::assert_snapshot!("badly_scaled_recheck_fails", solved(&text));
+    let text = crate::transcript(&["synth", "tests/fixtures/robust/bounds_1e6.mtl"]);
+    assert!(text.contains("\nexit: 0\n"), "{text}");
+    assert!(text.contains("weakly satisfied within 1e-6: yes"), "{text}");
 }

@@ -25,6 +25,7 @@ use super::{
 };
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind, walk};
+use crate::limits;
 use crate::milp::{
     AtomLiteral, LinExpr, Model, Role, RowOrigin, Sense, Stands, VarId, VarKind, VarOrigin,
 };
@@ -701,6 +702,35 @@ impl<'a> Enc<'a> {
         .with_help("give input bounds (and state bounds) for the relay so its outputs stay bounded")
     }
 
+    /// E0410 when `big_m`, the big-M of a row with right-hand side (or radius) `b`, exceeds
+    /// [`limits::MAX_BIG_M_RATIO`] · (1 + |b|).
+    fn check_big_m(&self, atom: AtomId, j: usize, big_m: f64, b: f64) -> Result<(), Diagnostic> {
+        let limit = limits::MAX_BIG_M_RATIO * (1.0 + b.abs());
+        if big_m <= limit {
+            return Ok(());
+        }
+        let reach = self
+            .boxy(atom, j)?
+            .iter()
+            .map(|r| r.lo.abs().max(r.hi.abs()))
+            .fold(0.0, f64::max);
+        Err(Diagnostic::error(
+            codes::E0410_BIG_M_TOO_LARGE,
+            format!(
+                "this atom needs a big-M of {big_m:.3e} at step {j}, more than {:.0e} × (1 + |b|) = {limit:.3e}: the model is too badly scaled to plan with",
+                limits::MAX_BIG_M_RATIO
+            ),
+        )
+        .with_label(
+            self.input.mission.formulas.atom(atom).span,
+            format!(
+                "the relay's outputs reach ±{reach:.3e} at step {j}, its bound is |b| = {}",
+                b.abs()
+            ),
+        )
+        .with_help("big-M values come from the relay's reachable outputs, which its input and state bounds decide: tighten `bounds` on the relay's inputs and states, or change units so that outputs, regions and the entries of B and C have similar magnitudes"))
+    }
+
     fn literal_kind(&self) -> VarKind {
         match self.opts.encoding {
             Encoding::Standard => VarKind::Binary,
@@ -733,6 +763,7 @@ impl<'a> Enc<'a> {
             terms: Vec::new(),
             rhs: rho,
             scale: 1.0,
+            room: f64::INFINITY,
         };
         let o = origin(Role::Predicate, src, j);
         self.halves(lit, j, base, std::slice::from_ref(&half), o, req)
@@ -783,6 +814,9 @@ impl<'a> Enc<'a> {
             if live.iter().any(|(_, _, m)| !m.is_finite()) {
                 return Err(self.unbounded(atom, j));
             }
+            for (_, h, big_m) in &live {
+                self.check_big_m(atom, j, *big_m, h.rhs)?;
+            }
             let kind = self.literal_kind();
             let origin = VarOrigin::at(Stands::Atom(lit), time(j));
             Some(lit_var(&mut self.model, format!("z_{base}"), kind, origin))
@@ -793,7 +827,7 @@ impl<'a> Enc<'a> {
             } else {
                 self.y_expr(j, &h.terms)
             };
-            let mut rhs = h.rhs - self.opts.margin * (1.0 + h.rhs.abs());
+            let mut rhs = h.rhs - predicate::tightening(self.opts.margin, h.rhs, h.room);
             if let Some(r) = rob {
                 e.add_term(r.var, h.scale);
             }
@@ -836,13 +870,15 @@ impl<'a> Enc<'a> {
             return Ok(Lit::Const(true));
         }
         let big_m = d.hi - radius + rhi;
-        let mut t = LinExpr::constant(radius - self.opts.margin * (1.0 + radius.abs()));
+        let mut t =
+            LinExpr::constant(radius - predicate::tightening(self.opts.margin, radius, radius));
         let z = if req {
             None
         } else {
             if !big_m.is_finite() {
                 return Err(self.unbounded(atom, j));
             }
+            self.check_big_m(atom, j, big_m, radius)?;
             let kind = self.literal_kind();
             let origin = VarOrigin::at(Stands::Atom(lit), time(j));
             let z = lit_var(&mut self.model, format!("z_{base}"), kind, origin);

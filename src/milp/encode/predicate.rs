@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::DistanceEncoding;
 use crate::diag::{Diagnostic, codes};
@@ -18,12 +18,30 @@ use crate::semantics::atoms::{self, Samples};
 /// Σ a_k y_k ≤ rhs over the relay's output components. `scale` converts robustness into the
 /// row's units: the half-space holds with margin r iff Σ a_k y_k + scale·r ≤ rhs (1 for
 /// linear atoms and box faces, ‖H_k‖ for a polytope facet, so that r is the checker's
-/// robustness; less than the exact value for the approximations of balls).
+/// robustness; less than the exact value for the approximations of balls). `room` is a lower
+/// bound of the region's extent along the row's normal, in the row's units (a box's width on the
+/// axis, the distance to an opposite facet; infinite for a lone half-space): the planning margin
+/// never takes more than [`MARGIN_SHARE`] of it, so it cannot empty a small region.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Half {
     pub(crate) terms: Vec<(usize, f64)>,
     pub(crate) rhs: f64,
     pub(crate) scale: f64,
+    pub(crate) room: f64,
+}
+
+/// The largest share of a region's extent (a box's width, a ball's radius, the distance between
+/// opposite facets) that the planning margin may take from each side: a region keeps at least
+/// half its width, and a degenerate one (width or radius 0) is encoded exactly.
+pub(crate) const MARGIN_SHARE: f64 = 0.25;
+
+/// The tightening of a row a·y ≤ b (or a ball of radius b) by the relative margin `mu`:
+/// μ(1 + |b|), at most [`MARGIN_SHARE`] of the region's extent `room` along the row.
+pub(crate) fn tightening(mu: f64, b: f64, room: f64) -> f64 {
+    if mu == 0.0 {
+        return 0.0;
+    }
+    (mu * (1.0 + b.abs())).min(MARGIN_SHARE * room.max(0.0))
 }
 
 /// An atom at one index.
@@ -153,6 +171,7 @@ pub(crate) fn classify(
                 terms: ys.iter().map(|(k, c)| (*k, sign * c)).collect(),
                 rhs: sign * (rhs - known),
                 scale: 1.0,
+                room: f64::INFINITY,
             }]))
         }
         AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
@@ -196,11 +215,13 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
         RegionKind::Box { lo, hi } => {
             let mut halves = Vec::new();
             for (k, (l, h)) in lo.iter().zip(hi.iter()).enumerate() {
+                let room = h - l;
                 if l.is_finite() {
                     halves.push(Half {
                         terms: vec![(k, -1.0)],
                         rhs: -l,
                         scale: 1.0,
+                        room,
                     });
                 }
                 if h.is_finite() {
@@ -208,12 +229,14 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
                         terms: vec![(k, 1.0)],
                         rhs: *h,
                         scale: 1.0,
+                        room,
                     });
                 }
             }
             halves_pred(halves, neg)
         }
         RegionKind::Polytope { h, rhs } => {
+            let corners = vertices(h, rhs);
             let halves = rhs
                 .iter()
                 .enumerate()
@@ -225,6 +248,7 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
                         .collect(),
                     rhs: *b,
                     scale: h.row(i).norm(),
+                    room: facet_room(h, rhs, i, &corners),
                 })
                 .collect();
             halves_pred(halves, neg)
@@ -236,6 +260,77 @@ fn region_pred(kind: &RegionKind, neg: bool, distance: DistanceEncoding) -> Pred
             distance,
         ),
     }
+}
+
+/// The polytope's extent along facet `i`'s normal, h_i − min over the polytope of H_i·y, or a
+/// lower bound of it: the least distance to an opposite facet (H_k = −c·H_i, c > 0, bounds
+/// H_i·y from below by −h_k/c), and the least value over the vertices (exact for a bounded
+/// polytope, a lower bound otherwise). Infinity when neither exists (the margin then stays
+/// μ(1 + |h_i|)).
+fn facet_room(h: &DMatrix<f64>, rhs: &DVector<f64>, i: usize, vertices: &[DVector<f64>]) -> f64 {
+    let hi = h.row(i);
+    let ni = hi.norm();
+    if ni == 0.0 {
+        return f64::INFINITY;
+    }
+    let opposite = (0..h.nrows())
+        .filter(|&k| k != i)
+        .filter_map(|k| {
+            let hk = h.row(k);
+            let c = -hk.dot(&hi) / (ni * ni);
+            let opposite = c > 0.0 && (hk + hi * c).norm() <= 1e-12 * hk.norm();
+            opposite.then(|| rhs[i] + rhs[k] / c)
+        })
+        .fold(f64::INFINITY, f64::min);
+    if vertices.is_empty() {
+        return opposite;
+    }
+    let extent = vertices
+        .iter()
+        .map(|v| rhs[i] - (hi * v)[0])
+        .fold(0.0, f64::max);
+    extent.min(opposite)
+}
+
+/// Most facet subsets [`vertices`] solves; a polytope with more falls back to opposite facets.
+const MAX_VERTEX_CANDIDATES: usize = 4096;
+
+/// The vertices of {y : Hy ≤ h} (every point where n facets with independent normals meet and
+/// all facets hold), or none when there are more than [`MAX_VERTEX_CANDIDATES`] subsets.
+fn vertices(h: &DMatrix<f64>, rhs: &DVector<f64>) -> Vec<DVector<f64>> {
+    let (m, n) = h.shape();
+    if n == 0 || n > m || subsets(m, n) > MAX_VERTEX_CANDIDATES {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    let mut pick: Vec<usize> = (0..n).collect();
+    loop {
+        let a = DMatrix::from_fn(n, n, |r, c| h[(pick[r], c)]);
+        let b = DVector::from_fn(n, |r, _| rhs[pick[r]]);
+        if let Some(y) = a.lu().solve(&b).filter(|y| y.iter().all(|v| v.is_finite())) {
+            let inside = (0..m).all(|k| {
+                let row = h.row(k);
+                let tol = 1e-9 * (rhs[k].abs() + row.abs().dot(&y.abs().transpose()));
+                (row * &y)[0] <= rhs[k] + tol
+            });
+            if inside {
+                out.push(y);
+            }
+        }
+        // The next n-subset of 0..m in lexicographic order.
+        let Some(p) = (0..n).rev().find(|&p| pick[p] < m - n + p) else {
+            return out;
+        };
+        pick[p] += 1;
+        for q in p + 1..n {
+            pick[q] = pick[q - 1] + 1;
+        }
+    }
+}
+
+/// C(m, n), saturating.
+fn subsets(m: usize, n: usize) -> usize {
+    (0..n).fold(1usize, |acc, k| acc.saturating_mul(m - k) / (k + 1))
 }
 
 /// A conjunction of half-spaces, or for the complement the disjunction of the flipped ones.
@@ -250,6 +345,7 @@ fn halves_pred(halves: Vec<Half>, neg: bool) -> Pred {
                 terms: h.terms.iter().map(|(k, a)| (*k, -a)).collect(),
                 rhs: -h.rhs,
                 scale: h.scale,
+                room: f64::INFINITY,
             })
             .collect(),
     )
@@ -267,11 +363,13 @@ fn ball_pred(center: Vec<(usize, f64)>, r: f64, outside: bool, distance: Distanc
                         terms: vec![(*k, 1.0)],
                         rhs: c - r,
                         scale: 1.0,
+                        room: f64::INFINITY,
                     },
                     Half {
                         terms: vec![(*k, -1.0)],
                         rhs: -(c + r),
                         scale: 1.0,
+                        room: f64::INFINITY,
                     },
                 ]
             })
@@ -312,6 +410,7 @@ fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
                         terms,
                         rhs: off + c * ca + s * cb,
                         scale: (PI / f64::from(k)).cos() / root_g,
+                        room: 2.0 * off,
                     });
                 }
             }
@@ -320,15 +419,47 @@ fn inner_polytope(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
                     terms: vec![(*a, 1.0)],
                     rhs: ca + rho,
                     scale: 1.0 / root_g,
+                    room: 2.0 * rho,
                 });
                 out.push(Half {
                     terms: vec![(*a, -1.0)],
                     rhs: rho - ca,
                     scale: 1.0 / root_g,
+                    room: 2.0 * rho,
                 });
             }
             _ => {}
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_margin_never_takes_more_than_a_share_of_the_region() {
+        assert_eq!(tightening(0.0, 5.0, 0.0), 0.0);
+        assert_eq!(tightening(1e-6, 2.0, 0.0), 0.0);
+        assert!((tightening(1e-6, 2.0, 1.0) - 3e-6).abs() < 1e-18);
+        assert!((tightening(1e-6, 0.0, 1e-7) - 2.5e-8).abs() < 1e-20);
+    }
+
+    #[test]
+    fn a_polytope_facet_has_room_to_its_farthest_vertex() {
+        // p >= 1, q >= 3, p + q <= 5: the triangle (1, 3), (2, 3), (1, 4).
+        let h = DMatrix::from_row_slice(3, 2, &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0]);
+        let rhs = DVector::from_vec(vec![-1.0, -3.0, 5.0]);
+        let v = vertices(&h, &rhs);
+        assert_eq!(v.len(), 3);
+        assert!((facet_room(&h, &rhs, 0, &v) - 1.0).abs() < 1e-12);
+        assert!((facet_room(&h, &rhs, 2, &v) - 1.0).abs() < 1e-12);
+        // A slab of zero width in the plane has no vertex; its opposite facets give 0.
+        let h = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, -2.0, 0.0]);
+        let rhs = DVector::from_vec(vec![2.0, -4.0]);
+        let v = vertices(&h, &rhs);
+        assert!(v.is_empty());
+        assert_eq!(facet_room(&h, &rhs, 0, &v), 0.0);
+    }
 }
