@@ -53,6 +53,15 @@ impl Samples {
 
     /// Sets the column of `signal`; fails when its length differs from [`Samples::len`].
     pub fn insert(&mut self, signal: SignalRef, values: Vec<f64>) -> Result<(), Diagnostic> {
+        self.insert_shared(signal, Arc::new(values))
+    }
+
+    /// [`Samples::insert`] of a column shared with its owner (a trace's column: no copy).
+    pub fn insert_shared(
+        &mut self,
+        signal: SignalRef,
+        values: Arc<Vec<f64>>,
+    ) -> Result<(), Diagnostic> {
         if values.len() != self.len {
             return Err(bug(format!(
                 "column of length {} in a table of {} samples",
@@ -60,7 +69,7 @@ impl Samples {
                 self.len
             )));
         }
-        self.columns.insert(signal, Arc::new(values));
+        self.columns.insert(signal, values);
         Ok(())
     }
 

@@ -18,6 +18,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::BufRead;
+use std::sync::Arc;
 
 use super::atoms::{self, Samples};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
@@ -47,7 +48,8 @@ pub struct Trace {
     len: usize,
     time: Vec<f64>,
     /// Parsed columns by header index: the values, or the first cell that is not a finite number.
-    columns: BTreeMap<usize, Result<Vec<f64>, Diagnostic>>,
+    /// Shared with the [`Samples`] made from them ([`Trace::samples`]: no copy).
+    columns: BTreeMap<usize, Result<Arc<Vec<f64>>, Diagnostic>>,
 }
 
 /// A column being read.
@@ -131,12 +133,25 @@ impl Trace {
             })?;
             clock.tick(t, no)?;
         }
+        // The columns grew by doubling: give the slack back (up to half of each column) before
+        // the checker allocates its own tables beside them.
+        let mut time = clock.times;
+        time.shrink_to_fit();
+        let columns = kept
+            .into_iter()
+            .map(|mut c| {
+                if let Ok(v) = &mut c.values {
+                    v.shrink_to_fit();
+                }
+                (c.index, c.values.map(Arc::new))
+            })
+            .collect();
         Ok(Trace {
             header: head.names,
             header_line: head.line,
             len: clock.len,
-            time: clock.times,
-            columns: kept.into_iter().map(|c| (c.index, c.values)).collect(),
+            time,
+            columns,
         })
     }
 
@@ -195,8 +210,13 @@ impl Trace {
     /// The values of column `name`: E0502 if the header lacks it, E0504/E0505 for its first
     /// bad cell; a column that was not asked for when reading is a bug of the caller.
     pub fn values(&self, name: &str) -> Result<Vec<f64>, Diagnostic> {
+        self.shared(name).map(|v| v.as_ref().clone())
+    }
+
+    /// [`Trace::values`] without a copy (the `time` column excepted).
+    fn shared(&self, name: &str) -> Result<Arc<Vec<f64>>, Diagnostic> {
         if name == "time" {
-            return Ok(self.time.clone());
+            return Ok(Arc::new(self.time.clone()));
         }
         let col = self
             .header
@@ -204,7 +224,7 @@ impl Trace {
             .position(|(n, _)| n == name)
             .ok_or_else(|| self.missing_column(name))?;
         match self.columns.get(&col) {
-            Some(Ok(v)) => Ok(v.clone()),
+            Some(Ok(v)) => Ok(Arc::clone(v)),
             Some(Err(d)) => Err(d.clone()),
             None => Err(atoms::bug(format!("trace column `{name}` was not read"))),
         }
@@ -221,9 +241,9 @@ impl Trace {
         let mut errors = Diagnostics::new();
         for sig in wanted {
             let name = column_name(mission, sig);
-            match name.and_then(|n| self.values(&n)) {
+            match name.and_then(|n| self.shared(&n)) {
                 Ok(v) => {
-                    if let Err(e) = samples.insert(sig, v) {
+                    if let Err(e) = samples.insert_shared(sig, v) {
                         errors.push(e);
                     }
                 }
