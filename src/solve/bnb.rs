@@ -23,6 +23,10 @@ use crate::solve::status::Status;
 /// a string of 0s only postpones the visit until the dive is infeasible.
 const DIVE_UP_FROM: f64 = 0.1;
 
+/// A dive continues with a child whose bound is within this fraction of the gap between the
+/// best open bound and the incumbent; a worse child goes back to the heap.
+const PLUNGE_QUALITY: f64 = 0.25;
+
 /// Budget of the fix-and-propagate dive at the root.
 const ROOT_DIVE: DiveBudget = DiveBudget {
     solves: 400,
@@ -31,12 +35,17 @@ const ROOT_DIVE: DiveBudget = DiveBudget {
 };
 
 /// An improvement heuristic: a better incumbent than the given one (or the same) and the
-/// relaxations it solved.
-pub type Improve<'a> = &'a dyn Fn(Incumbent) -> (Incumbent, u64);
+/// relaxations it solved. The second argument is a relaxation solution to guide it, the third
+/// whether the incumbent changed since the heuristic last saw it.
+pub type Improve<'a> = &'a dyn Fn(Incumbent, Option<&[f64]>, bool) -> (Incumbent, u64);
 
 /// Nodes the tree solves before the improvement heuristic runs: small searches (the paper's
 /// models up to N ≈ 10) finish within them and never pay for it.
 const IMPROVE_AFTER: u64 = 300;
+
+/// Nodes between later rounds of the improvement heuristic while the gap stays open; each
+/// round is guided by the latest node relaxation, so it searches somewhere new.
+const IMPROVE_EVERY: u64 = 500;
 
 /// The improvement heuristic runs only while the relative gap is above this: a search this
 /// close to its bound gains more from the tree than from re-optimising the incumbent.
@@ -59,8 +68,9 @@ pub struct Problem<'a> {
     /// The binaries as (variable, time index) in the order the root fix-and-propagate dive
     /// decides them (see [`crate::solve::heuristics::time_order`]); empty disables that dive.
     pub order: Vec<(usize, u32)>,
-    /// Improvement heuristic, run once on the incumbent when the tree has solved
-    /// `IMPROVE_AFTER` (300) nodes and the gap is still above `IMPROVE_GAP` (10 %).
+    /// Improvement heuristic, run on the incumbent when the tree has solved `IMPROVE_AFTER`
+    /// (300) nodes and then every `IMPROVE_EVERY` (500) more, while the gap is above
+    /// `IMPROVE_GAP` (10 %).
     pub improve: Option<Improve<'a>>,
     /// Construction heuristic, run at the root when the root heuristics found no incumbent.
     pub construct: Option<Construct<'a>>,
@@ -464,7 +474,9 @@ pub fn search<R: Relaxation>(
     let mut lp_iterations = 0u64;
     let mut strong_solves = 0u64;
     let mut root_done = false;
-    let mut improved = false;
+    let mut next_improve = IMPROVE_AFTER;
+    let mut improved_from: Option<f64> = None;
+    let mut guide: Option<Vec<f64>> = None;
     let mut limit: Option<Status> = None;
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
@@ -497,10 +509,12 @@ pub fn search<R: Relaxation>(
         let stalled = s.incumbent.as_ref().is_some_and(|inc| {
             inc.objective - global > IMPROVE_GAP * inc.objective.abs().max(1e-9)
         });
-        if nodes >= IMPROVE_AFTER && stalled && !improved {
+        if nodes >= next_improve && stalled {
             if let (Some(improve), Some(inc)) = (problem.improve, s.incumbent.clone()) {
-                improved = true;
-                let (better, used) = improve(inc);
+                next_improve = nodes + IMPROVE_EVERY;
+                let changed = improved_from != Some(inc.objective);
+                let (better, used) = improve(inc, guide.as_deref(), changed);
+                improved_from = Some(better.objective);
                 heuristic_solves += used;
                 s.offer(better);
                 if node.bound >= s.cutoff() {
@@ -599,6 +613,9 @@ pub fn search<R: Relaxation>(
             .map(|(pos, &j)| (pos, out.x[j]))
             .filter(|(_, v)| (v - v.round()).abs() > tol)
             .collect();
+        if !fractional.is_empty() && problem.improve.is_some() {
+            guide.get_or_insert_with(Vec::new).clone_from(&out.x);
+        }
         let warm = relax.warm();
         let strong = if settings.branching == Branching::Reliability && relax.warm_starts() {
             let st = strong_choose(
@@ -693,9 +710,16 @@ pub fn search<R: Relaxation>(
             (None, b) => (b, None),
         };
         if let Some(first) = first {
+            // A dive goes on while its child is not much worse than the best open bound
+            // (measured against the gap to the incumbent); without an incumbent it goes on.
+            let best = open.peek().map_or(first.bound, |n| n.bound).min(node.bound);
+            let promising = s
+                .incumbent
+                .as_ref()
+                .is_none_or(|inc| first.bound <= best + PLUNGE_QUALITY * (inc.objective - best));
             match settings.node_selection {
-                NodeSelection::BestBoundWithDives => dive = Some(first),
-                NodeSelection::BestBound => open.push(first),
+                NodeSelection::BestBoundWithDives if promising => dive = Some(first),
+                _ => open.push(first),
             }
         }
         if let Some(second) = second {

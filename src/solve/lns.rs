@@ -150,19 +150,73 @@ pub const RELAX_AND_FIX: Neighbourhoods = Neighbourhoods {
     sweeps: 1,
 };
 
-/// Improves `inc` (a feasible point of `model`) by sweeping the neighbourhoods of
-/// [`free_sets`]; `order` lists the binaries with their time steps. Stops at `deadline`.
+/// Node limit of the guided neighbourhood's sub-solve.
+const GUIDED_NODES: u64 = 100;
+
+/// What one round of [`improve`] is told besides the incumbent.
+#[derive(Clone, Copy, Debug)]
+pub struct Guided<'a> {
+    /// A relaxation solution of the tree: the binaries on which it disagrees with the
+    /// incumbent (by more than 0.1) are freed together, the rest held (relaxation-induced
+    /// neighbourhood search) — a neighbourhood the time windows do not reach.
+    pub guide: Option<&'a [f64]>,
+    /// Whether to sweep the time windows too (pointless when the incumbent is the one the last
+    /// round left, which no window improved).
+    pub sweep: bool,
+}
+
+/// Improves `inc` (a feasible point of `model`): first the guided neighbourhood, then (if
+/// `guided.sweep`) sweeps over the neighbourhoods of [`free_sets`]; `order` lists the binaries
+/// with their time steps. Stops at `deadline`.
 pub fn improve(
     model: &Model,
     order: &[(usize, u32)],
     inc: Incumbent,
     settings: &Settings,
     hood: Neighbourhoods,
+    guided: Guided<'_>,
     deadline: Option<Instant>,
 ) -> (Incumbent, u64) {
-    let sets = free_sets(model, order, hood);
     let mut best = inc;
     let mut solves = 0u64;
+    let hold = |best: &Incumbent, free: &dyn Fn(usize) -> bool| {
+        let mut sub = model.clone();
+        for &(j, _) in order {
+            if !free(j) {
+                let v = best.x[j].round();
+                sub.vars[j].lo = v;
+                sub.vars[j].hi = v;
+            }
+        }
+        sub
+    };
+    let better = |best: &Incumbent, out: Outcome| {
+        let x = out.x?;
+        let objective = objective_value(model, &x);
+        (objective < best.objective - settings.abs_gap.max(1e-9 * best.objective.abs()))
+            .then_some(Incumbent { x, objective })
+    };
+    if let (Some(guide), Some(remaining)) = (guided.guide, time_left(deadline)) {
+        let differ = |j: usize| (guide[j] - best.x[j]).abs() > 0.1;
+        if order.iter().any(|&(j, _)| differ(j)) {
+            let sub = hold(&best, &differ);
+            let out = sub_solve(&sub, settings, GUIDED_NODES, remaining, Some(&best.x));
+            solves += out.nodes + out.heuristic_solves;
+            if let Some(inc) = better(&best, out) {
+                if settings.verbosity >= 2 {
+                    eprintln!(
+                        "lns: the guided neighbourhood improves to {:.6}",
+                        inc.objective
+                    );
+                }
+                best = inc;
+            }
+        }
+    }
+    if !guided.sweep {
+        return (best, solves);
+    }
+    let sets = free_sets(model, order, hood);
     let mut free = vec![false; model.vars.len()];
     'sweeps: for _ in 0..hood.sweeps {
         let mut improved = false;
@@ -173,32 +227,23 @@ pub fn improve(
             for &j in set {
                 free[j] = true;
             }
-            let mut sub = model.clone();
-            for &(j, _) in order {
-                if !free[j] {
-                    let v = best.x[j].round();
-                    sub.vars[j].lo = v;
-                    sub.vars[j].hi = v;
-                }
-            }
+            let sub = hold(&best, &|j| free[j]);
             for &j in set {
                 free[j] = false;
             }
             let out = sub_solve(&sub, settings, hood.nodes, remaining, Some(&best.x));
             solves += out.nodes + out.heuristic_solves;
-            if let Some(x) = out.x {
-                let objective = objective_value(model, &x);
-                if objective < best.objective - settings.abs_gap.max(1e-9 * best.objective.abs()) {
-                    if settings.verbosity >= 2 {
-                        eprintln!(
-                            "lns: neighbourhood {k} ({} binaries) improves to {objective:.6} ({} nodes)",
-                            set.len(),
-                            out.nodes
-                        );
-                    }
-                    best = Incumbent { x, objective };
-                    improved = true;
+            let nodes = out.nodes;
+            if let Some(inc) = better(&best, out) {
+                if settings.verbosity >= 2 {
+                    eprintln!(
+                        "lns: neighbourhood {k} ({} binaries) improves to {:.6} ({nodes} nodes)",
+                        set.len(),
+                        inc.objective
+                    );
                 }
+                best = inc;
+                improved = true;
             }
         }
         if !improved {
@@ -375,6 +420,10 @@ mod tests {
             start.clone(),
             &Settings::default(),
             DEFAULT,
+            Guided {
+                guide: None,
+                sweep: true,
+            },
             None,
         );
         assert!(solves > 0);

@@ -299,8 +299,21 @@ fn run<R: Relaxation>(
     let propagator = Propagator::new(&pre.model);
     let order = heuristics::time_order(&pre.model);
     let deadline = settings.time_limit.and_then(|t| started.checked_add(t));
-    let improve =
-        |inc: Incumbent| lns::improve(&pre.model, &order, inc, settings, lns::DEFAULT, deadline);
+    let improve = |inc: Incumbent, guide: Option<&[f64]>, changed: bool| {
+        let hood = lns::Guided {
+            guide,
+            sweep: changed,
+        };
+        lns::improve(
+            &pre.model,
+            &order,
+            inc,
+            settings,
+            lns::DEFAULT,
+            hood,
+            deadline,
+        )
+    };
     let construct =
         || lns::relax_and_fix(&pre.model, &order, settings, lns::RELAX_AND_FIX, deadline);
     let problem = bnb::Problem {
@@ -311,9 +324,7 @@ fn run<R: Relaxation>(
             .collect(),
         propagator: settings.presolve.then_some(&propagator),
         order: order.clone(),
-        improve: settings
-            .lns
-            .then_some(&improve as &dyn Fn(Incumbent) -> (Incumbent, u64)),
+        improve: settings.lns.then_some(&improve as bnb::Improve<'_>),
         construct: settings
             .lns
             .then_some(&construct as &dyn Fn() -> (Option<Incumbent>, u64)),
