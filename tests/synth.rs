@@ -157,6 +157,15 @@ fn plan_weakly_satisfies(file: &str, spec: &str, n: u32) {
 }
 
 #[test]
+fn plans_for_past_and_next_specs_pass_the_checker() {
+    // Each spec of the fixture uses one of X, Y, O, H, S; the solved plan is re-checked by the
+    // checker (strong/weak verdicts from the trace), independently of the encoding.
+    for spec in ["next", "previous", "once", "historically", "since"] {
+        plan_weakly_satisfies("tests/fixtures/synth/past_and_next.mtl", spec, 10);
+    }
+}
+
+#[test]
 fn open_loop_plan_of_reach_avoid_weakly_satisfies_it() {
     plan_weakly_satisfies("specs/reach_avoid.mtl", "reach_avoid", 10);
 }

@@ -23,10 +23,6 @@ use crate::solve::status::Status;
 /// a string of 0s only postpones the visit until the dive is infeasible.
 const DIVE_UP_FROM: f64 = 0.1;
 
-/// A dive continues with a child whose bound is within this fraction of the gap between the
-/// best open bound and the incumbent; a worse child goes back to the heap.
-const PLUNGE_QUALITY: f64 = 0.25;
-
 /// Budget of the fix-and-propagate dive at the root.
 const ROOT_DIVE: DiveBudget = DiveBudget {
     solves: 400,
@@ -710,16 +706,9 @@ pub fn search<R: Relaxation>(
             (None, b) => (b, None),
         };
         if let Some(first) = first {
-            // A dive goes on while its child is not much worse than the best open bound
-            // (measured against the gap to the incumbent); without an incumbent it goes on.
-            let best = open.peek().map_or(first.bound, |n| n.bound).min(node.bound);
-            let promising = s
-                .incumbent
-                .as_ref()
-                .is_none_or(|inc| first.bound <= best + PLUNGE_QUALITY * (inc.objective - best));
             match settings.node_selection {
-                NodeSelection::BestBoundWithDives if promising => dive = Some(first),
-                _ => open.push(first),
+                NodeSelection::BestBoundWithDives => dive = Some(first),
+                NodeSelection::BestBound => open.push(first),
             }
         }
         if let Some(second) = second {
