@@ -83,6 +83,8 @@ fn plan(
         rel_gap,
         horizon,
         time_limit: Some(Duration::from_secs(secs)),
+        // The references are proofs: a time limit, not the default node limit, bounds them.
+        node_limit: u64::MAX,
         ..SynthOptions::default()
     };
     plan_once(a, spec, &opts)
