@@ -60,7 +60,7 @@ pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(),
 }
 
 /// Today's date (UTC) as `YYYY-MM-DD`.
-#[allow(dead_code)] // every bench compiles this module; `monitor` and `closed_loop` do not stamp runs
+#[allow(dead_code)] // every bench compiles this module; `monitor` does not stamp runs
 pub fn today() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
