@@ -48,7 +48,16 @@ fn main() {
                 },
                 None,
             );
-            let full = solve(&m, &base, None);
+            // "optimal" in this table is the 1e-4 gap the peers are compared at, set here
+            // because the library's default is 1e-2 (`solve::DEFAULT_REL_GAP`).
+            let full = solve(
+                &m,
+                &Settings {
+                    rel_gap: 1e-4,
+                    ..base
+                },
+                None,
+            );
             let optimal = full.status == Status::Optimal;
             println!(
                 "| {name} | {} | {rule} | {} | {} | {} | {} | {} | {} | {:.4} |",

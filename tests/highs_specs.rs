@@ -12,7 +12,7 @@ use mtlc::analysis::{Analysed, analyse};
 use mtlc::highs::{self, HighsOptions, HighsStatus};
 use mtlc::ir::SpecId;
 use mtlc::milp::{lp, mps};
-use mtlc::synth::{PlanReport, SolverKind, SynthOptions, encode_initial, plan_once};
+use mtlc::synth::{PlanReport, SolveStatus, SolverKind, SynthOptions, encode_initial, plan_once};
 
 fn analysed(path: &str) -> Analysed {
     let src = std::fs::read_to_string(path).expect("a shipped spec is readable");
@@ -113,10 +113,15 @@ fn built_in_solver_and_highs_agree_on_every_paper_optimum() {
         let built_in = plan(&a, spec, SolverKind::Bnb, rel_gap, horizon, 300);
         let reference = plan(&a, spec, SolverKind::Highs, rel_gap, horizon, 300);
         assert_eq!(
-            built_in.solve.status, "optimal",
+            built_in.solve.status,
+            SolveStatus::Optimal,
             "{file} `{name}` (built-in)"
         );
-        assert_eq!(reference.solve.status, "optimal", "{file} `{name}` (HiGHS)");
+        assert_eq!(
+            reference.solve.status,
+            SolveStatus::Optimal,
+            "{file} `{name}` (HiGHS)"
+        );
         let ours = built_in.solve.objective.expect("an optimum has a value");
         let theirs = reference.solve.objective.expect("an optimum has a value");
         let slack = rel_gap * theirs.abs().max(1.0) + 1e-6;
@@ -136,7 +141,11 @@ fn built_in_bound_and_plan_bracket_the_highs_optimum() {
         let a = analysed(file);
         let spec = SpecId::from_index(0);
         let reference = plan(&a, spec, SolverKind::Highs, 1e-6, None, 300);
-        assert_eq!(reference.solve.status, "optimal", "{file} (HiGHS)");
+        assert_eq!(
+            reference.solve.status,
+            SolveStatus::Optimal,
+            "{file} (HiGHS)"
+        );
         let optimum = reference.solve.objective.expect("an optimum has a value");
         let built_in = plan(&a, spec, SolverKind::Bnb, 1e-4, None, 10);
         let objective = built_in

@@ -4,8 +4,8 @@
 use mtlc::ir::{Plant, Range};
 use mtlc::sim::{
     ExplorerSetup, FailurePolicy, FnPlanner, LinearStep, Plan, PlanFailure, PlanRequest,
-    PlotRegion, PlotShape, RelaySetup, SimSetup, SolveLimits, SolveStats, StopReason, StoppedBy,
-    Termination, ZeroPlanner, run,
+    PlotRegion, PlotShape, RelaySetup, SimSetup, SolveLimits, SolveStats, SolveStatus, StopReason,
+    StoppedBy, Termination, ZeroPlanner, run,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -120,7 +120,7 @@ fn tracker(target: usize) -> impl FnMut(&PlanRequest<'_>) -> Result<Plan, PlanFa
         Ok(Plan {
             inputs,
             stats: SolveStats {
-                status: "optimal".into(),
+                status: SolveStatus::Optimal,
                 stopped_by: StoppedBy::Proven,
                 objective: Some(0.0),
                 nodes: 1,
@@ -290,7 +290,7 @@ fn planner_failure_is_reported_and_handled_by_policy() {
     let failing = |_: &PlanRequest<'_>| -> Result<Plan, PlanFailure> {
         Err(PlanFailure {
             message: "no feasible plan".into(),
-            status: "infeasible".into(),
+            status: SolveStatus::Infeasible,
             stopped_by: StoppedBy::Proven,
         })
     };

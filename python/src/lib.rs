@@ -397,7 +397,7 @@ impl Mission {
         let d = PyDict::new(py);
         d.set_item("spec", &rep.spec)?;
         d.set_item("horizon", rep.horizon)?;
-        d.set_item("status", &rep.solve.status)?;
+        d.set_item("status", rep.solve.status.as_str())?;
         d.set_item("stopped_by", rep.solve.stopped_by.as_str())?;
         d.set_item("objective", rep.solve.objective)?;
         d.set_item("bound", rep.solve.bound)?;
@@ -434,7 +434,7 @@ impl Mission {
     /// robustness pair as two floats, per explorer),
     /// `summary` (the data of `summary.json`) and `diagnostics` (the run's messages). Ctrl-C
     /// stops the run at the start of a step and raises KeyboardInterrupt.
-    #[pyo3(signature = (spec=None, horizon=None, steps=None, seed=None, node_limit=mtlc::synth::DEFAULT_NODE_LIMIT, time_limit=None, gap=1e-2))]
+    #[pyo3(signature = (spec=None, horizon=None, steps=None, seed=None, node_limit=mtlc::synth::DEFAULT_NODE_LIMIT, time_limit=None, gap=mtlc::synth::DEFAULT_REL_GAP))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,

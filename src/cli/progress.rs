@@ -217,7 +217,7 @@ mod tests {
             p.solve_finished(&SolveRecord {
                 step: 4,
                 reason: SolveReason::Service,
-                status: "optimal".into(),
+                status: crate::sim::SolveStatus::Optimal,
                 stopped_by: crate::sim::StoppedBy::Proven,
                 objective: Some(12.5),
                 nodes: 3,

@@ -21,7 +21,7 @@ use super::progress::{Mode, Progress};
 use super::{Exit, Renderer, seeds};
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
-use crate::sim::{self, FailurePolicy, StopReason, Termination};
+use crate::sim::{self, FailurePolicy, SolveStatus, StopReason, Termination};
 use crate::synth::{
     self, DEFAULT_NODE_LIMIT, DEFAULT_REL_GAP, MissionPlanner, SimulationReport, SolveVerdict,
     SolverKind, SynthOptions,
@@ -634,10 +634,9 @@ pub(super) fn run_exit(result: &sim::SimResult, verdicts: &SimulationReport) -> 
         StopReason::Interrupted { .. } => Exit::Interrupted,
         StopReason::Diverged { .. } => Exit::SolverFailure,
         StopReason::PlannerFailure { .. } => {
-            let infeasible = result
-                .solves
-                .last()
-                .is_some_and(|s| s.status == "infeasible" || s.status == "violated");
+            let infeasible = result.solves.last().is_some_and(|s| {
+                matches!(s.status, SolveStatus::Infeasible | SolveStatus::Violated)
+            });
             if infeasible {
                 Exit::Infeasible
             } else {

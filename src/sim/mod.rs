@@ -28,7 +28,8 @@ pub use explorer::{Explorer, LinearStep};
 pub use mission::{DEFAULT_MAX_STEPS, plot_regions, setup_from_mission};
 pub use observer::{NoObserver, Observer, StepView};
 pub use planner::{
-    FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, StoppedBy, ZeroPlanner,
+    FnPlanner, Plan, PlanFailure, PlanRequest, Planner, SolveStats, SolveStatus, StoppedBy,
+    ZeroPlanner,
 };
 pub use result::{
     ExplorerStats, RunMeta, SimResult, SolveReason, SolveRecord, StopCounts, StopReason,

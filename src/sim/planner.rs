@@ -61,11 +61,108 @@ impl StoppedBy {
     }
 }
 
+/// How a solve ended, in one vocabulary for both solver backends and the planner around them.
+/// Written (snake case: `optimal`, `node_limit`, …) to `solves.csv`, `summary.json`, the text
+/// and JSON reports and the Python dicts; the names are those the outputs used before the
+/// status was typed, so no file changed.
+///
+/// The built-in solver ([`crate::solve::Status`]) and HiGHS map into the first twelve
+/// (`synth::solver`); the planner adds `violated` and `encode_error`, the simulator
+/// `malformed`, and [`ZeroPlanner`] `zero`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStatus {
+    /// Optimal within the gap.
+    #[default]
+    Optimal,
+    /// The built-in tree was exhausted but nodes were lost to numerical failures, so the bound
+    /// does not prove the gap.
+    FeasibleWithGap,
+    /// Proven infeasible.
+    Infeasible,
+    /// HiGHS proved the model infeasible or unbounded without saying which.
+    InfeasibleOrUnbounded,
+    /// The node limit was reached (with or without a plan: see the verdict).
+    NodeLimit,
+    /// The wall-clock limit was reached (with or without a plan).
+    TimeLimit,
+    /// The relaxation is unbounded below.
+    Unbounded,
+    /// The built-in solver's relaxations failed beyond recovery.
+    NumericalTrouble,
+    /// The model was malformed (non-finite data, empty bounds).
+    InvalidModel,
+    /// HiGHS ended with a status outside the ones above.
+    Other,
+    /// HiGHS refused the model or an option before solving.
+    HighsError,
+    /// The HiGHS backend was asked for but not built in (feature `highs`).
+    Unavailable,
+    /// The encoder proved the recorded history violates the spec: no solve was run.
+    Violated,
+    /// The encoder failed (no model to solve).
+    EncodeError,
+    /// The planner returned a plan of the wrong shape (the simulator's check).
+    Malformed,
+    /// [`ZeroPlanner`]'s plan.
+    Zero,
+}
+
+impl SolveStatus {
+    /// The snake-case name, as written to every output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SolveStatus::Optimal => "optimal",
+            SolveStatus::FeasibleWithGap => "feasible_with_gap",
+            SolveStatus::Infeasible => "infeasible",
+            SolveStatus::InfeasibleOrUnbounded => "infeasible_or_unbounded",
+            SolveStatus::NodeLimit => "node_limit",
+            SolveStatus::TimeLimit => "time_limit",
+            SolveStatus::Unbounded => "unbounded",
+            SolveStatus::NumericalTrouble => "numerical_trouble",
+            SolveStatus::InvalidModel => "invalid_model",
+            SolveStatus::Other => "other",
+            SolveStatus::HighsError => "highs_error",
+            SolveStatus::Unavailable => "unavailable",
+            SolveStatus::Violated => "violated",
+            SolveStatus::EncodeError => "encode_error",
+            SolveStatus::Malformed => "malformed",
+            SolveStatus::Zero => "zero",
+        }
+    }
+
+    /// Every status, in declaration order (for tests of the names).
+    pub const ALL: [SolveStatus; 16] = [
+        SolveStatus::Optimal,
+        SolveStatus::FeasibleWithGap,
+        SolveStatus::Infeasible,
+        SolveStatus::InfeasibleOrUnbounded,
+        SolveStatus::NodeLimit,
+        SolveStatus::TimeLimit,
+        SolveStatus::Unbounded,
+        SolveStatus::NumericalTrouble,
+        SolveStatus::InvalidModel,
+        SolveStatus::Other,
+        SolveStatus::HighsError,
+        SolveStatus::Unavailable,
+        SolveStatus::Violated,
+        SolveStatus::EncodeError,
+        SolveStatus::Malformed,
+        SolveStatus::Zero,
+    ];
+}
+
+impl std::fmt::Display for SolveStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Statistics of one solve, recorded in the solve log.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SolveStats {
-    /// Solver status, e.g. `optimal`.
-    pub status: String,
+    /// How the solve ended.
+    pub status: SolveStatus,
     /// What ended the solve.
     pub stopped_by: StoppedBy,
     /// Objective value, if the solver reports one.
@@ -90,8 +187,8 @@ pub struct Plan {
 pub struct PlanFailure {
     /// Lowercase explanation without final period.
     pub message: String,
-    /// Solver status, e.g. `infeasible` or `node_limit`.
-    pub status: String,
+    /// How the failed solve ended, e.g. `infeasible` or `node_limit`.
+    pub status: SolveStatus,
     /// What ended the failed solve.
     pub stopped_by: StoppedBy,
 }
@@ -119,7 +216,7 @@ impl Planner for ZeroPlanner {
         Ok(Plan {
             inputs: vec![DVector::zeros(req.n_inputs); req.horizon],
             stats: SolveStats {
-                status: "zero".to_owned(),
+                status: SolveStatus::Zero,
                 stopped_by: StoppedBy::Other,
                 objective: Some(0.0),
                 nodes: 0,
@@ -138,5 +235,23 @@ where
 {
     fn plan(&mut self, req: &PlanRequest<'_>) -> Result<Plan, PlanFailure> {
         (self.0)(req)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SolveStatus;
+
+    /// The serialised name (JSON, `summary.json`) and the text name (`solves.csv`, reports)
+    /// are the same snake-case word, and no two statuses share one.
+    #[test]
+    fn status_names_agree_and_are_distinct() {
+        let mut seen = std::collections::BTreeSet::new();
+        for s in SolveStatus::ALL {
+            let json = serde_json::to_value(s).expect("a unit variant serialises");
+            assert_eq!(json, serde_json::Value::from(s.as_str()), "{s:?}");
+            assert_eq!(s.to_string(), s.as_str());
+            assert!(seen.insert(s.as_str()), "{s:?} repeats a name");
+        }
     }
 }

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DVector;
 
-use super::planner::{PlanFailure, SolveStats, StoppedBy};
+use super::planner::{PlanFailure, SolveStats, SolveStatus, StoppedBy};
 use super::setup::{SimSetup, SolveLimits};
 use super::svg::{self, PlotRegion};
 use super::trace::Trace;
@@ -42,8 +42,8 @@ pub struct SolveRecord {
     pub step: usize,
     /// Why it was requested.
     pub reason: SolveReason,
-    /// Solver status (`malformed` for a plan of the wrong shape).
-    pub status: String,
+    /// How the solve ended (`malformed` for a plan of the wrong shape).
+    pub status: SolveStatus,
     /// What ended the solve: a proof or which limit.
     pub stopped_by: StoppedBy,
     /// Objective value, when reported.
@@ -399,7 +399,7 @@ impl SimResult {
             .iter()
             .filter_map(|s| {
                 let msg = s.failure.as_ref()?;
-                let code = if s.status == "malformed" {
+                let code = if s.status == SolveStatus::Malformed {
                     codes::E0654_SIM_PLAN_MALFORMED
                 } else {
                     codes::E0653_SIM_PLANNER_FAILED

@@ -28,7 +28,7 @@ use nalgebra::DVector;
 
 use super::explorer::Explorer;
 use super::observer::{NoObserver, Observer, StepView};
-use super::planner::{Plan, PlanFailure, PlanRequest, Planner, StoppedBy};
+use super::planner::{Plan, PlanFailure, PlanRequest, Planner, SolveStatus, StoppedBy};
 use super::result::{ExplorerStats, SimResult, SolveReason, SolveRecord, StopReason};
 use super::setup::{FailurePolicy, SimSetup, Termination};
 use super::trace::Trace;
@@ -74,21 +74,21 @@ fn check_plan(plan: &Plan, horizon: usize, width: usize) -> Result<(), PlanFailu
                 "the plan has `{}` inputs instead of the horizon's `{horizon}`",
                 plan.inputs.len()
             ),
-            status: "malformed".to_owned(),
+            status: SolveStatus::Malformed,
             stopped_by: StoppedBy::Other,
         });
     }
     if plan.inputs.iter().any(|u| u.len() != width) {
         return Err(PlanFailure {
             message: format!("a planned input is not of the relay's width `{width}`"),
-            status: "malformed".to_owned(),
+            status: SolveStatus::Malformed,
             stopped_by: StoppedBy::Other,
         });
     }
     if plan.inputs.iter().flatten().any(|v| !v.is_finite()) {
         return Err(PlanFailure {
             message: "a planned input is not finite".to_owned(),
-            status: "malformed".to_owned(),
+            status: SolveStatus::Malformed,
             stopped_by: StoppedBy::Other,
         });
     }

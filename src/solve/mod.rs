@@ -26,7 +26,7 @@ pub mod status;
 use std::fmt;
 use std::time::{Duration, Instant};
 
-pub use settings::{Branching, NodeSelection, Settings};
+pub use settings::{Branching, DEFAULT_REL_GAP, NodeSelection, Settings};
 pub use status::Status;
 
 use crate::diag::{Diagnostic, codes};

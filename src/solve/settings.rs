@@ -7,6 +7,16 @@
 
 use std::time::Duration;
 
+/// The relative gap at which a solve stops unless told otherwise: 1 %. One constant for the
+/// library ([`Settings::default`]), `mtlc synth --gap` (`synth::DEFAULT_REL_GAP` is this
+/// constant) and the Python bindings. Chosen as what the planner needs, not what a benchmark
+/// against other solvers needs: a receding-horizon step is re-solved within a few samples, and
+/// the planning problem's own objective (effort) is a proxy, so a plan proven within 1 % is
+/// what each closed-loop step asks for (issue 11); proving 1e-4 costs several times the nodes
+/// on the paper's models (`docs/solver.md`). Comparisons with other solvers and exactness tests
+/// set their gap explicitly (`benches/paper.rs` 1e-4, the brute-force tests 1e-8).
+pub const DEFAULT_REL_GAP: f64 = 1e-2;
+
 /// How the search picks the binary to branch on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Branching {
@@ -40,7 +50,8 @@ pub enum NodeSelection {
 pub struct Settings {
     /// Stop when incumbent − bound ≤ `abs_gap`. Default `1e-6`.
     pub abs_gap: f64,
-    /// Stop when (incumbent − bound) / max(|incumbent|, 1e-9) ≤ `rel_gap`. Default `1e-4`.
+    /// Stop when (incumbent − bound) / max(|incumbent|, 1e-9) ≤ `rel_gap`. Default
+    /// [`DEFAULT_REL_GAP`] (1e-2).
     pub rel_gap: f64,
     /// Maximum number of nodes (relaxations solved in the tree). Default `100_000`; `mtlc
     /// synth` uses `synth::DEFAULT_NODE_LIMIT`. The deterministic stopping rule: every node's
@@ -90,7 +101,7 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             abs_gap: 1e-6,
-            rel_gap: 1e-4,
+            rel_gap: DEFAULT_REL_GAP,
             node_limit: 100_000,
             time_limit: None,
             branching: Branching::Reliability,

@@ -37,10 +37,11 @@ pub use history::{
 pub use html::report_html;
 pub use planner::MissionPlanner;
 pub use report::{ExplorerVerdict, SimulationReport};
-pub use solver::{Solved, SolverKind, Verdict as SolveVerdict, solve_model};
+pub use solver::{SolveStatus, Solved, SolverKind, Verdict as SolveVerdict, solve_model};
 
-/// Default relative gap of a solve.
-pub const DEFAULT_REL_GAP: f64 = 1e-2;
+/// Default relative gap of a solve: the library's own default, so `Settings::default()`, the
+/// CLI and the Python bindings stop at the same gap.
+pub use crate::solve::DEFAULT_REL_GAP;
 /// Default node limit of one solve: the default stopping rule counts work, not seconds, so
 /// the same input gives the same plan on any machine. Chosen as what the shipped specs reach
 /// in about 20 s of CPU (the earlier default wall-clock limit); `docs/cli.md` has the
@@ -78,7 +79,7 @@ pub struct SynthOptions {
 
 impl Default for SynthOptions {
     /// The CLI's defaults: built-in solver, 1-norm objective, polyhedral distance with 16
-    /// facets, standard encoding, relative gap 1e-2, [`DEFAULT_NODE_LIMIT`] nodes and no time
+    /// facets, standard encoding, relative gap [`DEFAULT_REL_GAP`] (1e-2), [`DEFAULT_NODE_LIMIT`] nodes and no time
     /// limit per solve.
     fn default() -> Self {
         Self {

@@ -26,7 +26,7 @@ use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
 use crate::milp::encode::Encoded;
 use crate::milp::{VarId, VarKind, VarOrigin};
-use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats, StoppedBy};
+use crate::sim::{self, Plan, PlanFailure, PlanRequest, SolveStats, SolveStatus, StoppedBy};
 use crate::solve::{self, Settings};
 
 /// Plans the relay with the encoder and the chosen solver.
@@ -129,13 +129,13 @@ fn encode_failure(mission: &Mission, d: &Diagnostics) -> PlanFailure {
                     Some(c) => format!("{}: `{c}` cannot be met", v.message),
                     None => v.message.clone(),
                 },
-                status: "violated".to_owned(),
+                status: SolveStatus::Violated,
                 stopped_by: StoppedBy::Proven,
             }
         }
         None => PlanFailure {
             message: first_message(d),
-            status: "encode_error".to_owned(),
+            status: SolveStatus::EncodeError,
             stopped_by: StoppedBy::Other,
         },
     }
@@ -186,7 +186,7 @@ impl sim::Planner for MissionPlanner<'_> {
             .flatten();
         let solved = solve_model(&enc.model, &self.opts, start.as_deref());
         let stats = SolveStats {
-            status: solved.status.clone(),
+            status: solved.status,
             stopped_by: solved.stopped_by,
             objective: solved.objective,
             nodes: solved.nodes,

@@ -1,15 +1,15 @@
 //! One interface over the built-in branch-and-bound and the HiGHS backend.
 //!
 //! Consumes: a [`Model`], the [`SynthOptions`] (solver, gap, node and time limits) and an
-//! optional start point. Produces: a [`Solved`] — a coarse [`Verdict`], the solver's status
-//! name, what stopped it ([`StoppedBy`]: a proof or which limit), the point, objective, bound,
+//! optional start point. Produces: a [`Solved`] — a coarse [`Verdict`], the [`SolveStatus`]
+//! both backends map into, what stopped it ([`StoppedBy`]: a proof or which limit), the point, objective, bound,
 //! gap, nodes and time — and, when there is no point, the diagnostic to show.
 
 use std::fmt::Write as _;
 
 use crate::diag::{Diagnostic, codes};
 use crate::milp::Model;
-pub use crate::sim::StoppedBy;
+pub use crate::sim::{SolveStatus, StoppedBy};
 use crate::solve::{self, Settings, Status};
 
 use super::SynthOptions;
@@ -42,8 +42,9 @@ pub enum Verdict {
 pub struct Solved {
     /// Coarse verdict.
     pub verdict: Verdict,
-    /// The solver's status, snake case (e.g. `optimal`, `node_limit`, `infeasible`).
-    pub status: String,
+    /// How the solve ended, in the vocabulary shared by both backends (written snake case:
+    /// `optimal`, `node_limit`, `infeasible`, …).
+    pub status: SolveStatus,
     /// What ended the solve: a proof, the node limit or the time limit.
     pub stopped_by: StoppedBy,
     /// The point, indexed like the model's variables.
@@ -67,7 +68,7 @@ impl Solved {
     pub fn infeasible_by_encoder() -> Self {
         Self {
             verdict: Verdict::Infeasible,
-            status: "infeasible".to_owned(),
+            status: SolveStatus::Infeasible,
             stopped_by: StoppedBy::Proven,
             x: None,
             objective: None,
@@ -111,16 +112,17 @@ impl Solved {
     }
 }
 
-fn status_name(s: &Status) -> &'static str {
+/// The shared status of a built-in solve that ended with `s`.
+pub fn status_of(s: &Status) -> SolveStatus {
     match s {
-        Status::Optimal => "optimal",
-        Status::FeasibleWithGap => "feasible_with_gap",
-        Status::Infeasible => "infeasible",
-        Status::NodeLimit { .. } => "node_limit",
-        Status::TimeLimit { .. } => "time_limit",
-        Status::Unbounded => "unbounded",
-        Status::NumericalTrouble { .. } => "numerical_trouble",
-        Status::Invalid { .. } => "invalid_model",
+        Status::Optimal => SolveStatus::Optimal,
+        Status::FeasibleWithGap => SolveStatus::FeasibleWithGap,
+        Status::Infeasible => SolveStatus::Infeasible,
+        Status::NodeLimit { .. } => SolveStatus::NodeLimit,
+        Status::TimeLimit { .. } => SolveStatus::TimeLimit,
+        Status::Unbounded => SolveStatus::Unbounded,
+        Status::NumericalTrouble { .. } => SolveStatus::NumericalTrouble,
+        Status::Invalid { .. } => SolveStatus::InvalidModel,
     }
 }
 
@@ -164,7 +166,7 @@ fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solve
     let has_x = out.x.is_some();
     Solved {
         verdict,
-        status: status_name(&out.status).to_owned(),
+        status: status_of(&out.status),
         stopped_by: stopped_by(&out.status),
         diagnostic: out.diagnostic(),
         objective: has_x.then_some(out.objective),
@@ -187,7 +189,7 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
     };
     let out = match highs::solve(model, &ho) {
         Ok(o) => o,
-        Err(d) => return failed("highs_error", d),
+        Err(d) => return failed(SolveStatus::HighsError, d),
     };
     let found = |yes: bool| {
         if yes {
@@ -197,21 +199,29 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
         }
     };
     let (verdict, status, stopped_by) = match out.status {
-        HighsStatus::Optimal => (Verdict::Optimal, "optimal", StoppedBy::Proven),
-        HighsStatus::Infeasible => (Verdict::Infeasible, "infeasible", StoppedBy::Proven),
-        HighsStatus::Unbounded => (Verdict::Failed, "unbounded", StoppedBy::Other),
-        HighsStatus::InfeasibleOrUnbounded => (
+        HighsStatus::Optimal => (Verdict::Optimal, SolveStatus::Optimal, StoppedBy::Proven),
+        HighsStatus::Infeasible => (
             Verdict::Infeasible,
-            "infeasible_or_unbounded",
+            SolveStatus::Infeasible,
             StoppedBy::Proven,
         ),
-        HighsStatus::TimeLimit { has_solution } => {
-            (found(has_solution), "time_limit", StoppedBy::TimeLimit)
-        }
-        HighsStatus::NodeLimit { has_solution } => {
-            (found(has_solution), "node_limit", StoppedBy::NodeLimit)
-        }
-        HighsStatus::Other(_) => (found(out.x.is_some()), "other", StoppedBy::Other),
+        HighsStatus::Unbounded => (Verdict::Failed, SolveStatus::Unbounded, StoppedBy::Other),
+        HighsStatus::InfeasibleOrUnbounded => (
+            Verdict::Infeasible,
+            SolveStatus::InfeasibleOrUnbounded,
+            StoppedBy::Proven,
+        ),
+        HighsStatus::TimeLimit { has_solution } => (
+            found(has_solution),
+            SolveStatus::TimeLimit,
+            StoppedBy::TimeLimit,
+        ),
+        HighsStatus::NodeLimit { has_solution } => (
+            found(has_solution),
+            SolveStatus::NodeLimit,
+            StoppedBy::NodeLimit,
+        ),
+        HighsStatus::Other(_) => (found(out.x.is_some()), SolveStatus::Other, StoppedBy::Other),
     };
     let diagnostic = match verdict {
         Verdict::Optimal | Verdict::Feasible => None,
@@ -226,7 +236,7 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
     };
     Solved {
         verdict,
-        status: status.to_owned(),
+        status,
         stopped_by,
         x: out.x,
         objective: out.objective,
@@ -250,7 +260,7 @@ fn infeasible() -> Diagnostic {
 #[cfg(not(feature = "highs"))]
 fn solve_highs(_model: &Model, _opts: &SynthOptions) -> Solved {
     failed(
-        "unavailable",
+        SolveStatus::Unavailable,
         Diagnostic::error(
             codes::E0674_NO_HIGHS,
             "this `mtlc` was built without the HiGHS backend",
@@ -259,10 +269,10 @@ fn solve_highs(_model: &Model, _opts: &SynthOptions) -> Solved {
     )
 }
 
-fn failed(status: &str, d: Diagnostic) -> Solved {
+fn failed(status: SolveStatus, d: Diagnostic) -> Solved {
     Solved {
         verdict: Verdict::Failed,
-        status: status.to_owned(),
+        status,
         stopped_by: StoppedBy::Other,
         x: None,
         objective: None,
