@@ -203,7 +203,10 @@ fn open_loop_writes_a_rechecked_plan_csv() {
         dir.to_str().unwrap(),
     ]);
     assert_eq!(exit, Exit::Valid, "{err}");
-    assert!(out.contains("weakly satisfied within 1e-6: yes"), "{out}");
+    assert!(
+        out.contains("weakly satisfied within 1e-6 relative: yes"),
+        "{out}"
+    );
     let csv = std::fs::read_to_string(dir.join("plan.csv")).unwrap();
     assert!(
         csv.starts_with("time,relay.x,relay.y,relay.u.ax,relay.u.ay\n"),
@@ -238,7 +241,10 @@ fn closed_loop_is_weakly_satisfied_and_deterministic() {
             dir.to_str().unwrap(),
         ]);
         assert_eq!(exit, Exit::Valid, "{out}\n{err}");
-        assert!(out.contains("weakly satisfied within 1e-6: yes"), "{out}");
+        assert!(
+            out.contains("weakly satisfied within 1e-6 relative: yes"),
+            "{out}"
+        );
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let verdicts: serde_json::Value = serde_json::from_str(&read("verdicts.json")).unwrap();
         assert_eq!(verdicts["weakly_satisfied"], true, "{verdicts}");

@@ -544,30 +544,11 @@ fn open_loop(
         }
     }
     if !plan.satisfied {
-        let d = recheck_failure(&l.analysed.mission, &rep.spec, plan.check.robustness.weak);
+        let d = synth::recheck_failure(&l.analysed.mission, &rep.spec, plan);
         err.write_all(r.render(&d.into(), &l.src.name, &l.src.text).as_bytes())?;
         return Ok(Exit::SolverFailure);
     }
     Ok(Exit::Valid)
-}
-
-/// E0681: the solver's plan misses `spec` by `-weak` when the checker re-checks it. The solver
-/// met its rows only to its tolerances, so this is numerical trouble (exit 5), and what fixes
-/// it is the model's scale.
-fn recheck_failure(m: &crate::ir::Mission, spec: &str, weak: f64) -> Diagnostic {
-    let d = Diagnostic::error(
-        codes::E0681_PLAN_FAILS_RECHECK,
-        format!(
-            "the solver's plan does not weakly satisfy `{spec}` when re-checked (weak robustness {}, the tolerance is -{:e}): numerical trouble in a badly scaled model",
-            crate::ir::print::short(weak),
-            synth::CHECK_TOL
-        ),
-    )
-    .with_help("the solver meets rows only to a tolerance relative to the model's largest numbers: tighten the relay's input and state `bounds`, change units so that outputs, regions and the entries of B and C have similar magnitudes, or raise `--margin`");
-    match m.spec(spec) {
-        Some(s) => d.with_label(s.name.span, "planned for this spec"),
-        None => d,
-    }
 }
 
 /// The closed loop's setup for the command line's options.

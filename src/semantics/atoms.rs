@@ -276,6 +276,117 @@ pub fn robustness(
     })
 }
 
+/// The magnitude of the numbers the atom compares at every sample index: for `Σ cₖ sₖ ⋈ rhs`
+/// it is |rhs| + Σ |cₖ sₖ|, the scale by which solvers measure a row's violation (a row is
+/// feasible when its residual is at most tol · (1 + |rhs| + Σ |aᵢ xᵢ|)); for a region the same
+/// sum for the face its signed distance is taken at (a box's |yₖ| + |boundₖ|, a polytope's row
+/// divided by its norm like the distance), for a ball and a distance the point's and the
+/// centre's magnitudes plus the radius. Non-finite bounds contribute nothing. Always ≥ 0.
+pub fn scale(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Vec<f64>, Diagnostic> {
+    let n = s.len();
+    let fin = |v: f64| if v.is_finite() { v.abs() } else { 0.0 };
+    let mut out = vec![0.0; n];
+    match kind {
+        AtomKind::Linear { terms, rhs, .. } => {
+            out.iter_mut().for_each(|o| *o = fin(*rhs));
+            for (sig, c) in terms {
+                for (o, v) in out.iter_mut().zip(s.need(*sig)?) {
+                    *o += fin(c * v);
+                }
+            }
+        }
+        AtomKind::Dist {
+            a, b, axes, bound, ..
+        } => {
+            let pa = s.point(*a, axes.iter().copied())?;
+            let pb = s.point(*b, axes.iter().copied())?;
+            for (ca, cb) in pa.iter().zip(&pb) {
+                for ((o, x), y) in out.iter_mut().zip(*ca).zip(*cb) {
+                    let m = fin(*x) + fin(*y);
+                    *o += m * m;
+                }
+            }
+            out.iter_mut().for_each(|o| *o = o.sqrt() + fin(*bound));
+        }
+        AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
+            let r = regions
+                .get(region.index())
+                .ok_or_else(|| bug(format!("region {region:?} out of range")))?;
+            let p = s.point(*pos, 0..r.dim())?;
+            match &r.kind {
+                RegionKind::Box { lo, hi } => {
+                    // The face the signed distance is taken at (the smallest slack) decides.
+                    let mut slack = vec![f64::INFINITY; n];
+                    for (k, col) in p.iter().enumerate() {
+                        for ((o, best), y) in out.iter_mut().zip(&mut slack).zip(*col) {
+                            for (d, b) in [(y - lo[k], lo[k]), (hi[k] - y, hi[k])] {
+                                if d < *best {
+                                    *best = d;
+                                    *o = fin(*y) + fin(b);
+                                }
+                            }
+                        }
+                    }
+                }
+                RegionKind::Ball { center, radius } => {
+                    for (k, col) in p.iter().enumerate() {
+                        for (o, y) in out.iter_mut().zip(*col) {
+                            let m = fin(*y) + fin(center[k]);
+                            *o += m * m;
+                        }
+                    }
+                    out.iter_mut().for_each(|o| *o = o.sqrt() + fin(*radius));
+                }
+                RegionKind::Polytope { h, rhs } => {
+                    // The row the signed distance is taken at (the smallest slack) decides.
+                    let mut slack = vec![f64::INFINITY; n];
+                    for row in 0..h.nrows() {
+                        let norm = h.row(row).norm();
+                        if norm == 0.0 || !norm.is_finite() {
+                            continue;
+                        }
+                        let mut hy = vec![0.0; n];
+                        let mut sum = vec![fin(rhs[row]); n];
+                        for (k, col) in p.iter().enumerate() {
+                            let c = h[(row, k)];
+                            for ((v, acc), y) in hy.iter_mut().zip(&mut sum).zip(*col) {
+                                *v += c * y;
+                                *acc += fin(c * y);
+                            }
+                        }
+                        for (((o, best), v), a) in out.iter_mut().zip(&mut slack).zip(hy).zip(sum) {
+                            let d = (rhs[row] - v) / norm;
+                            if d < *best {
+                                *best = d;
+                                *o = a / norm;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The atom's robustness relative to its scale, ρ / (1 + [`scale`]), at every sample index:
+/// the same sign as [`robustness`] (so the same verdicts), in units of the numbers compared. A
+/// formula's robustness computed from these is at least −τ exactly when the formula holds
+/// with every literal relaxed by τ · (1 + its own scale), the per-row tolerance of a solver.
+pub fn relative_robustness(
+    kind: &AtomKind,
+    regions: &[Region],
+    s: &Samples,
+) -> Result<Vec<f64>, Diagnostic> {
+    let mut rho = robustness(kind, regions, s)?;
+    for (r, sc) in rho.iter_mut().zip(scale(kind, regions, s)?) {
+        if sc.is_finite() {
+            *r /= 1.0 + sc;
+        }
+    }
+    Ok(rho)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -324,6 +435,32 @@ mod tests {
             robustness(&atom(Cmp::Gt), &[], &s).unwrap(),
             [-1.0, 0.0, 1.0]
         );
+    }
+
+    #[test]
+    fn scale_is_the_size_of_the_numbers_compared() {
+        let s = relay_xy(&[-3.0, 0.5, 1e6], &[0.0; 3]);
+        let atom = AtomKind::Linear {
+            terms: vec![(SignalRef::Relay(0), 2.0)],
+            cmp: Cmp::Le,
+            rhs: -1.0,
+        };
+        assert_eq!(scale(&atom, &[], &s).unwrap(), [7.0, 2.0, 2e6 + 1.0]);
+        let rel = relative_robustness(&atom, &[], &s).unwrap();
+        assert_eq!(rel, [5.0 / 8.0, -2.0 / 3.0, (-1.0 - 2e6) / (2e6 + 2.0)]);
+        // A box's scale is that of the face its signed distance is taken at.
+        let b = region(RegionKind::Box {
+            lo: DVector::from_vec(vec![10.0, -1.0]),
+            hi: DVector::from_vec(vec![20.0, 1.0]),
+        });
+        let inside = AtomKind::InRegion {
+            pos: PosRef::Relay,
+            region: crate::ir::RegionId::from_index(0),
+        };
+        let s = relay_xy(&[11.0, 15.0], &[0.0, 0.5]);
+        // Sample 0: the face x = 10 (slack 1, the first of the ties): |11| + |10|; sample 1:
+        // the face y = 1 (slack 0.5): |0.5| + |1|.
+        assert_eq!(scale(&inside, &[b], &s).unwrap(), [21.0, 1.5]);
     }
 
     #[test]

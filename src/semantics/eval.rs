@@ -500,6 +500,8 @@ pub struct Evaluator<'a> {
     formulas: &'a Formulas,
     regions: &'a [Region],
     samples: &'a Samples,
+    /// Atoms' robustness relative to their scale ([`Evaluator::relative`]).
+    relative: bool,
     verdict_pool: RefCell<Pool<Verdict>>,
     robustness_pool: RefCell<Pool<f64>>,
 }
@@ -511,9 +513,19 @@ impl<'a> Evaluator<'a> {
             formulas,
             regions,
             samples,
+            relative: false,
             verdict_pool: RefCell::default(),
             robustness_pool: RefCell::default(),
         }
+    }
+
+    /// The same evaluator with every atom's robustness divided by 1 + the magnitude of the
+    /// numbers it compares ([`atoms::relative_robustness`]): verdicts are unchanged, and a
+    /// robustness of at least −τ means the formula holds when each literal may miss by τ times
+    /// its own scale (the re-check of a solver's plan, `synth::recheck`).
+    pub fn relative(mut self) -> Self {
+        self.relative = true;
+        self
     }
 
     /// The verdict of `root` at every index.
@@ -625,7 +637,11 @@ impl<'a> Evaluator<'a> {
                 }
                 FormulaKind::Atom(a) => {
                     let kind = &self.formulas.atom(*a).kind;
-                    let mut strong = atoms::robustness(kind, self.regions, self.samples)?;
+                    let mut strong = if self.relative {
+                        atoms::relative_robustness(kind, self.regions, self.samples)?
+                    } else {
+                        atoms::robustness(kind, self.regions, self.samples)?
+                    };
                     strong.resize(n, f64::NEG_INFINITY);
                     let mut weak = pool.fresh();
                     weak.resize(n - h1, f64::INFINITY);

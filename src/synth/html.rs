@@ -56,7 +56,7 @@ pub fn report_html(
     let _ = writeln!(
         s,
         "<p>Stopped: <b>{}</b> at step {} ({} samples). φ on the realised trace: <b>{}</b> \
-         (weakly satisfied within 1e-6: {}; strongly: {}), robustness [{}, {}].</p>",
+         (weakly satisfied within 1e-6 relative: {}; strongly: {}), robustness [{}, {}].</p>",
         escape(&v.termination),
         v.last_step,
         v.samples,

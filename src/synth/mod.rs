@@ -47,9 +47,13 @@ pub use crate::solve::DEFAULT_REL_GAP;
 /// in about 20 s of CPU (the earlier default wall-clock limit); `docs/cli.md` has the
 /// measurement.
 pub const DEFAULT_NODE_LIMIT: u64 = 2_000;
-/// Tolerance of the re-checks: a plan or run whose weak robustness is at least `−CHECK_TOL`
-/// counts as weakly satisfying the spec (solvers meet constraints only to their tolerance, so
-/// a plan on a region's boundary can miss it by 1e-12).
+/// Tolerance of the re-checks, relative to the data's scale ([`recheck`]): a plan or run counts
+/// as weakly satisfying the spec when it does with every literal allowed to miss by
+/// `CHECK_TOL · (1 + s)`, where s is the magnitude of the numbers that literal compares at that
+/// sample (|rhs| + Σ |cₖ yₖ| for a row, `semantics::atoms::scale`), the way solvers define a
+/// row's feasibility. The 1 is the absolute floor: a miss of at most `CHECK_TOL` always passes.
+/// Solvers meet constraints only to their tolerance, so a plan on a region's boundary can miss
+/// it by 1e-12, and by 1e-9 when its outputs are 1e3.
 pub const CHECK_TOL: f64 = 1e-6;
 /// Default number of facets of the polyhedral distance approximation.
 pub const DEFAULT_FACETS: u32 = 16;
@@ -112,8 +116,11 @@ pub struct PlannedTrajectory {
     /// The checker's verdict on the plan's trace (weak satisfaction is what the encoding
     /// promises).
     pub check: SpecReport,
-    /// Whether the plan weakly satisfies the spec, up to [`CHECK_TOL`] in robustness.
+    /// Whether the plan weakly satisfies the spec, up to [`CHECK_TOL`] relative ([`recheck`]).
     pub satisfied: bool,
+    /// The plan's weak robustness with every atom's robustness divided by 1 + its scale
+    /// ([`Recheck::relative_weak`]).
+    pub relative_weak: f64,
 }
 
 /// The result of [`plan_once`].
@@ -155,7 +162,7 @@ impl PlanReport {
             let r = &p.check;
             let _ = writeln!(
                 s,
-                "plan check: {} (weakly satisfied within {CHECK_TOL:e}: {}), robustness [{}, {}]",
+                "plan check: {} (weakly satisfied within {CHECK_TOL:e} relative: {}), robustness [{}, {}]",
                 r.verdict.as_str(),
                 if p.satisfied { "yes" } else { "no" },
                 fmt_num(r.robustness.strong),
@@ -512,6 +519,43 @@ pub fn plan_once(
     })
 }
 
+/// The re-check `mtlc synth` runs on a solver's point, on any point `x` of the model
+/// [`encode_initial`] gives (ℓ = 0): its inputs simulated through (Ā₀, B̄₀) and checked against
+/// the spec ([`recheck`]). [`plan_once`] runs this on the solver's point; tests run it on
+/// constructed plans, so the re-check and E0681 ([`recheck_failure`]) are tested whatever the
+/// solver finds. W0680 warnings go into `warnings`.
+pub fn recheck_initial(
+    analysed: &Analysed,
+    spec: SpecId,
+    opts: &SynthOptions,
+    x: &[f64],
+    warnings: &mut Diagnostics,
+) -> Result<PlannedTrajectory, Diagnostics> {
+    let n = horizon(&analysed.mission, opts)?;
+    let at = initial_state(analysed, n)?;
+    let enc = encode_at(analysed, spec, &at, n, &opts.encode)?;
+    trajectory(analysed, spec, &enc, x, &at, n, warnings)
+}
+
+/// E0681: the solver's plan for `spec` fails its re-check ([`PlannedTrajectory::satisfied`] is
+/// false). The solver met its rows only to its tolerances, so this is numerical trouble
+/// (exit 5, not a bug in mtlc), and what fixes it is the model's scale.
+pub fn recheck_failure(m: &Mission, spec: &str, plan: &PlannedTrajectory) -> Diagnostic {
+    let d = Diagnostic::error(
+        codes::E0681_PLAN_FAILS_RECHECK,
+        format!(
+            "the solver's plan does not weakly satisfy `{spec}` when re-checked (weak robustness {}, {} relative to the numbers compared; the tolerance is -{CHECK_TOL:e} relative): numerical trouble in a badly scaled model",
+            crate::ir::print::short(plan.check.robustness.weak),
+            crate::ir::print::short(plan.relative_weak),
+        ),
+    )
+    .with_help("the solver meets rows only to a tolerance relative to the model's largest numbers: tighten the relay's input and state `bounds`, change units so that outputs, regions and the entries of B and C have similar magnitudes, or raise `--margin`");
+    match m.spec(spec) {
+        Some(s) => d.with_label(s.name.span, "planned for this spec"),
+        None => d,
+    }
+}
+
 /// The plan of the solution `x`, re-checked; W0680 for each obligation it meets only past the
 /// horizon goes into `warnings`.
 fn trajectory(
@@ -550,7 +594,10 @@ fn trajectory(
         .into_iter()
         .next()
         .ok_or_else(|| Diagnostics::from(bug("the checker returned no verdict".into())))?;
-    let satisfied = within_tol(&check);
+    let spec_ir = specs
+        .first()
+        .ok_or_else(|| Diagnostics::from(bug("the planned spec vanished".into())))?;
+    let re = recheck(m, &samples, spec_ir, &check)?;
     if let Some(s) = specs.first() {
         let found = crate::semantics::deferred(&m.formulas, &m.regions, &samples, s.root)?;
         for d in found {
@@ -562,7 +609,8 @@ fn trajectory(
         outputs,
         trace,
         check,
-        satisfied,
+        satisfied: re.satisfied,
+        relative_weak: re.relative_weak,
     })
 }
 
@@ -628,9 +676,36 @@ pub fn deferred_warning(m: &Mission, d: &crate::semantics::Deferred, n: usize) -
     .with_help(help)
 }
 
-/// Weak satisfaction, or weak robustness at least `−CHECK_TOL`.
-pub fn within_tol(r: &SpecReport) -> bool {
-    r.verdict.weak() || r.robustness.weak >= -CHECK_TOL
+/// The re-check of a plan or a run against its spec, within [`CHECK_TOL`] relative.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Recheck {
+    /// Weakly satisfied, or within the tolerance.
+    pub satisfied: bool,
+    /// The weak robustness with every atom's robustness ρ replaced by ρ / (1 + s), s the
+    /// magnitude of the numbers it compares (`semantics::Evaluator::relative`); the spec holds
+    /// with each literal relaxed by τ · (1 + s) exactly when this is at least −τ.
+    pub relative_weak: f64,
+}
+
+/// Re-checks `samples` against `spec`, whose checker report is `r`: satisfied when `r` is
+/// weakly satisfied, its weak robustness is at least −[`CHECK_TOL`] (the absolute floor), or
+/// its robustness relative to the data's scale is at least −[`CHECK_TOL`].
+pub fn recheck(
+    m: &Mission,
+    samples: &crate::semantics::Samples,
+    spec: &crate::ir::Spec,
+    r: &SpecReport,
+) -> Result<Recheck, Diagnostic> {
+    let relative_weak = crate::semantics::eval::Evaluator::new(&m.formulas, &m.regions, samples)
+        .relative()
+        .robustness(spec.root)?
+        .weak;
+    let satisfied =
+        r.verdict.weak() || r.robustness.weak >= -CHECK_TOL || relative_weak >= -CHECK_TOL;
+    Ok(Recheck {
+        satisfied,
+        relative_weak,
+    })
 }
 
 /// An internal-invariant failure of the synthesis stages.

@@ -152,7 +152,10 @@ impl sim::Planner for MissionPlanner<'_> {
         let r = report.specs.first()?;
         if r.verdict.strong() {
             Some(true)
-        } else if !super::within_tol(r) {
+        } else if !super::recheck(m, &samples, specs.first()?, r)
+            .ok()?
+            .satisfied
+        {
             Some(false)
         } else {
             None

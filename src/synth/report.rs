@@ -60,7 +60,7 @@ pub struct SimulationReport {
     pub samples: usize,
     /// φ on the realised trace.
     pub verdict: Verdict,
-    /// Whether φ is weakly satisfied (up to [`super::CHECK_TOL`] in robustness).
+    /// Whether φ is weakly satisfied (up to [`super::CHECK_TOL`] relative, [`super::recheck`]).
     pub weakly_satisfied: bool,
     /// Whether φ is strongly satisfied.
     pub strongly_satisfied: bool,
@@ -93,6 +93,10 @@ impl SimulationReport {
         let sr = report.specs.into_iter().next().ok_or_else(|| {
             Diagnostics::from(super::bug("the checker returned no verdict".into()))
         })?;
+        let weakly_satisfied = match specs.first() {
+            Some(s) => super::recheck(m, &samples, s, &sr)?.satisfied,
+            None => return Err(super::bug("the checked spec vanished".into()).into()),
+        };
         let v_t = m.params.v_t.as_ref().map(|v| v.value);
         let theorem = analysed.report.theorem.as_ref();
         let explorers = result
@@ -125,7 +129,7 @@ impl SimulationReport {
             termination: result.stop.name().to_owned(),
             last_step: result.stop.step(),
             samples: result.trace.len(),
-            weakly_satisfied: super::within_tol(&sr),
+            weakly_satisfied,
             strongly_satisfied: sr.verdict.strong(),
             verdict: sr.verdict,
             robustness: sr.robustness,
@@ -150,7 +154,7 @@ impl SimulationReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "spec `{}` on the realised trace ({} samples): {} (weakly satisfied within 1e-6: {}, strongly: {})",
+            "spec `{}` on the realised trace ({} samples): {} (weakly satisfied within 1e-6 relative: {}, strongly: {})",
             self.spec,
             self.samples,
             self.verdict.as_str(),

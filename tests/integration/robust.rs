@@ -330,7 +330,10 @@ fn small_and_degenerate_regions_stay_feasible() {
         let path = format!("tests/fixtures/robust/{file}.mtl");
         let text = crate::transcript(&["synth", path.as_str(), "--spec", spec]);
         assert!(text.contains("\nexit: 0\n"), "{text}");
-        assert!(text.contains("weakly satisfied within 1e-6: yes"), "{text}");
+        assert!(
+            text.contains("weakly satisfied within 1e-6 relative: yes"),
+            "{text}"
+        );
         insta::assert_snapshot!(format!("small_regions_{file}_{spec}"), solved(&text));
     }
 }
@@ -485,16 +488,104 @@ fn badly_scaled_models_are_refused_with_a_hint() {
             }
         }
     }
-    // Within the limit, a plan the re-check rejects is numerical trouble: E0681, exit 5.
+    // Within the limit, the solver's plan either re-checks (exit 0) or is numerical trouble
+    // (E0681, exit 5), never a bug; which one depends on the solver, so the E0681 path itself
+    // is tested on a constructed plan (`a_plan_that_misses_fails_its_recheck_with_e0681`).
     let text = crate::transcript(&["synth", "tests/fixtures/robust/scaled_miss.mtl"]);
-    assert!(
-        text.contains("\nexit: 5\n") && text.contains("E0681"),
-        "{text}"
-    );
-    assert!(text.contains("weakly satisfied within 1e-6: no"), "{text}");
+    let rechecked = text.contains("\nexit: 0\n") && text.contains("relative: yes");
+    let trouble = text.contains("\nexit: 5\n") && text.contains("E0681");
+    assert!(rechecked || trouble, "{text}");
     assert!(!text.contains("a bug in mtlc"), "{text}");
-    insta::assert_snapshot!("badly_scaled_recheck_fails", solved(&text));
     let text = crate::transcript(&["synth", "tests/fixtures/robust/bounds_1e6.mtl"]);
     assert!(text.contains("\nexit: 0\n"), "{text}");
-    assert!(text.contains("weakly satisfied within 1e-6: yes"), "{text}");
+    assert!(
+        text.contains("weakly satisfied within 1e-6 relative: yes"),
+        "{text}"
+    );
+}
+
+/// `path`'s mission and its first spec, analysed.
+fn first_spec(path: &str) -> (String, mtlc::analysis::Analysed, mtlc::ir::SpecId) {
+    let text = std::fs::read_to_string(path).expect("fixture");
+    let analysed = mtlc::compile(&text).expect("the fixture compiles");
+    (text, analysed, mtlc::ir::SpecId::from_index(0))
+}
+
+/// The model point whose relay inputs are `u` (one input per step) and every other variable 0:
+/// the re-check reads only the inputs, simulating the outputs from them.
+fn plan_point(
+    analysed: &mtlc::analysis::Analysed,
+    spec: mtlc::ir::SpecId,
+    opts: &mtlc::synth::SynthOptions,
+    u: &[f64],
+) -> Vec<f64> {
+    let enc = mtlc::synth::encode_initial(analysed, spec, opts).expect("encodes");
+    let mut x = vec![0.0; enc.model.vars.len()];
+    for (row, value) in enc.u.iter().zip(u) {
+        x[row[0].index()] = *value;
+    }
+    x
+}
+
+/// Issue 12, item 5: the re-check's tolerance is relative to the data's scale. At outputs of
+/// 1e6 a plan 1e-3 short of the goal's face (beyond the absolute 1e-6, within 1e-6 of the
+/// numbers compared) passes; the zero plan, 1e6 short, fails; and the same 1e-3 miss at a
+/// scale of 1 fails.
+#[test]
+fn the_recheck_tolerance_is_relative_to_the_data_scale() {
+    use mtlc::synth::{SynthOptions, recheck_initial};
+    let (_, analysed, spec) = first_spec("tests/fixtures/robust/large_scale_plan.mtl");
+    let opts = SynthOptions::default();
+    let check = |u: &[f64]| {
+        let x = plan_point(&analysed, spec, &opts, u);
+        let mut warnings = mtlc::diag::Diagnostics::new();
+        recheck_initial(&analysed, spec, &opts, &x, &mut warnings).expect("re-checks")
+    };
+    let near = check(&[1e6 - 1e-3, 0.0]);
+    assert!(
+        near.check.robustness.weak < -1e-6,
+        "{:?}",
+        near.check.robustness
+    );
+    assert!(near.satisfied, "relative {}", near.relative_weak);
+    assert!(near.relative_weak > -1e-9, "{}", near.relative_weak);
+    let zero = check(&[0.0, 0.0]);
+    assert!(!zero.satisfied, "relative {}", zero.relative_weak);
+    assert!(zero.relative_weak < -0.4, "{}", zero.relative_weak);
+    // The same absolute miss where the numbers are of order 1 is a real miss.
+    let small = std::fs::read_to_string("tests/fixtures/robust/large_scale_plan.mtl")
+        .unwrap()
+        .replace("lo [1e6], hi [2e6]", "lo [1], hi [2]");
+    let analysed = mtlc::compile(&small).expect("compiles");
+    let x = plan_point(&analysed, spec, &opts, &[1.0 - 1e-3, 0.0]);
+    let mut warnings = mtlc::diag::Diagnostics::new();
+    let miss = recheck_initial(&analysed, spec, &opts, &x, &mut warnings).expect("re-checks");
+    assert!(!miss.satisfied, "relative {}", miss.relative_weak);
+    // The absolute floor: a miss of 1e-7 passes at any scale.
+    let x = plan_point(&analysed, spec, &opts, &[1.0 - 1e-7, 0.0]);
+    let floor = recheck_initial(&analysed, spec, &opts, &x, &mut warnings).expect("re-checks");
+    assert!(floor.satisfied, "relative {}", floor.relative_weak);
+}
+
+/// Issue 12, item 5: a plan that misses its spec when re-checked is numerical trouble (E0681,
+/// exit 5 in `mtlc synth`), not a bug. Tested on a constructed plan (zero inputs on
+/// `scaled_miss.mtl`, 2 short of the goal), so a solver that finds a real plan there cannot
+/// turn this test red.
+#[test]
+fn a_plan_that_misses_fails_its_recheck_with_e0681() {
+    use mtlc::synth::{SynthOptions, recheck_failure, recheck_initial};
+    let path = "tests/fixtures/robust/scaled_miss.mtl";
+    let (text, analysed, spec) = first_spec(path);
+    let opts = SynthOptions::default();
+    let x = plan_point(&analysed, spec, &opts, &[0.0; 8]);
+    let mut warnings = mtlc::diag::Diagnostics::new();
+    let plan = recheck_initial(&analysed, spec, &opts, &x, &mut warnings).expect("re-checks");
+    assert!(!plan.satisfied);
+    assert_eq!(plan.check.robustness.weak, -2.0);
+    let d = recheck_failure(&analysed.mission, "reach", &plan);
+    assert_eq!(d.code.as_str(), "E0681");
+    let renderer = mtlc::cli::Renderer::new(mtlc::cli::ErrorFormat::Human, mtlc::cli::Color::Never);
+    let shown = renderer.render(&d.into(), path, &text);
+    assert!(!shown.contains("a bug in mtlc"), "{shown}");
+    insta::assert_snapshot!("recheck_fails_on_a_constructed_plan", shown);
 }
