@@ -13,7 +13,8 @@
 //! Environment: `LOOP_N` horizons, comma-separated (default `8`); `LOOP_SPECS` specs,
 //! comma-separated, or `all` (default `s1_phi1`); `LOOP_MISSION` the mission file, relative to
 //! the crate root (default `specs/paper.mtl`); `LOOP_SOLVER` `bnb` or `highs` (default `bnb`);
-//! `LOOP_VARIANTS` `all` (the four planners, default) or `default`. Termination is the settled
+//! `LOOP_VARIANTS` `all` (the four planners, default) or `default`; `LOOP_MARGIN_ON` `all`
+//! (default) or `complements` (`--margin-on`, for `specs/paper3d.mtl`). Termination is the settled
 //! rule with K = 10, as in docs/experiments.md. The run (date, commit, load average, limits and
 //! one row per closed loop) is written as JSON to `LOOP_JSON` (default
 //! `target/bench/closed_loop.json`) and the markdown printed is rendered from that JSON:
@@ -28,6 +29,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use mtlc::ir::SpecId;
+use mtlc::milp::encode::MarginScope;
 use mtlc::sim::{self, StopCounts, Termination};
 use mtlc::synth::{
     DEFAULT_NODE_LIMIT, MissionPlanner, SolverKind, SynthOptions, closed_loop_setup,
@@ -68,6 +70,7 @@ fn command(run: &Value) -> String {
         ("LOOP_LIMIT", "time_limit_s"),
         ("LOOP_SOLVER", "solver"),
         ("LOOP_VARIANTS", "variants"),
+        ("LOOP_MARGIN_ON", "margin_on"),
     ] {
         let v = &run[field];
         let text = match v {
@@ -192,6 +195,16 @@ fn main() -> Result<(), String> {
             ("neither (baseline)", false, false),
         ]
     };
+    let margin_on: String = env_or("LOOP_MARGIN_ON", "all".to_owned());
+    let margin_scope = match margin_on.as_str() {
+        "all" => MarginScope::All,
+        "complements" => MarginScope::Complements,
+        other => {
+            return Err(format!(
+                "LOOP_MARGIN_ON={other}: not `all` or `complements`"
+            ));
+        }
+    };
     let defaults = SynthOptions::default();
     let started_run = Instant::now();
     let mut rows = Vec::new();
@@ -203,7 +216,7 @@ fn main() -> Result<(), String> {
             .ok_or_else(|| format!("no spec `{spec_name}`"))?;
         for &n in &horizons {
             for &(name, warm_start, lns) in variants {
-                let opts = SynthOptions {
+                let mut opts = SynthOptions {
                     horizon: Some(n),
                     node_limit,
                     time_limit: time_limit.map(Duration::from_secs_f64),
@@ -212,6 +225,7 @@ fn main() -> Result<(), String> {
                     lns,
                     ..SynthOptions::default()
                 };
+                opts.encode.margin_scope = margin_scope;
                 let mut setup =
                     closed_loop_setup(&analysed, &opts).map_err(|d| format!("{d:?}"))?;
                 setup.termination = Termination::Settled { k: 10 };
@@ -274,6 +288,7 @@ fn main() -> Result<(), String> {
         "rel_gap": defaults.rel_gap,
         "solver": solver_name,
         "variants": variants_text,
+        "margin_on": margin_on,
         "termination_rule": "settled:10",
         "whole_bench_wall_s": started_run.elapsed().as_secs_f64(),
         "rows": rows,

@@ -90,6 +90,7 @@ fn setup(relay_x0: [f64; 2], explorers: Vec<ExplorerSetup>) -> SimSetup {
         goal: DVector::zeros(4),
         eta: 1.0,
         service_axes: vec![0, 1],
+        service_tol: 0.0,
         plane_axes: [0, 1],
         comm_radius: 5.0,
         goal_radius: 1.0,

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use mtlc::analysis;
 use mtlc::cli::{self, Exit};
 use mtlc::ir::SpecId;
+use mtlc::milp::encode::MarginScope;
 use mtlc::synth::{self, SolveVerdict, SynthOptions};
 
 fn root() -> PathBuf {
@@ -380,4 +381,85 @@ fn highs_without_the_feature_is_a_usage_error() {
     ]);
     assert_eq!(exit, Exit::Usage, "{err}");
     assert!(err.contains("E0674"), "{err}");
+}
+
+/// `specs/paper3d.mtl` is `specs/paper.mtl` with the paper-literal service distance: the same
+/// lines after the header but for the `service over` declaration.
+#[test]
+fn paper3d_is_paper_with_the_3d_service_distance() {
+    let body = |p: &str| -> Vec<String> {
+        std::fs::read_to_string(root().join(p))
+            .unwrap()
+            .lines()
+            .skip_while(|l| !l.starts_with("const g"))
+            .map(str::to_owned)
+            .collect()
+    };
+    let (planar, literal) = (body("specs/paper.mtl"), body("specs/paper3d.mtl"));
+    assert_eq!(planar.len(), literal.len());
+    let differ: Vec<_> = planar
+        .iter()
+        .zip(&literal)
+        .filter(|(a, b)| a != b)
+        .collect();
+    assert_eq!(differ.len(), 1, "{differ:?}");
+    assert_eq!(differ[0].0, "service over [x, y];");
+    assert!(
+        differ[0].1.starts_with("service over [x, y, z];"),
+        "{}",
+        differ[0].1
+    );
+}
+
+/// The paper-literal 3-D service distance (`specs/paper3d.mtl`, planned with the margin on
+/// complements only): the first plan at N = 8 services every explorer, each service from
+/// directly above the estimate at z = 4 (D's floor, η above the explorers' plane), stays in D,
+/// and passes the checker.
+#[test]
+fn paper3d_first_plan_services_only_from_z_4() {
+    let (a, id) = analysed(&root().join("specs/paper3d.mtl"), "s1_phi1");
+    let mut opts = SynthOptions {
+        horizon: Some(8),
+        ..SynthOptions::default()
+    };
+    opts.encode.margin_scope = MarginScope::Complements;
+    let rep = synth::plan_once(&a, id, &opts).unwrap();
+    let plan = rep
+        .plan
+        .as_ref()
+        .unwrap_or_else(|| panic!("{}", rep.render_text()));
+    assert!(plan.satisfied, "{:?}", plan.check);
+    let col = |name: &str| -> Vec<f64> {
+        plan.trace
+            .column(name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+            .to_vec()
+    };
+    let (x, y, z) = (col("relay.x"), col("relay.y"), col("relay.z"));
+    assert!(z.iter().all(|&z| z >= 4.0 - 1e-6), "{z:?}");
+    for e in ["e1", "e2", "e3"] {
+        let (ex, ey, ez) = (
+            col(&format!("{e}.est.x")),
+            col(&format!("{e}.est.y")),
+            col(&format!("{e}.est.z")),
+        );
+        let mut services = 0;
+        for j in 0..z.len() {
+            let h = (x[j] - ex[j]).hypot(y[j] - ey[j]);
+            let d = h.hypot(z[j] - ez[j]);
+            if d <= 4.0 + synth::EXACT_TOL {
+                services += 1;
+                assert!(
+                    (z[j] - 4.0).abs() <= 1e-6,
+                    "{e} serviced at step {j} from z = {}",
+                    z[j]
+                );
+                assert!(
+                    h <= 3e-3,
+                    "{e} serviced at step {j} from {h} beside the estimate"
+                );
+            }
+        }
+        assert!(services > 0, "{e} is never serviced");
+    }
 }

@@ -16,7 +16,9 @@ use crate::analysis::{self, Analysed};
 use crate::diag::Diagnostics;
 use crate::ir::SpecId;
 use crate::ir::{self, Objective, Term};
-use crate::milp::encode::{DistanceEncoding, EncodeOptions, Encoded, Encoding, Norm, PLAN_MARGIN};
+use crate::milp::encode::{
+    DistanceEncoding, EncodeOptions, Encoded, Encoding, MarginScope, Norm, PLAN_MARGIN,
+};
 use crate::milp::{json, lp, mps, print};
 use crate::synth::{self, DEFAULT_FACETS, SynthOptions};
 
@@ -96,6 +98,20 @@ pub struct ModelArgs {
     /// Encoding of disjunctions.
     #[arg(long, value_enum, default_value = "standard")]
     pub encoding: EncodingArg,
+    /// Which literals the planning margin tightens: `all`, or `complements` (negated atoms
+    /// only; required atoms exact, for missions whose required regions meet in a point, such as
+    /// `specs/paper3d.mtl`).
+    #[arg(long, value_enum, default_value = "all")]
+    pub margin_on: MarginOnArg,
+}
+
+/// Which literals the planning margin tightens (`EncodeOptions::margin_scope`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MarginOnArg {
+    /// Every predicate row and distance cone.
+    All,
+    /// Only the literals of negated atoms.
+    Complements,
 }
 
 impl ModelArgs {
@@ -184,6 +200,10 @@ impl ModelArgs {
                 EncodingArg::Compact => Encoding::Compact,
             },
             margin: PLAN_MARGIN,
+            margin_scope: match self.margin_on {
+                MarginOnArg::All => MarginScope::All,
+                MarginOnArg::Complements => MarginScope::Complements,
+            },
         }))
     }
 }

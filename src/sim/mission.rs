@@ -203,6 +203,7 @@ pub fn setup_from_mission(
         goal,
         eta,
         service_axes: service_axes(mission, &axes),
+        service_tol: 0.0,
         plane_axes: [axes[0], axes[1]],
         comm_radius,
         goal_radius,

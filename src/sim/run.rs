@@ -177,7 +177,7 @@ pub fn run_observed(
         for (i, e) in explorers.iter().enumerate() {
             let y = e.output();
             let yhat = e.estimated_output();
-            if axes_distance(&y0, &yhat, &setup.service_axes) <= setup.eta {
+            if axes_distance(&y0, &yhat, &setup.service_axes) <= setup.eta + setup.service_tol {
                 if axes_distance(&y0, &y, &setup.service_axes) <= setup.comm_radius {
                     serviced[i] = true;
                     stats[i].service_instants.push(step);

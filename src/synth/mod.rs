@@ -55,6 +55,12 @@ pub const DEFAULT_NODE_LIMIT: u64 = 2_000;
 /// Solvers meet constraints only to their tolerance, so a plan on a region's boundary can miss
 /// it by 1e-12, and by 1e-9 when its outputs are 1e3.
 pub const CHECK_TOL: f64 = 1e-6;
+/// The tolerance of the closed loop's reading of plans encoded exactly
+/// ([`MarginScope::Complements`](encode::MarginScope::Complements)): [`encode::EXACT_TOL`], the
+/// absolute floor of [`CHECK_TOL`]'s relative tolerance, for the history folded into the next
+/// solve and the simulator's service test; a miss within it always passes the re-check and the
+/// verdicts on the run.
+pub const EXACT_TOL: f64 = encode::EXACT_TOL;
 /// Default number of facets of the polyhedral distance approximation.
 pub const DEFAULT_FACETS: u32 = 16;
 
@@ -79,6 +85,18 @@ pub struct SynthOptions {
     pub lns: bool,
     /// Closed loop: seed each built-in solve with the completed shifted previous plan.
     pub warm_start: bool,
+}
+
+impl SynthOptions {
+    /// The tolerance of the simulator's service test: [`EXACT_TOL`] when the atoms that must
+    /// hold are encoded exactly
+    /// ([`MarginScope::Complements`](encode::MarginScope::Complements)), else 0.
+    pub fn hold_tol(&self) -> f64 {
+        match self.encode.margin_scope {
+            encode::MarginScope::All => 0.0,
+            encode::MarginScope::Complements => EXACT_TOL,
+        }
+    }
 }
 
 impl Default for SynthOptions {
@@ -268,6 +286,7 @@ pub fn closed_loop_setup(
     if let Some(axes) = &m.service_axes {
         setup.service_axes = axes.value.clone();
     }
+    setup.service_tol = opts.hold_tol();
     setup.solve_limits = sim::SolveLimits {
         node_limit: Some(opts.node_limit),
         time_limit_s: opts.time_limit.map(|t| t.as_secs_f64()),

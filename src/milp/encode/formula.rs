@@ -20,8 +20,8 @@ use super::bigm::{self, linear_range};
 use super::nnf::{NKind, Nnf};
 use super::predicate::{self, Half, Pred};
 use super::{
-    EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, Memo, Objective, Setup, View,
-    bug, lit_var, node_var, time,
+    EXACT_TOL, EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, MarginScope, Memo,
+    Objective, Setup, View, bug, lit_var, node_var, time,
 };
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind, walk};
@@ -182,7 +182,9 @@ impl<'a> Enc<'a> {
                         };
                         match pred {
                             Pred::Known { rho, .. } => rho,
-                            Pred::Conj(hs) => hs.iter().map(most).fold(f64::INFINITY, f64::min),
+                            Pred::Conj(hs) | Pred::InnerBall { halves: hs, .. } => {
+                                hs.iter().map(most).fold(f64::INFINITY, f64::min)
+                            }
                             Pred::Disj(hs) => hs.iter().map(most).fold(f64::NEG_INFINITY, f64::max),
                             Pred::Ball { center, radius } => {
                                 radius - bigm::distance_range(&center, boxy).lo
@@ -620,7 +622,22 @@ impl<'a> Enc<'a> {
                 .get(atom.index())
                 .and_then(|h| h.get(j))
                 .ok_or_else(|| bug(format!("no history for atom {} at {j}", atom.0)))?;
-            return Ok(Lit::Const(*v != neg));
+            // Plans encoded exactly are executed within round-off of their boundaries: their
+            // history's literals hold within EXACT_TOL in robustness, by polarity.
+            let within = self.opts.margin_scope == MarginScope::Complements
+                && self
+                    .input
+                    .history_rho
+                    .get(atom.index())
+                    .and_then(|h| h.get(j))
+                    .is_some_and(|&rho| {
+                        if neg {
+                            rho <= EXACT_TOL
+                        } else {
+                            rho >= -EXACT_TOL
+                        }
+                    });
+            return Ok(Lit::Const(*v != neg || within));
         }
         let key = (atom.index(), neg, j, 0);
         if let Some(&l) = self.memo.atoms.get(&key) {
@@ -647,6 +664,20 @@ impl<'a> Enc<'a> {
                 Lit::Const(holds)
             }
             Pred::Conj(halves) => self.halves(whole, j, &base, &halves, o, req)?,
+            Pred::InnerBall {
+                halves,
+                center,
+                radius,
+            } => {
+                // As in `ball`: false when no point of the box is within radius − ρ_min.
+                let floor = self.rob.map_or(0.0, |r| r.floor);
+                if bigm::distance_range(&center, self.boxy(atom, j)?).lo > radius - floor {
+                    self.stats.const_literals += 1;
+                    Lit::Const(false)
+                } else {
+                    self.halves(whole, j, &base, &halves, o, req)?
+                }
+            }
             Pred::Disj(halves) => {
                 let mut ls = Vec::with_capacity(halves.len());
                 for (f, h) in halves.iter().enumerate() {
@@ -672,6 +703,28 @@ impl<'a> Enc<'a> {
         };
         self.memo.atoms.insert(key, l);
         Ok(l)
+    }
+
+    /// The planning margin of a literal's rows (`EncodeOptions::margin_scope`).
+    fn margin(&self, lit: AtomLiteral) -> f64 {
+        match self.opts.margin_scope {
+            MarginScope::All => self.opts.margin,
+            MarginScope::Complements if lit.negated => self.opts.margin,
+            MarginScope::Complements => 0.0,
+        }
+    }
+
+    /// What a tightened row's big-M adds to cover its tightening `t`, so that the relaxed row
+    /// (literal off) is the output box itself. Under [`MarginScope::Complements`] the required
+    /// atoms sit on the box's boundary (the relay on D's floor at z = η in
+    /// `specs/paper3d.mtl`), which a relaxed row tightened by `t` would cut away; under
+    /// [`MarginScope::All`] the box's own rows are tightened too, so the boundary is never
+    /// reached and the big-M is left as it was (0).
+    fn relaxed_slack(&self, t: f64) -> f64 {
+        match self.opts.margin_scope {
+            MarginScope::All => 0.0,
+            MarginScope::Complements => t,
+        }
     }
 
     /// The output box at j valid for the atom's rows: the tightened one, except for the atoms
@@ -827,11 +880,13 @@ impl<'a> Enc<'a> {
             } else {
                 self.y_expr(j, &h.terms)
             };
-            let mut rhs = h.rhs - predicate::tightening(self.opts.margin, h.rhs, h.room);
+            let t = predicate::tightening(self.margin(lit), h.rhs, h.room);
+            let mut rhs = h.rhs - t;
             if let Some(r) = rob {
                 e.add_term(r.var, h.scale);
             }
             if let Some(z) = z {
+                let big_m = big_m + self.relaxed_slack(t);
                 e.add_term(z, big_m);
                 rhs += big_m;
             }
@@ -869,9 +924,9 @@ impl<'a> Enc<'a> {
             self.stats.const_literals += 1;
             return Ok(Lit::Const(true));
         }
-        let big_m = d.hi - radius + rhi;
-        let mut t =
-            LinExpr::constant(radius - predicate::tightening(self.opts.margin, radius, radius));
+        let tight = predicate::tightening(self.margin(lit), radius, radius);
+        let big_m = d.hi - radius + rhi + self.relaxed_slack(tight);
+        let mut t = LinExpr::constant(radius - tight);
         let z = if req {
             None
         } else {

@@ -104,6 +104,23 @@ pub struct EncodeOptions {
     /// box) and the executed trajectory, which differs from the plan by round-off and solver
     /// tolerances (~10⁻⁸), falls just outside. Constant folding and big-M values stay exact.
     pub margin: f64,
+    /// Which literals the margin tightens. Default: [`MarginScope::All`].
+    pub margin_scope: MarginScope,
+}
+
+/// Which literals the planning margin ([`EncodeOptions::margin`]) tightens.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MarginScope {
+    /// Every predicate row and distance cone.
+    #[default]
+    All,
+    /// Only the literals of negated atoms (after negation normal form: `!(relay in E)`, the
+    /// complement of a ball); an atom that must hold is encoded exactly. For missions whose
+    /// required atoms meet in a single point, which any margin cuts away (`specs/paper3d.mtl`:
+    /// the 3-D service ball touches D's floor only above the estimate). The history's literals
+    /// then hold within [`EXACT_TOL`], since the executed trajectory misses an exact plan by
+    /// round-off.
+    Complements,
 }
 
 impl EncodeOptions {
@@ -117,6 +134,15 @@ impl EncodeOptions {
     }
 }
 
+/// With [`MarginScope::Complements`], a literal of the recorded history (j ≤ ℓ) holds when it
+/// holds within this tolerance in robustness: an atom when ρ ≥ −`EXACT_TOL`, a negated atom
+/// when ρ ≤ `EXACT_TOL` (from [`EncodeInput::history_rho`]). An exact plan on a boundary is
+/// executed off it by round-off and solver tolerances, and without this the next solve would
+/// find its own history violated. The absolute floor of `synth::CHECK_TOL`'s tolerance
+/// 10⁻⁶ · (1 + s) of the plan's re-check and the verdicts on the run, so a history literal read
+/// as holding always passes them.
+pub const EXACT_TOL: f64 = 1e-6;
+
 /// The margin the planners (`mtlc synth`, the closed loop, `mtlc emit`) use.
 pub const PLAN_MARGIN: f64 = 1e-6;
 
@@ -127,6 +153,7 @@ impl Default for EncodeOptions {
             distance: DistanceEncoding::Cone,
             encoding: Encoding::Standard,
             margin: 0.0,
+            margin_scope: MarginScope::All,
         }
     }
 }

@@ -54,6 +54,14 @@ pub(crate) enum Pred {
     Conj(Vec<Half>),
     /// Some half-space holds (one literal per half-space).
     Disj(Vec<Half>),
+    /// A polyhedral inner approximation of the ball ‖(y − c)_axes‖₂ ≤ radius over three axes
+    /// ([`inner_polytope_3d`]): its half-spaces hold (one binary for all), and the literal is
+    /// false where the output box misses the ball itself (a test no single facet makes).
+    InnerBall {
+        halves: Vec<Half>,
+        center: Vec<(usize, f64)>,
+        radius: f64,
+    },
     /// ‖(y − c)_axes‖₂ ≤ radius; `center` pairs an output component with cₖ.
     Ball {
         center: Vec<(usize, f64)>,
@@ -378,8 +386,74 @@ fn ball_pred(center: Vec<(usize, f64)>, r: f64, outside: bool, distance: Distanc
     }
     match distance {
         DistanceEncoding::Cone => Pred::Ball { center, radius: r },
+        DistanceEncoding::Polyhedral(k) if center.len() == 3 => Pred::InnerBall {
+            halves: inner_polytope_3d(&center, r, k),
+            center,
+            radius: r,
+        },
         DistanceEncoding::Polyhedral(k) => Pred::Conj(inner_polytope(&center, r, k)),
     }
+}
+
+/// Latitude bands of [`inner_polytope_3d`]: rings at −45°, 0° and 45° between the poles.
+const LATITUDE_BANDS: u32 = 4;
+
+/// An inner approximation of a ball over three axes that keeps the two poles of the last axis:
+/// the convex hull of the poles and of `k` points on each ring of latitude −45°, 0° and 45°,
+/// every one on the sphere (a UV sphere). Its 4k facets are the trapezoids between consecutive
+/// rings and the triangles at the poles; facet f has the unit normal n_f at the middle
+/// longitude of its sector and lies at distance d_f·r from the centre, so shrinking the ball by
+/// ρ shrinks the facet by d_f·ρ (its scale). Splitting the axes into a pair and a singleton
+/// ([`inner_polytope`]) would put the top at r/√2: for `service over [x, y, z]` above an
+/// explorer on z = 0 with D's floor at z = η, the only servicing point (x̂, ŷ, η) is the pole,
+/// which this polytope contains exactly.
+fn inner_polytope_3d(center: &[(usize, f64)], r: f64, k: u32) -> Vec<Half> {
+    let snap = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+    let lat = |j: u32| -PI / 2.0 + PI * f64::from(j) / f64::from(LATITUDE_BANDS);
+    let half_sector = (PI / f64::from(k)).cos();
+    let mut facets = Vec::new();
+    for band in 0..LATITUDE_BANDS {
+        let (lo, hi) = (lat(band), lat(band + 1));
+        let (s_lo, c_lo) = (snap(lo.sin()), snap(lo.cos()));
+        let (s_hi, c_hi) = (snap(hi.sin()), snap(hi.cos()));
+        // The vertices at the sector's edges, (c cos θ, c sin θ, s), meet the plane
+        // a·(cos θ_m, sin θ_m)·(x, y) + b·z = const for these a and b.
+        let a = s_hi - s_lo;
+        let b = half_sector * (c_lo - c_hi);
+        let norm = a.hypot(b);
+        let (a, b) = (a / norm, b / norm);
+        // The distance to the centre, from a pole when the band has one (so the pole lies on
+        // the facet to the last bit: n_z·r).
+        let d = if c_lo == 0.0 {
+            a * half_sector * c_lo + b * s_lo
+        } else {
+            a * half_sector * c_hi + b * s_hi
+        };
+        for i in 0..k {
+            let th = 2.0 * PI * (f64::from(i) + 0.5) / f64::from(k);
+            let (s, c) = th.sin_cos();
+            facets.push(([snap(a * c), snap(a * s), snap(b)], d));
+        }
+    }
+    let d_min = facets.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+    facets
+        .into_iter()
+        .map(|(n, d)| {
+            let terms = center
+                .iter()
+                .zip(n)
+                .filter(|(_, a)| *a != 0.0)
+                .map(|((ax, _), a)| (*ax, a))
+                .collect();
+            let offset: f64 = center.iter().zip(n).map(|((_, c), a)| a * c).sum();
+            Half {
+                terms,
+                rhs: d * r + offset,
+                scale: d,
+                room: (d + d_min) * r,
+            }
+        })
+        .collect()
 }
 
 /// An inner approximation of the ball: the axes are split into pairs (and one singleton for an
@@ -444,6 +518,51 @@ mod tests {
         assert_eq!(tightening(1e-6, 2.0, 0.0), 0.0);
         assert!((tightening(1e-6, 2.0, 1.0) - 3e-6).abs() < 1e-18);
         assert!((tightening(1e-6, 0.0, 1e-7) - 2.5e-8).abs() < 1e-20);
+    }
+
+    #[test]
+    fn the_3d_inner_polytope_is_inscribed_and_keeps_the_poles() {
+        let center = [(0, 1.0), (1, -2.0), (2, 0.5)];
+        let r = 4.0;
+        let halves = inner_polytope_3d(&center, r, 16);
+        assert_eq!(halves.len(), 64);
+        let holds = |p: [f64; 3], tol: f64| {
+            halves.iter().all(|h| {
+                let v: f64 = h.terms.iter().map(|(k, a)| a * p[*k]).sum();
+                v <= h.rhs + tol
+            })
+        };
+        // Both poles hold, and nothing above the top pole or beside it does.
+        assert!(holds([1.0, -2.0, 4.5], 1e-12));
+        assert!(holds([1.0, -2.0, -3.5], 1e-12));
+        assert!(!holds([1.0, -2.0, 4.5 + 1e-9], 0.0));
+        assert!(!holds([1.0 + 1e-6, -2.0, 4.5], 0.0));
+        // Every point of a grid that satisfies the facets is in the ball; the inner ball of
+        // radius d_min·r is inside the polytope.
+        let d_min = halves.iter().map(|h| h.scale).fold(f64::INFINITY, f64::min);
+        assert!(d_min > 0.85, "inradius {d_min}");
+        let mut inside = 0;
+        for i in 0..=16 {
+            for j in 0..=16 {
+                for l in 0..=16 {
+                    let q = [
+                        -4.0 + 0.5 * f64::from(i),
+                        -4.0 + 0.5 * f64::from(j),
+                        -4.0 + 0.5 * f64::from(l),
+                    ];
+                    let p = [1.0 + q[0], -2.0 + q[1], 0.5 + q[2]];
+                    let dist = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if holds(p, 0.0) {
+                        inside += 1;
+                        assert!(dist <= r + 1e-12, "{p:?} at {dist}");
+                    }
+                    if dist < d_min * r - 1e-9 {
+                        assert!(holds(p, 1e-12), "{p:?} at {dist}");
+                    }
+                }
+            }
+        }
+        assert!(inside > 1000, "{inside}");
     }
 
     #[test]
