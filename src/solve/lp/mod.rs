@@ -922,7 +922,16 @@ impl Simplex {
                     ..RelaxOutcome::without_point(RelaxStatus::IterationLimit, self.n)
                 };
             }
-            Phase::Limit if limited => RelaxStatus::IterationLimit,
+            Phase::Limit if limited => {
+                // Stopped while the costs were shifted or perturbed: the current objective
+                // bounds the shifted problem only, so nothing is proven.
+                return RelaxOutcome {
+                    status: RelaxStatus::IterationLimit,
+                    objective: f64::NEG_INFINITY,
+                    iterations,
+                    ..RelaxOutcome::without_point(RelaxStatus::IterationLimit, self.n)
+                };
+            }
             Phase::Limit | Phase::DualLimit => {
                 RelaxStatus::Failed("simplex iteration limit".into())
             }

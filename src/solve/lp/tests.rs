@@ -376,3 +376,52 @@ fn an_update_whose_pivot_disagrees_is_unstable() {
     // The true pivot at position 0 is alpha[0]; claiming another one must be refused.
     assert!(f.update(0, alpha[0] * 3.0, &spike).is_err());
 }
+
+/// Strong branching trusts an iteration-limited solve's objective as a bound: it must never
+/// exceed the optimum. A covering LP without costs makes every dual step degenerate, so the
+/// dual simplex perturbs its costs after `DEGENERATE_STEPS` steps; a limit reached after that
+/// once reported +∞ (which pruned feasible children in the tree).
+#[test]
+fn iteration_limited_solves_bound_the_optimum_from_below() {
+    let (n, rows) = (150usize, 120usize);
+    let mut model = Model::new();
+    let vars: Vec<VarId> = (0..n)
+        .map(|j| model.add_var(format!("x{j}"), VarKind::Continuous, 0.0, 1.0))
+        .collect();
+    let mut state = 42u64;
+    let mut next = |k: usize| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) as usize % k
+    };
+    for i in 0..rows {
+        let terms: Vec<(VarId, f64)> = (0..3).map(|_| (vars[next(n)], -1.0)).collect();
+        let expr = LinExpr::from_terms(terms, 0.0);
+        model.add_row(format!("cover{i}"), origin(), expr, Sense::Le, -1.0);
+    }
+    let (lo, hi) = bounds(&model);
+    let mut full = Simplex::new(&model).expect("linear");
+    let truth = full.solve(&lo, &hi);
+    assert_eq!(truth.status, RelaxStatus::Optimal);
+    let mut limited = 0;
+    for cap in (5..=200).step_by(5) {
+        let r = Simplex::new(&model)
+            .expect("linear")
+            .solve_limited(&lo, &hi, cap);
+        match r.status {
+            RelaxStatus::IterationLimit => {
+                limited += 1;
+                assert!(
+                    r.objective <= truth.objective + 1e-9,
+                    "cap {cap}: bound {} above the optimum {}",
+                    r.objective,
+                    truth.objective
+                );
+            }
+            RelaxStatus::Optimal => assert!((r.objective - truth.objective).abs() <= 1e-9),
+            other => panic!("cap {cap}: {other:?}"),
+        }
+    }
+    assert!(limited >= 8, "only {limited} limited solves");
+}
