@@ -914,20 +914,17 @@ impl Simplex {
             Phase::Optimal => RelaxStatus::Optimal,
             Phase::Infeasible => RelaxStatus::Infeasible,
             Phase::Unbounded => RelaxStatus::Unbounded,
-            Phase::DualLimit if limited => {
-                return RelaxOutcome {
-                    status: RelaxStatus::IterationLimit,
-                    objective: self.current_objective(),
-                    iterations: self.stats.iterations - start,
-                    ..RelaxOutcome::without_point(RelaxStatus::IterationLimit, self.n)
+            Phase::DualLimit | Phase::Limit if limited => {
+                // Only a dual simplex stopped on the original costs proves a bound: one stopped
+                // with shifted or perturbed costs (`Limit`) bounds the shifted problem only.
+                let objective = if phase == Phase::DualLimit {
+                    self.current_objective()
+                } else {
+                    f64::NEG_INFINITY
                 };
-            }
-            Phase::Limit if limited => {
-                // Stopped while the costs were shifted or perturbed: the current objective
-                // bounds the shifted problem only, so nothing is proven.
                 return RelaxOutcome {
                     status: RelaxStatus::IterationLimit,
-                    objective: f64::NEG_INFINITY,
+                    objective,
                     iterations,
                     ..RelaxOutcome::without_point(RelaxStatus::IterationLimit, self.n)
                 };
