@@ -406,3 +406,20 @@ fn malformed_model_is_invalid_not_a_panic() {
     );
     assert!(out.diagnostic().is_some_and(|d| d.code.as_str() == "E0602"));
 }
+
+/// The observer of `solve_observed` (the CLI's live display) sees every progress entry of the
+/// main search as it is recorded, in order, and does not change the result.
+#[test]
+fn the_observer_sees_the_search_progress_and_changes_nothing() {
+    use std::cell::RefCell;
+    let m = relay(8);
+    let s = Settings::default();
+    let seen = RefCell::new(Vec::new());
+    let observe = |p: &mtlc::solve::Progress| seen.borrow_mut().push(*p);
+    let observed = mtlc::solve::solve_observed(&m, &s, None, Some(&observe));
+    let plain = solve(&m, &s, None);
+    let seen = seen.into_inner();
+    assert!(!seen.is_empty());
+    assert_eq!(seen, observed.progress);
+    assert_eq!((observed.nodes, &observed.x), (plain.nodes, &plain.x));
+}

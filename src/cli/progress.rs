@@ -5,12 +5,73 @@
 //! explorers within R_f, solves so far, the last solve's time and status, elapsed time;
 //! otherwise (or with `-v`) one line per solve; nothing with `-q`. It also turns the interrupt
 //! flag into [`sim::Observer::stop_requested`], announcing the interrupt once.
+//!
+//! [`LiveSolve`] is the open-loop counterpart: on a terminal, a solve that runs longer than a
+//! second shows its incumbent, bound and gap on one line as they move.
 
+use std::cell::Cell;
 use std::io::Write;
 use std::time::Instant;
 
 use super::interrupt::Interrupt;
 use crate::sim::{self, SolveReason, SolveRecord, StepView};
+use crate::solve;
+
+/// Seconds a solve runs before [`LiveSolve`] shows it.
+const LIVE_AFTER: f64 = 1.0;
+
+/// The live line of one open-loop solve, redrawn on standard error (a terminal) each time
+/// the search's incumbent or bound improves after its first [`LIVE_AFTER`] second.
+pub(super) struct LiveSolve {
+    shown: Cell<bool>,
+}
+
+impl LiveSolve {
+    pub(super) fn new() -> Self {
+        Self {
+            shown: Cell::new(false),
+        }
+    }
+
+    /// The observer handed to the solver.
+    pub(super) fn observe(&self, p: &solve::Progress) {
+        if p.seconds < LIVE_AFTER {
+            return;
+        }
+        let mut e = std::io::stderr().lock();
+        let _ = write!(e, "\r\x1b[2K{}", live_line(p));
+        let _ = e.flush();
+        self.shown.set(true);
+    }
+
+    /// Clears the line if one was drawn.
+    pub(super) fn finish(&self) {
+        if self.shown.get() {
+            let mut e = std::io::stderr().lock();
+            let _ = write!(e, "\r\x1b[2K");
+            let _ = e.flush();
+        }
+    }
+}
+
+/// `solving: 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 %` (`no plan yet` and no
+/// gap before the first incumbent).
+fn live_line(p: &solve::Progress) -> String {
+    let mut line = format!("solving: {:.1} s, {} nodes, ", p.seconds, p.nodes);
+    if p.objective.is_finite() {
+        line.push_str(&format!("plan {:.2}", p.objective));
+    } else {
+        line.push_str("no plan yet");
+    }
+    if p.bound.is_finite() {
+        line.push_str(&format!(", bound {:.2}", p.bound));
+        if p.objective.is_finite() {
+            let gap = (p.objective - p.bound) / p.objective.abs().max(1e-9);
+            line.push_str(&format!(", gap {:.2} %", 100.0 * gap));
+        }
+    }
+    line
+}
 
 /// How progress is shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,6 +253,28 @@ impl sim::Observer for Progress<'_> {
 mod tests {
     use super::*;
     use crate::sim::Observer;
+
+    #[test]
+    fn the_live_line_names_plan_bound_and_gap_once_they_exist() {
+        let at = |objective: f64, bound: f64| solve::Progress {
+            seconds: 3.25,
+            nodes: 1400,
+            objective,
+            bound,
+        };
+        assert_eq!(
+            live_line(&at(1258.6, 1135.04)),
+            "solving: 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 %"
+        );
+        assert_eq!(
+            live_line(&at(f64::INFINITY, 12.27)),
+            "solving: 3.2 s, 1400 nodes, no plan yet, bound 12.27"
+        );
+        assert_eq!(
+            live_line(&at(f64::INFINITY, f64::NEG_INFINITY)),
+            "solving: 3.2 s, 1400 nodes, no plan yet"
+        );
+    }
 
     #[test]
     fn quiet_wins_and_a_terminal_gets_the_status_line() {

@@ -17,7 +17,7 @@ use clap::{Args, ValueEnum};
 use super::check::ReportFormat;
 use super::emit::{Loaded, ModelArgs, load, report};
 use super::interrupt::Interrupt;
-use super::progress::{Mode, Progress};
+use super::progress::{LiveSolve, Mode, Progress};
 use super::{Exit, Renderer, seeds};
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
@@ -512,7 +512,17 @@ fn open_loop(
             return out_error(d, l, r, err);
         }
     }
-    let rep = match synth::plan_once(&l.analysed, l.spec, opts) {
+    let live = (!a.quiet && io::stderr().is_terminal()).then(LiveSolve::new);
+    let observe = |p: &crate::solve::Progress| {
+        if let Some(line) = &live {
+            line.observe(p);
+        }
+    };
+    let planned = synth::plan_once_observed(&l.analysed, l.spec, opts, Some(&observe));
+    if let Some(line) = &live {
+        line.finish();
+    }
+    let rep = match planned {
         Ok(x) => x,
         Err(d) => return report(&d, &l.src, r, err),
     };

@@ -11,12 +11,12 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
 
-use crate::solve::Progress;
 use crate::solve::heuristics::{DiveBudget, Incumbent, fix_and_propagate, polish};
 use crate::solve::presolve::Propagator;
 use crate::solve::relaxation::{RelaxStatus, Relaxation, WarmStart};
 use crate::solve::settings::{Branching, NodeSelection, Settings};
 use crate::solve::status::Status;
+use crate::solve::{Observer, Progress};
 
 /// Dives continue with the up child (binary = 1) unless the relaxed value is below this: in
 /// big-M models a 1 commits a position to a region and propagation fixes its neighbours, while
@@ -70,6 +70,9 @@ pub struct Problem<'a> {
     pub improve: Option<Improve<'a>>,
     /// Construction heuristic, run at the root when the root heuristics found no incumbent.
     pub construct: Option<Construct<'a>>,
+    /// Called with each [`Progress`] entry as it is recorded (the incumbent or the bound
+    /// improved), for a live display; it cannot change the search.
+    pub observe: Option<Observer<'a>>,
 }
 
 /// Result of [`search`].
@@ -249,11 +252,12 @@ struct Search<'s> {
     nodes: u64,
     bound: f64,
     progress: Vec<Progress>,
+    observe: Option<Observer<'s>>,
 }
 
 impl Search<'_> {
     fn record(&mut self) {
-        self.progress.push(Progress {
+        let entry = Progress {
             seconds: self.started.elapsed().as_secs_f64(),
             nodes: self.nodes,
             objective: self
@@ -261,7 +265,11 @@ impl Search<'_> {
                 .as_ref()
                 .map_or(f64::INFINITY, |i| i.objective),
             bound: self.bound,
-        });
+        };
+        if let Some(observe) = self.observe {
+            observe(&entry);
+        }
+        self.progress.push(entry);
     }
 
     /// Raises the recorded global bound (never lowers it).
@@ -448,6 +456,7 @@ pub fn search<R: Relaxation>(
         nodes: 0,
         bound: f64::NEG_INFINITY,
         progress: Vec::new(),
+        observe: problem.observe,
     };
     if let Some(inc) = start {
         s.offer(inc);
@@ -848,6 +857,7 @@ mod tests {
                     order: Vec::new(),
                     improve: None,
                     construct: None,
+                    observe: None,
                 };
                 let out = search(&mut k, &problem, &settings, None, Instant::now());
                 assert_eq!(out.status, Status::Optimal);
@@ -883,6 +893,7 @@ mod tests {
             order: Vec::new(),
             improve: None,
             construct: None,
+            observe: None,
         };
         let out = search(&mut k, &problem, &settings, None, Instant::now());
         assert!(matches!(out.status, Status::NodeLimit { .. }));

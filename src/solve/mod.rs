@@ -73,6 +73,9 @@ pub struct Outcome {
     pub progress: Vec<Progress>,
 }
 
+/// A live observer of a search's [`Progress`] ([`solve_observed`]).
+pub type Observer<'a> = &'a dyn Fn(&Progress);
+
 /// A moment of the search at which the incumbent or the proven bound improved.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Progress {
@@ -241,6 +244,18 @@ fn validate(model: &Model) -> Result<(), String> {
 /// like the model's variables whose binaries seed the first incumbent. Never panics: a
 /// malformed model gives [`Status::Invalid`], solver failures [`Status::NumericalTrouble`].
 pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outcome {
+    solve_observed(model, settings, start, None)
+}
+
+/// [`solve`] that also hands each [`Progress`] entry of the main search to `observe` as it is
+/// recorded (a live display of the incumbent and the bound); the heuristics' sub-solves are
+/// not observed. The observer cannot change the result.
+pub fn solve_observed(
+    model: &Model,
+    settings: &Settings,
+    start: Option<&[f64]>,
+    observe: Option<Observer<'_>>,
+) -> Outcome {
     let started = Instant::now();
     if let Err(what) = validate(model) {
         return Outcome::without_point(Status::Invalid { what }, started);
@@ -269,7 +284,7 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
     }
     if pre.model.is_linear() {
         match lp::Simplex::new(&pre.model) {
-            Ok(relax) => run(model, &pre, relax, settings, start, started),
+            Ok(relax) => run(model, &pre, relax, settings, (start, observe), started),
             Err(what) => Outcome::without_point(Status::NumericalTrouble { what }, started),
         }
     } else {
@@ -278,7 +293,7 @@ pub fn solve(model: &Model, settings: &Settings, start: Option<&[f64]>) -> Outco
             settings.tree_tol,
             settings.max_ipm_iterations,
         ) {
-            Ok(relax) => run(model, &pre, relax, settings, start, started),
+            Ok(relax) => run(model, &pre, relax, settings, (start, observe), started),
             Err(d) => {
                 let what = d.message;
                 Outcome::without_point(Status::NumericalTrouble { what }, started)
@@ -293,7 +308,7 @@ fn run<R: Relaxation>(
     pre: &Presolved,
     mut relax: R,
     settings: &Settings,
-    start: Option<&[f64]>,
+    (start, observe): (Option<&[f64]>, Option<Observer<'_>>),
     started: Instant,
 ) -> Outcome {
     let propagator = Propagator::new(&pre.model);
@@ -328,6 +343,7 @@ fn run<R: Relaxation>(
         construct: settings
             .lns
             .then_some(&construct as &dyn Fn() -> (Option<Incumbent>, u64)),
+        observe,
     };
 
     let mut heuristic_solves = 0;

@@ -473,6 +473,17 @@ pub fn plan_once(
     spec: SpecId,
     opts: &SynthOptions,
 ) -> Result<PlanReport, Diagnostics> {
+    plan_once_observed(analysed, spec, opts, None)
+}
+
+/// [`plan_once`] that hands the built-in solver's progress to `observe` as the incumbent and
+/// the bound improve (`mtlc synth`'s live display on a terminal).
+pub fn plan_once_observed(
+    analysed: &Analysed,
+    spec: SpecId,
+    opts: &SynthOptions,
+    observe: Option<crate::solve::Observer<'_>>,
+) -> Result<PlanReport, Diagnostics> {
     let m = &analysed.mission;
     let spec_name = m
         .specs
@@ -503,7 +514,7 @@ pub fn plan_once(
         }
         Err(d) => return Err(d),
     };
-    let solved = solve_model(&enc.model, opts, None);
+    let solved = solver::solve_model_observed(&enc.model, opts, None, observe);
     let mut diagnostics = Diagnostics::new();
     let plan = match &solved.x {
         Some(x) => Some(trajectory(

@@ -128,8 +128,19 @@ pub fn status_of(s: &Status) -> SolveStatus {
 
 /// Solves `model` with the solver of `opts`; `start` seeds the built-in solver's incumbent.
 pub fn solve_model(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solved {
+    solve_model_observed(model, opts, start, None)
+}
+
+/// [`solve_model`] that hands the built-in solver's progress (each improvement of the
+/// incumbent or the bound) to `observe` as it happens; HiGHS solves are not observed.
+pub fn solve_model_observed(
+    model: &Model,
+    opts: &SynthOptions,
+    start: Option<&[f64]>,
+    observe: Option<solve::Observer<'_>>,
+) -> Solved {
     match opts.solver {
-        SolverKind::Bnb => solve_bnb(model, opts, start),
+        SolverKind::Bnb => solve_bnb(model, opts, start, observe),
         SolverKind::Highs => solve_highs(model, opts),
     }
 }
@@ -147,7 +158,12 @@ fn stopped_by(status: &Status) -> StoppedBy {
     }
 }
 
-fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solved {
+fn solve_bnb(
+    model: &Model,
+    opts: &SynthOptions,
+    start: Option<&[f64]>,
+    observe: Option<solve::Observer<'_>>,
+) -> Solved {
     let settings = Settings {
         rel_gap: opts.rel_gap,
         node_limit: opts.node_limit,
@@ -156,7 +172,7 @@ fn solve_bnb(model: &Model, opts: &SynthOptions, start: Option<&[f64]>) -> Solve
         lns: opts.lns,
         ..Settings::default()
     };
-    let out = solve::solve(model, &settings, start);
+    let out = solve::solve_observed(model, &settings, start, observe);
     let verdict = match &out.status {
         Status::Optimal => Verdict::Optimal,
         Status::Infeasible => Verdict::Infeasible,
