@@ -277,9 +277,7 @@ fn main() -> Result<(), String> {
         "bench": "closed_loop",
         "date": common::today(),
         "commit": common::commit(),
-        "load_average": std::fs::read_to_string("/proc/loadavg")
-            .ok()
-            .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" ")),
+        "load_average": common::load_average(),
         "mission": mission,
         "horizons": horizons_text,
         "specs": specs_text,

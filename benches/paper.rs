@@ -540,9 +540,7 @@ fn main() -> Result<(), String> {
         "bench": "paper",
         "date": common::today(),
         "commit": common::commit(),
-        "load_average": std::fs::read_to_string("/proc/loadavg")
-            .ok()
-            .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" ")),
+        "load_average": common::load_average(),
         "time_limit_s": limit.as_secs_f64(),
         "rel_gap": GAP,
         "peers": peer_text,

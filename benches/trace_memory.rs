@@ -151,9 +151,7 @@ fn main() -> Result<(), String> {
         "bench": "trace_memory",
         "commit": command_text("git", &["rev-parse", "--short", "HEAD"]),
         "date": command_text("date", &["+%F"]),
-        "load_average": std::fs::read_to_string("/proc/loadavg")
-            .ok()
-            .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" ")),
+        "load_average": common::load_average(),
         "rows": rows,
         "signals": 2,
         "csv_bytes": csv_bytes,

@@ -78,6 +78,14 @@ pub fn today() -> String {
     format!("{year:04}-{month:02}-{day:02}")
 }
 
+/// The 1-, 5- and 15-minute load averages from `/proc/loadavg` (`None` where it is missing).
+#[allow(dead_code)] // as `today`
+pub fn load_average() -> Option<String> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+}
+
 /// The checked-out commit, short form.
 #[allow(dead_code)] // as `today`
 pub fn commit() -> Option<String> {
