@@ -71,6 +71,7 @@ fn run(n: usize, q: usize, tag: &str, opts: &EncodeOptions) {
         x0: &x0,
         history: &hist,
         history_rho: &[],
+        history_scale: &[],
         estimates: &est,
     };
     let reps = if n * q > 1000 { 5 } else { 50 };

@@ -447,7 +447,7 @@ fn paper3d_first_plan_services_only_from_z_4() {
         for j in 0..z.len() {
             let h = (x[j] - ex[j]).hypot(y[j] - ey[j]);
             let d = h.hypot(z[j] - ez[j]);
-            if d <= 4.0 + synth::EXACT_TOL {
+            if d <= 4.0 + synth::CHECK_TOL {
                 services += 1;
                 assert!(
                     (z[j] - 4.0).abs() <= 1e-6,

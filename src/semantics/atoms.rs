@@ -276,6 +276,38 @@ pub fn robustness(
     })
 }
 
+/// Tolerance of reading a literal off a trace, relative to the data's scale ([`holds_within`]):
+/// the re-checks of plans and runs (`synth::recheck`), and, for plans encoded exactly
+/// (`MarginScope::Complements`), the closed loop's reading of its recorded history and its
+/// service test. Solvers meet constraints only to their tolerance, so a plan on a region's
+/// boundary can miss it by 1e-12, and by 1e-9 when its outputs are 1e3.
+pub const CHECK_TOL: f64 = 1e-6;
+
+/// Whether a literal of robustness `rho`, comparing numbers of magnitude `scale` ([`scale`]),
+/// holds within `tol` relative to that scale: ρ ≥ −tol · (1 + s), the way solvers define a
+/// row's feasibility. The 1 is the absolute floor: a miss of at most `tol` always passes. The
+/// one rule of every tolerant reading ([`CHECK_TOL`]); a relative robustness ρ / (1 + s)
+/// ([`relative_robustness`]) is read with `scale` 0.
+pub fn holds_within(rho: f64, scale: f64, tol: f64) -> bool {
+    rho >= -tol * (1.0 + scale)
+}
+
+/// |v|, and 0 for a non-finite bound.
+fn fin(v: f64) -> f64 {
+    if v.is_finite() { v.abs() } else { 0.0 }
+}
+
+/// The [`scale`] of a distance atom ‖a − b‖ ⋈ `bound` at one sample, from the pairs (aₖ, bₖ) of
+/// its axes: ‖(|aₖ| + |bₖ|)ₖ‖₂ + |bound|.
+pub fn dist_scale(pairs: impl IntoIterator<Item = (f64, f64)>, bound: f64) -> f64 {
+    pairs
+        .into_iter()
+        .map(|(a, b)| (fin(a) + fin(b)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        + fin(bound)
+}
+
 /// The magnitude of the numbers the atom compares at every sample index: for `Σ cₖ sₖ ⋈ rhs`
 /// it is |rhs| + Σ |cₖ sₖ|, the scale by which solvers measure a row's violation (a row is
 /// feasible when its residual is at most tol · (1 + |rhs| + Σ |aᵢ xᵢ|)); for a region the same
@@ -284,7 +316,6 @@ pub fn robustness(
 /// centre's magnitudes plus the radius. Non-finite bounds contribute nothing. Always ≥ 0.
 pub fn scale(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Vec<f64>, Diagnostic> {
     let n = s.len();
-    let fin = |v: f64| if v.is_finite() { v.abs() } else { 0.0 };
     let mut out = vec![0.0; n];
     match kind {
         AtomKind::Linear { terms, rhs, .. } => {
@@ -300,13 +331,9 @@ pub fn scale(kind: &AtomKind, regions: &[Region], s: &Samples) -> Result<Vec<f64
         } => {
             let pa = s.point(*a, axes.iter().copied())?;
             let pb = s.point(*b, axes.iter().copied())?;
-            for (ca, cb) in pa.iter().zip(&pb) {
-                for ((o, x), y) in out.iter_mut().zip(*ca).zip(*cb) {
-                    let m = fin(*x) + fin(*y);
-                    *o += m * m;
-                }
+            for (t, o) in out.iter_mut().enumerate() {
+                *o = dist_scale(pa.iter().zip(&pb).map(|(ca, cb)| (ca[t], cb[t])), *bound);
             }
-            out.iter_mut().for_each(|o| *o = o.sqrt() + fin(*bound));
         }
         AtomKind::InRegion { pos, region } | AtomKind::Outside { pos, region } => {
             let r = regions

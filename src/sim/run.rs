@@ -33,12 +33,25 @@ use super::result::{ExplorerStats, SimResult, SolveReason, SolveRecord, StopReas
 use super::setup::{FailurePolicy, SimSetup, Termination};
 use super::trace::Trace;
 use crate::diag::Diagnostic;
+use crate::semantics::atoms;
 
 fn axes_distance(a: &DVector<f64>, b: &DVector<f64>, axes: &[usize]) -> f64 {
     axes.iter()
         .map(|&i| (a[i] - b[i]).powi(2))
         .sum::<f64>()
         .sqrt()
+}
+
+/// The service test: the relay output `y0` within η of the estimate `yhat` on the service
+/// axes, within [`SimSetup::service_tol`] relative to the numbers compared (the scale of the
+/// service atom, [`atoms::dist_scale`]).
+fn in_service(setup: &SimSetup, y0: &DVector<f64>, yhat: &DVector<f64>) -> bool {
+    let d = axes_distance(y0, yhat, &setup.service_axes);
+    let scale = atoms::dist_scale(
+        setup.service_axes.iter().map(|&k| (y0[k], yhat[k])),
+        setup.eta,
+    );
+    atoms::holds_within(setup.eta - d, scale, setup.service_tol)
 }
 
 fn columns(setup: &SimSetup) -> Vec<String> {
@@ -177,7 +190,7 @@ pub fn run_observed(
         for (i, e) in explorers.iter().enumerate() {
             let y = e.output();
             let yhat = e.estimated_output();
-            if axes_distance(&y0, &yhat, &setup.service_axes) <= setup.eta + setup.service_tol {
+            if in_service(setup, &y0, &yhat) {
                 if axes_distance(&y0, &y, &setup.service_axes) <= setup.comm_radius {
                     serviced[i] = true;
                     stats[i].service_instants.push(step);

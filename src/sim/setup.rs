@@ -124,9 +124,10 @@ pub struct SimSetup {
     pub eta: f64,
     /// Output indices (valid for the relay and every explorer) the service distance uses.
     pub service_axes: Vec<usize>,
-    /// Tolerance of the service test: a step services explorer i when the distance to its
-    /// estimate is at most η + `service_tol` (0 but for plans encoded exactly,
-    /// [`crate::synth::EXACT_TOL`]).
+    /// Relative tolerance of the service test: a step services explorer i when the distance d
+    /// to its estimate holds η − d within `service_tol` relative to the numbers compared
+    /// ([`crate::semantics::atoms::holds_within`], the rule of the re-checks; 0 is the exact
+    /// test d ≤ η, used but for plans encoded exactly, [`crate::synth::CHECK_TOL`]).
     pub service_tol: f64,
     /// Output indices of the plan view (x, y) in the figures.
     pub plane_axes: [usize; 2],

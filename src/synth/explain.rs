@@ -147,6 +147,7 @@ fn feasible_with(
         x0: &at.x0,
         history: &at.history,
         history_rho: &at.history_rho,
+        history_scale: &at.history_scale,
         estimates: &at.estimates,
     };
     let model = match encode::encode(&input, &opts.encode) {

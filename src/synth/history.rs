@@ -3,7 +3,8 @@
 //! Consumes: a mission and a trace (the simulator's [`sim::Trace`], or [`Samples`] from a CSV).
 //! Produces: the encoder's history `history[atom][j]` for j = 0..=ℓ through
 //! [`semantics::atoms::truth`](crate::semantics::atoms::truth) (and the atoms' robustness
-//! `history_rho[atom][j]`), and a [`sim::Trace`] of a plan
+//! `history_rho[atom][j]` and the scale of the numbers each compares, `history_scale[atom][j]`),
+//! and a [`sim::Trace`] of a plan
 //! (relay outputs and inputs, explorers' predicted estimates) in the trace format, so the same
 //! checker reads plans, simulations and user traces.
 
@@ -76,6 +77,25 @@ pub fn history_robustness(
         out.push(atoms::robustness(&atom.kind, &mission.regions, samples)?);
     }
     Ok(out)
+}
+
+/// `history_scale[atom][j]`: the magnitude of the numbers every atom compares at every sample
+/// of `samples` ([`atoms::scale`]), the scale of its tolerant reading.
+pub fn history_scale(mission: &Mission, samples: &Samples) -> Result<Vec<Vec<f64>>, Diagnostics> {
+    let mut out = Vec::with_capacity(mission.formulas.atoms().len());
+    for atom in mission.formulas.atoms() {
+        out.push(atoms::scale(&atom.kind, &mission.regions, samples)?);
+    }
+    Ok(out)
+}
+
+/// [`history_scale`] of the simulator's trace so far.
+pub fn history_scale_of_trace(
+    mission: &Mission,
+    trace: &sim::Trace,
+) -> Result<Vec<Vec<f64>>, Diagnostics> {
+    let samples = samples_of(mission, trace)?;
+    history_scale(mission, &samples)
 }
 
 /// [`history_robustness`] of the simulator's trace so far.

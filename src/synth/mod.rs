@@ -31,8 +31,8 @@ use crate::semantics::{SpecReport, check::check_samples};
 use crate::sim;
 
 pub use history::{
-    history_of_trace, history_robustness, history_robustness_of_trace, history_truth, plan_trace,
-    samples_of,
+    history_of_trace, history_robustness, history_robustness_of_trace, history_scale,
+    history_scale_of_trace, history_truth, plan_trace, samples_of,
 };
 pub use html::report_html;
 pub use planner::MissionPlanner;
@@ -51,16 +51,10 @@ pub const DEFAULT_NODE_LIMIT: u64 = 2_000;
 /// as weakly satisfying the spec when it does with every literal allowed to miss by
 /// `CHECK_TOL · (1 + s)`, where s is the magnitude of the numbers that literal compares at that
 /// sample (|rhs| + Σ |cₖ yₖ| for a row, `semantics::atoms::scale`), the way solvers define a
-/// row's feasibility. The 1 is the absolute floor: a miss of at most `CHECK_TOL` always passes.
-/// Solvers meet constraints only to their tolerance, so a plan on a region's boundary can miss
-/// it by 1e-12, and by 1e-9 when its outputs are 1e3.
-pub const CHECK_TOL: f64 = 1e-6;
-/// The tolerance of the closed loop's reading of plans encoded exactly
-/// ([`MarginScope::Complements`](encode::MarginScope::Complements)): [`encode::EXACT_TOL`], the
-/// absolute floor of [`CHECK_TOL`]'s relative tolerance, for the history folded into the next
-/// solve and the simulator's service test; a miss within it always passes the re-check and the
-/// verdicts on the run.
-pub const EXACT_TOL: f64 = encode::EXACT_TOL;
+/// row's feasibility ([`holds_within`](crate::semantics::atoms::holds_within)). The same rule
+/// reads the closed loop's history and decides its service test when plans are encoded exactly
+/// ([`MarginScope::Complements`](encode::MarginScope::Complements), [`SynthOptions::hold_tol`]).
+pub use crate::semantics::atoms::CHECK_TOL;
 /// Default number of facets of the polyhedral distance approximation.
 pub const DEFAULT_FACETS: u32 = 16;
 
@@ -88,13 +82,14 @@ pub struct SynthOptions {
 }
 
 impl SynthOptions {
-    /// The tolerance of the simulator's service test: [`EXACT_TOL`] when the atoms that must
-    /// hold are encoded exactly
-    /// ([`MarginScope::Complements`](encode::MarginScope::Complements)), else 0.
+    /// The relative tolerance of the simulator's service test ([`sim::SimSetup::service_tol`]):
+    /// [`CHECK_TOL`] when the atoms that must hold are encoded exactly
+    /// ([`MarginScope::Complements`](encode::MarginScope::Complements)), as the encoder reads
+    /// the history then, else 0.
     pub fn hold_tol(&self) -> f64 {
         match self.encode.margin_scope {
             encode::MarginScope::All => 0.0,
-            encode::MarginScope::Complements => EXACT_TOL,
+            encode::MarginScope::Complements => CHECK_TOL,
         }
     }
 }
@@ -355,6 +350,9 @@ pub struct EncodeAt {
     pub history: Vec<Vec<bool>>,
     /// Atom robustness over rows 0..=ℓ.
     pub history_rho: Vec<Vec<f64>>,
+    /// The magnitude of the numbers each atom compares over rows 0..=ℓ
+    /// ([`EncodeInput::history_scale`]).
+    pub history_scale: Vec<Vec<f64>>,
     /// Predicted estimates ŷᵢ^{ℓ+q}, q = 0..=N.
     pub estimates: Vec<Vec<DVector<f64>>>,
 }
@@ -376,11 +374,13 @@ pub fn initial_state(analysed: &Analysed, n: usize) -> Result<EncodeAt, Diagnost
     let trace = plan_trace(m, 0.0, &[y0], &[], &[first])?;
     let history = history_of_trace(m, &trace)?;
     let history_rho = history_robustness_of_trace(m, &trace)?;
+    let history_scale = history_scale_of_trace(m, &trace)?;
     Ok(EncodeAt {
         step: 0,
         x0: relay.x0.clone(),
         history,
         history_rho,
+        history_scale,
         estimates,
     })
 }
@@ -404,6 +404,7 @@ pub fn encode_at(
         x0: &at.x0,
         history: &at.history,
         history_rho: &at.history_rho,
+        history_scale: &at.history_scale,
         estimates: &at.estimates,
     };
     encode::encode(&input, opts)
@@ -730,8 +731,9 @@ pub fn recheck(
         .relative()
         .robustness(spec.root)?
         .weak;
-    let satisfied =
-        r.verdict.weak() || r.robustness.weak >= -CHECK_TOL || relative_weak >= -CHECK_TOL;
+    // The relative robustness is already ρ / (1 + s): its rule has scale 0.
+    let within = |rho: f64| crate::semantics::atoms::holds_within(rho, 0.0, CHECK_TOL);
+    let satisfied = r.verdict.weak() || within(r.robustness.weak) || within(relative_weak);
     Ok(Recheck {
         satisfied,
         relative_weak,
@@ -780,6 +782,7 @@ pub fn situation_at(
     }
     let history = history_truth(m, &samples.prefix(step + 1))?;
     let history_rho = history_robustness(m, &samples.prefix(step + 1))?;
+    let history_scale = history_scale(m, &samples.prefix(step + 1))?;
     let relay = m.relay.as_ref().ok_or_else(|| {
         Diagnostics::from(
             Diagnostic::error(codes::E0401_NO_RELAY, "the mission declares no relay agent")
@@ -826,6 +829,7 @@ pub fn situation_at(
         x0,
         history,
         history_rho,
+        history_scale,
         estimates,
     })
 }

@@ -168,11 +168,14 @@ impl sim::Planner for MissionPlanner<'_> {
             history_of_trace(mission, req.trace).map_err(|d| encode_failure(mission, &d))?;
         let history_rho = super::history_robustness_of_trace(mission, req.trace)
             .map_err(|d| encode_failure(mission, &d))?;
+        let history_scale = super::history_scale_of_trace(mission, req.trace)
+            .map_err(|d| encode_failure(mission, &d))?;
         let at = EncodeAt {
             step: req.step,
             x0: req.relay_state.clone(),
             history,
             history_rho,
+            history_scale,
             estimates: req.predicted.to_vec(),
         };
         let enc = encode_at(

@@ -11,8 +11,8 @@ use mtlc::ir::{
     SignalRef, SpecId,
 };
 use mtlc::milp::encode::{
-    DistanceEncoding, EncodeInput, EncodeOptions, Encoded, Encoding, Lit, Norm, Objective, View,
-    check_point, encode,
+    DistanceEncoding, EncodeInput, EncodeOptions, Encoded, Encoding, Lit, MarginScope, Norm,
+    Objective, View, check_point, encode,
 };
 use mtlc::milp::{Model, Role, Sense, VarKind};
 use nalgebra::{DMatrix, DVector};
@@ -207,6 +207,13 @@ fn feasible_with(model: &Model, fixed: &[(usize, f64)]) -> bool {
     false
 }
 
+/// A per-sample function of an atom on samples (`atoms::robustness`, `atoms::scale`).
+type PerAtom = fn(
+    &AtomKind,
+    &[mtlc::ir::Region],
+    &mtlc::semantics::Samples,
+) -> Result<Vec<f64>, mtlc::diag::Diagnostic>;
+
 struct Case {
     m: Mission,
     ad: DMatrix<f64>,
@@ -223,7 +230,8 @@ impl Case {
     ) -> Result<Encoded, mtlc::diag::Diagnostics> {
         let xs = simulate(&self.ad, &self.bd, pre);
         let history = self.history(&xs);
-        let history_rho = self.history_rho(&xs);
+        let history_rho = self.history_rho(&xs, mtlc::semantics::atoms::robustness);
+        let history_scale = self.history_rho(&xs, mtlc::semantics::atoms::scale);
         let x0 = xs[pre.len()].clone();
         let est: Vec<Vec<DVector<f64>>> = Vec::new();
         encode(
@@ -237,14 +245,16 @@ impl Case {
                 x0: &x0,
                 history: &history,
                 history_rho: &history_rho,
+                history_scale: &history_scale,
                 estimates: &est,
             },
             opts,
         )
     }
 
-    /// The atoms' robustness on the relay outputs of `xs`, by the checker's semantics.
-    fn history_rho(&self, xs: &[DVector<f64>]) -> Vec<Vec<f64>> {
+    /// The atoms' robustness (or, with `atoms::scale`, scale) on the relay outputs of `xs`, by
+    /// the checker's semantics.
+    fn history_rho(&self, xs: &[DVector<f64>], per_atom: PerAtom) -> Vec<Vec<f64>> {
         let Some(relay) = self.m.relay.as_ref() else {
             return vec![vec![0.0; xs.len()]; self.m.formulas.atoms().len()];
         };
@@ -261,8 +271,7 @@ impl Case {
             .iter()
             .map(|a| {
                 // Atoms over other signals cannot be planned; the encoder reports them (E0403).
-                mtlc::semantics::atoms::robustness(&a.kind, &self.m.regions, &s)
-                    .unwrap_or_else(|_| vec![0.0; xs.len()])
+                per_atom(&a.kind, &self.m.regions, &s).unwrap_or_else(|_| vec![0.0; xs.len()])
             })
             .collect()
     }
@@ -556,6 +565,56 @@ fn satisfied_window_produces_no_rows() {
     );
 }
 
+/// Under `MarginScope::Complements` a literal of the history holds within the re-checks'
+/// tolerance relative to the numbers it compares, 1e-6 · (1 + s): at y = 1000 − 5e-5 the
+/// literal `y >= 1000` misses by 5e-5, which the absolute 1e-6 read as violated and the
+/// relative 1e-6 · (1 + 2000) reads as holding; a miss beyond that still violates, and without
+/// the scope the history's exact truth decides.
+#[test]
+fn history_is_read_within_the_relative_tolerance() {
+    let (mut m, ad, bd) = mission_1d();
+    let mut b = Build { m: &mut m };
+    let p = lin(&mut b, 1.0, Cmp::Ge, 1000.0);
+    b.spec("s", p);
+    let complements = EncodeOptions {
+        margin_scope: MarginScope::Complements,
+        ..EncodeOptions::default()
+    };
+    let at = |y: f64, opts: &EncodeOptions| {
+        let mut s = mtlc::semantics::Samples::new(1);
+        s.insert(SignalRef::Relay(0), vec![y]).expect("one sample");
+        let history = mtlc::synth::history_truth(&m, &s).expect("truth");
+        let rho = mtlc::synth::history_robustness(&m, &s).expect("robustness");
+        let scale = mtlc::synth::history_scale(&m, &s).expect("scale");
+        let x0 = DVector::from_vec(vec![y, 0.0]);
+        let input = EncodeInput {
+            mission: &m,
+            spec: SpecId(0),
+            a_d: &ad,
+            b_d: &bd,
+            step: 0,
+            horizon: Some(3),
+            x0: &x0,
+            history: &history,
+            history_rho: &rho,
+            history_scale: &scale,
+            estimates: &[],
+        };
+        (rho[0][0], encode(&input, opts))
+    };
+    let (rho, near) = at(1000.0 - 5e-5, &complements);
+    assert!(rho < -1e-6, "the absolute rule reads {rho} as violated");
+    assert_eq!(
+        near.expect("within the relative tolerance").root,
+        Lit::Const(true)
+    );
+    let (_, far) = at(1000.0 - 5e-3, &complements);
+    let d = far.expect_err("beyond 1e-6 · (1 + 2000)");
+    assert_eq!(d.iter().next().map(|d| d.code), Some(codes::E0405_VIOLATED));
+    let (_, exact) = at(1000.0 - 5e-5, &EncodeOptions::default());
+    assert!(exact.is_err(), "without the scope the exact truth decides");
+}
+
 #[test]
 fn violated_history_names_the_conjunct() {
     let (mut m, ad, bd) = mission_1d();
@@ -794,6 +853,7 @@ fn paper_input<'a>(
         x0,
         history: hist,
         history_rho: &[],
+        history_scale: &[],
         estimates: est,
     }
 }
@@ -886,6 +946,7 @@ fn polyhedral_ball_is_inside_the_ball() {
         x0: &x0,
         history: &hist,
         history_rho: &[],
+        history_scale: &[],
         estimates: &est,
     };
     let enc = encode(
@@ -1087,6 +1148,7 @@ fn distance_atoms_against_reference() {
             x0: &x0,
             history: &hist,
             history_rho: &[],
+            history_scale: &[],
             estimates: &est,
         };
         let opts = EncodeOptions {

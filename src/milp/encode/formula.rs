@@ -20,8 +20,8 @@ use super::bigm::{self, linear_range};
 use super::nnf::{NKind, Nnf};
 use super::predicate::{self, Half, Pred};
 use super::{
-    EXACT_TOL, EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, MarginScope, Memo,
-    Objective, Setup, View, bug, lit_var, node_var, time,
+    EncodeInput, EncodeOptions, EncodeStats, Encoded, Encoding, Lit, MarginScope, Memo, Objective,
+    Setup, View, bug, lit_var, node_var, time,
 };
 use crate::diag::{Diagnostic, codes};
 use crate::ir::{AtomId, AtomKind, Bound, FormulaId, Interval, PosRef, Range, RegionKind, walk};
@@ -29,6 +29,7 @@ use crate::limits;
 use crate::milp::{
     AtomLiteral, LinExpr, Model, Role, RowOrigin, Sense, Stands, VarId, VarKind, VarOrigin,
 };
+use crate::semantics::atoms;
 
 /// The encoder's state.
 pub(crate) struct Enc<'a> {
@@ -623,19 +624,14 @@ impl<'a> Enc<'a> {
                 .and_then(|h| h.get(j))
                 .ok_or_else(|| bug(format!("no history for atom {} at {j}", atom.0)))?;
             // Plans encoded exactly are executed within round-off of their boundaries: their
-            // history's literals hold within EXACT_TOL in robustness, by polarity.
+            // history's literals hold within the re-checks' relative tolerance, by polarity.
+            let at = |h: &[Vec<f64>]| h.get(atom.index()).and_then(|h| h.get(j)).copied();
             let within = self.opts.margin_scope == MarginScope::Complements
-                && self
-                    .input
-                    .history_rho
-                    .get(atom.index())
-                    .and_then(|h| h.get(j))
-                    .is_some_and(|&rho| {
-                        if neg {
-                            rho <= EXACT_TOL
-                        } else {
-                            rho >= -EXACT_TOL
-                        }
+                && at(self.input.history_rho)
+                    .zip(at(self.input.history_scale))
+                    .is_some_and(|(rho, scale)| {
+                        let rho = if neg { -rho } else { rho };
+                        atoms::holds_within(rho, scale, atoms::CHECK_TOL)
                     });
             return Ok(Lit::Const(*v != neg || within));
         }

@@ -61,6 +61,10 @@ pub struct EncodeInput<'a> {
     /// Atom robustness on the recorded trace, `history_rho[atom][j]` for j = 0..=ℓ; read only
     /// when the objective or a floor involves robustness (may be empty otherwise).
     pub history_rho: &'a [Vec<f64>],
+    /// The magnitude of the numbers each atom compares on the recorded trace,
+    /// `history_scale[atom][j]` for j = 0..=ℓ ([`crate::semantics::atoms::scale`]); read only
+    /// under [`MarginScope::Complements`], with `history_rho` (may be empty otherwise).
+    pub history_scale: &'a [Vec<f64>],
     /// Predicted estimated outputs, `estimates[explorer][q]` = ŷᵢ at index ℓ+q, q = 0..=N.
     pub estimates: &'a [Vec<DVector<f64>>],
 }
@@ -117,9 +121,14 @@ pub enum MarginScope {
     /// Only the literals of negated atoms (after negation normal form: `!(relay in E)`, the
     /// complement of a ball); an atom that must hold is encoded exactly. For missions whose
     /// required atoms meet in a single point, which any margin cuts away (`specs/paper3d.mtl`:
-    /// the 3-D service ball touches D's floor only above the estimate). The history's literals
-    /// then hold within [`EXACT_TOL`], since the executed trajectory misses an exact plan by
-    /// round-off.
+    /// the 3-D service ball touches D's floor only above the estimate). A literal of the
+    /// recorded history (j ≤ ℓ) then holds when it holds within the re-checks' tolerance
+    /// [`CHECK_TOL`](crate::semantics::atoms::CHECK_TOL) relative to the numbers it compares
+    /// ([`holds_within`](crate::semantics::atoms::holds_within) of
+    /// [`EncodeInput::history_rho`] and [`EncodeInput::history_scale`], by polarity): an exact
+    /// plan on a boundary is executed off it by round-off and solver tolerances, and without
+    /// this the next solve would find its own history violated; a literal read as holding
+    /// passes the re-checks by the same rule.
     Complements,
 }
 
@@ -133,15 +142,6 @@ impl EncodeOptions {
             .unwrap_or_else(|| Objective::effort(Norm::L1))
     }
 }
-
-/// With [`MarginScope::Complements`], a literal of the recorded history (j ≤ ℓ) holds when it
-/// holds within this tolerance in robustness: an atom when ρ ≥ −`EXACT_TOL`, a negated atom
-/// when ρ ≤ `EXACT_TOL` (from [`EncodeInput::history_rho`]). An exact plan on a boundary is
-/// executed off it by round-off and solver tolerances, and without this the next solve would
-/// find its own history violated. The absolute floor of `synth::CHECK_TOL`'s tolerance
-/// 10⁻⁶ · (1 + s) of the plan's re-check and the verdicts on the run, so a history literal read
-/// as holding always passes them.
-pub const EXACT_TOL: f64 = 1e-6;
 
 /// The margin the planners (`mtlc synth`, the closed loop, `mtlc emit`) use.
 pub const PLAN_MARGIN: f64 = 1e-6;
