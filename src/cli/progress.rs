@@ -6,10 +6,12 @@
 //! otherwise (or with `-v`) one line per solve; nothing with `-q`. It also turns the interrupt
 //! flag into [`sim::Observer::stop_requested`], announcing the interrupt once.
 //!
-//! [`LiveSolve`] is the open-loop counterpart: on a terminal, a solve that runs longer than a
-//! second shows its incumbent, bound and gap on one line as they move.
+//! A solve that runs longer than a second shows its incumbent, bound and gap as they move (the
+//! built-in solver's progress, `solve::solve_observed`): in the closed loop's status line
+//! through [`LiveStatus`], which the planner's solver observer shares with [`Progress`]; for an
+//! open-loop solve on a line of its own ([`LiveSolve`]). Both only on a terminal, not with `-q`.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::io::Write;
 use std::time::Instant;
 
@@ -57,7 +59,12 @@ impl LiveSolve {
 /// `solving: 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 %` (`no plan yet` and no
 /// gap before the first incumbent).
 fn live_line(p: &solve::Progress) -> String {
-    let mut line = format!("solving: {:.1} s, {} nodes, ", p.seconds, p.nodes);
+    format!("solving: {}", live_figures(p))
+}
+
+/// The live line's figures, `3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 %`.
+fn live_figures(p: &solve::Progress) -> String {
+    let mut line = format!("{:.1} s, {} nodes, ", p.seconds, p.nodes);
     if p.objective.is_finite() {
         line.push_str(&format!("plan {:.2}", p.objective));
     } else {
@@ -71,6 +78,47 @@ fn live_line(p: &solve::Progress) -> String {
         }
     }
     line
+}
+
+/// The closed loop's status line while a solve runs: [`Progress`] sets the head (the status
+/// line up to `solving at step ℓ (reason)`) when a solve starts and clears it when it ends; the
+/// planner's solver observer ([`LiveStatus::observe`]) redraws the line with the solve's
+/// figures once it has run for [`LIVE_AFTER`]. The next status line replaces it.
+pub(super) struct LiveStatus {
+    head: RefCell<Option<(String, Instant)>>,
+}
+
+impl LiveStatus {
+    pub(super) fn new() -> Self {
+        Self {
+            head: RefCell::new(None),
+        }
+    }
+
+    /// The status line for `p`, `None` before [`LIVE_AFTER`] or outside a solve.
+    fn line(&self, p: &solve::Progress) -> Option<String> {
+        if p.seconds < LIVE_AFTER {
+            return None;
+        }
+        let head = self.head.borrow();
+        let (head, started) = head.as_ref()?;
+        Some(live_status_line(head, p, started.elapsed().as_secs_f64()))
+    }
+
+    /// The observer handed to the planner's solver: redraws the status line on stderr.
+    pub(super) fn observe(&self, p: &solve::Progress) {
+        if let Some(line) = self.line(p) {
+            let mut e = std::io::stderr().lock();
+            let _ = write!(e, "\r\x1b[2K{line}");
+            let _ = e.flush();
+        }
+    }
+}
+
+/// `step 7 · 2/3 within R_f · 4 solves · last solve 0.25 s optimal · solving at step 7
+/// (service): 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 % · 45.3 s`.
+fn live_status_line(head: &str, p: &solve::Progress, elapsed: f64) -> String {
+    format!("{head}: {} · {elapsed:.1} s", live_figures(p))
 }
 
 /// How progress is shown.
@@ -118,6 +166,7 @@ pub(super) struct Progress<'a> {
     view: Option<StepView>,
     last: Option<String>,
     announced: bool,
+    live: Option<&'a LiveStatus>,
 }
 
 impl<'a> Progress<'a> {
@@ -136,7 +185,14 @@ impl<'a> Progress<'a> {
             view: None,
             last: None,
             announced: false,
+            live: None,
         }
+    }
+
+    /// Shares the status line with the planner's solver observer (status mode only).
+    pub(super) fn with_live(mut self, live: &'a LiveStatus) -> Self {
+        self.live = Some(live);
+        self
     }
 
     fn prefix(&self) -> String {
@@ -147,8 +203,10 @@ impl<'a> Progress<'a> {
         }
     }
 
-    fn status(&mut self, doing: &str) {
-        let Some(v) = self.view else { return };
+    /// The status line up to what is being done: `step ℓ · k/Q within R_f · n solves · last
+    /// solve …`.
+    fn status_head(&self) -> Option<String> {
+        let v = self.view?;
         let last = self
             .last
             .as_ref()
@@ -158,11 +216,20 @@ impl<'a> Progress<'a> {
         } else {
             String::new()
         };
-        let line = format!(
-            "{}step {}{within} · {} solves{last} · {doing}{:.1} s",
+        Some(format!(
+            "{}step {}{within} · {} solves{last}",
             self.prefix(),
             v.step,
-            v.solves,
+            v.solves
+        ))
+    }
+
+    fn status(&mut self, doing: &str) {
+        let Some(head) = self.status_head() else {
+            return;
+        };
+        let line = format!(
+            "{head} · {doing}{:.1} s",
             self.started.elapsed().as_secs_f64()
         );
         let _ = write!(self.err, "\r\x1b[2K{line}");
@@ -201,14 +268,18 @@ impl sim::Observer for Progress<'_> {
 
     fn solve_started(&mut self, step: usize, reason: SolveReason) {
         if self.mode == Mode::Status {
-            self.status(&format!(
-                "solving at step {step} ({}) · ",
-                reason_name(reason)
-            ));
+            let doing = format!("solving at step {step} ({})", reason_name(reason));
+            if let (Some(live), Some(head)) = (self.live, self.status_head()) {
+                *live.head.borrow_mut() = Some((format!("{head} · {doing}"), self.started));
+            }
+            self.status(&format!("{doing} · "));
         }
     }
 
     fn solve_finished(&mut self, r: &SolveRecord) {
+        if let Some(live) = self.live {
+            *live.head.borrow_mut() = None;
+        }
         let last = format!("{:.2} s {}", r.seconds, r.status);
         match self.mode {
             Mode::Quiet => {}
@@ -274,6 +345,89 @@ mod tests {
             live_line(&at(f64::INFINITY, f64::NEG_INFINITY)),
             "solving: 3.2 s, 1400 nodes, no plan yet"
         );
+    }
+
+    fn view() -> StepView {
+        StepView {
+            step: 4,
+            max_steps: 100,
+            within_goal: 1,
+            explorers: 3,
+            solves: 2,
+        }
+    }
+
+    fn record() -> SolveRecord {
+        SolveRecord {
+            step: 4,
+            reason: SolveReason::Service,
+            status: crate::sim::SolveStatus::Optimal,
+            stopped_by: crate::sim::StoppedBy::Proven,
+            objective: Some(12.5),
+            nodes: 3,
+            seconds: 0.25,
+            clamped: 0,
+            failure: None,
+        }
+    }
+
+    fn at(seconds: f64) -> solve::Progress {
+        solve::Progress {
+            seconds,
+            nodes: 1400,
+            objective: 1258.6,
+            bound: 1135.04,
+        }
+    }
+
+    #[test]
+    fn the_status_line_shows_a_long_solve_then_returns() {
+        assert_eq!(
+            live_status_line(
+                "step 4 · 2 solves · solving at step 4 (service)",
+                &at(3.25),
+                45.31
+            ),
+            "step 4 · 2 solves · solving at step 4 (service): 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 % · 45.3 s"
+        );
+        let live = LiveStatus::new();
+        let mut buf = Vec::new();
+        {
+            let mut p = Progress::new(Mode::Status, &mut buf, None, String::new()).with_live(&live);
+            p.step(&view());
+            assert_eq!(live.line(&at(3.25)), None, "no solve running");
+            p.solve_started(4, SolveReason::Service);
+            assert_eq!(live.line(&at(0.5)), None, "shown only after a second");
+            let line = live.line(&at(3.25)).unwrap_or_default();
+            assert!(
+                line.starts_with(
+                    "step 4 · 1/3 within R_f · 2 solves · solving at step 4 (service): 3.2 s, 1400 nodes, plan 1258.60, bound 1135.04, gap 9.82 % · "
+                ),
+                "{line}"
+            );
+            p.solve_finished(&record());
+            assert_eq!(live.line(&at(3.25)), None, "the solve is over");
+            p.finish();
+        }
+        // Once the solve ends, the normal status line is drawn again.
+        let text = String::from_utf8(buf).unwrap_or_default();
+        let last = text.rsplit("\r\x1b[2K").next().unwrap_or_default();
+        assert!(
+            last.starts_with("step 4 · 1/3 within R_f · 3 solves · last solve 0.25 s optimal · "),
+            "{last}"
+        );
+    }
+
+    #[test]
+    fn only_the_status_line_shows_a_running_solve() {
+        for mode in [Mode::Lines, Mode::Quiet] {
+            let live = LiveStatus::new();
+            let mut buf = Vec::new();
+            let mut p = Progress::new(mode, &mut buf, None, String::new()).with_live(&live);
+            p.step(&view());
+            p.solve_started(4, SolveReason::Service);
+            assert_eq!(live.line(&at(3.25)), None, "{mode:?}");
+        }
     }
 
     #[test]

@@ -17,7 +17,7 @@ use clap::{Args, ValueEnum};
 use super::check::ReportFormat;
 use super::emit::{Loaded, ModelArgs, load, report};
 use super::interrupt::Interrupt;
-use super::progress::{LiveSolve, Mode, Progress};
+use super::progress::{LiveSolve, LiveStatus, Mode, Progress};
 use super::{Exit, Renderer, seeds};
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::milp::encode::{EncodeOptions, PLAN_MARGIN};
@@ -663,9 +663,21 @@ fn closed_loop(
         return seeds::run(a, command, l, &opts, &setup, range, &interrupt, r, out, err);
     }
     let mode = Mode::choose(a.quiet, a.verbose, io::stderr().is_terminal());
+    // On a terminal, a solve longer than a second shows its plan, bound and gap in the status
+    // line as they move.
+    let live = (mode == Mode::Status).then(LiveStatus::new);
+    let observe = |p: &crate::solve::Progress| {
+        if let Some(l) = &live {
+            l.observe(p);
+        }
+    };
     let run = {
         let mut progress = Progress::new(mode, err, Some(&interrupt), String::new());
         let mut planner = MissionPlanner::new(&l.analysed, l.spec, opts);
+        if let Some(l) = &live {
+            progress = progress.with_live(l);
+            planner = planner.with_observer(&observe);
+        }
         let run = sim::run_observed(&setup, &mut planner, &mut progress);
         progress.finish();
         run

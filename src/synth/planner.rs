@@ -19,8 +19,8 @@ use std::collections::BTreeMap;
 
 use nalgebra::DVector;
 
-use super::solver::{SolverKind, Verdict};
-use super::{EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace, solve_model};
+use super::solver::{SolverKind, Verdict, solve_model_observed};
+use super::{EncodeAt, SynthOptions, encode_at, extract_inputs, history_of_trace};
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::{FormulaId, Mission, SpecId};
@@ -38,6 +38,8 @@ pub struct MissionPlanner<'a> {
     /// at ℓ + q = 25), so an origin denotes the same decision in every later model: the
     /// shifted schedule. Origins shared by several binaries of one model are left out.
     schedule: BTreeMap<VarOrigin, f64>,
+    /// Receives the built-in solver's progress during each solve (the CLI's live status line).
+    observe: Option<solve::Observer<'a>>,
 }
 
 impl<'a> MissionPlanner<'a> {
@@ -48,7 +50,17 @@ impl<'a> MissionPlanner<'a> {
             spec,
             opts,
             schedule: BTreeMap::new(),
+            observe: None,
         }
+    }
+
+    /// Hands each solve's progress to `observe` as the built-in solver records it (each
+    /// improvement of its plan or bound, [`solve::solve_observed`]); the warm start's completion
+    /// and HiGHS solves are not observed.
+    #[must_use]
+    pub fn with_observer(mut self, observe: solve::Observer<'a>) -> Self {
+        self.observe = Some(observe);
+        self
     }
 
     /// The warm start of `enc.model` (see the module docs): the previous plan's schedule
@@ -190,7 +202,7 @@ impl sim::Planner for MissionPlanner<'_> {
         let start = warm
             .then(|| self.warm_start(&enc, req.warm_start))
             .flatten();
-        let solved = solve_model(&enc.model, &self.opts, start.as_deref());
+        let solved = solve_model_observed(&enc.model, &self.opts, start.as_deref(), self.observe);
         let stats = SolveStats {
             status: solved.status,
             stopped_by: solved.stopped_by,
