@@ -340,7 +340,8 @@ struct StrongChoice {
 /// Reliability branching: pseudo-cost scores, with strong branching (both children solved
 /// for a few dual iterations from the node's basis) for binaries whose pseudo-costs have too
 /// few observations. Strong-branching results are recorded as pseudo-cost observations. A
-/// child proven infeasible gets bound +∞, so the caller creates only the other child.
+/// child proven infeasible gets bound +∞, so the caller creates only the other child; a child
+/// solve stops early once its bound passes `cutoff` (the caller does not create it either).
 fn strong_choose<R: Relaxation>(
     relax: &mut R,
     (lo, hi): (&[f64], &[f64]),
@@ -348,6 +349,7 @@ fn strong_choose<R: Relaxation>(
     fractional: &[(usize, f64)],
     costs: &mut PseudoCosts,
     parent: f64,
+    cutoff: f64,
     settings: &Settings,
 ) -> StrongChoice {
     let observed = |c: &PseudoCosts, pos: usize| c.count[pos][0].min(c.count[pos][1]);
@@ -391,14 +393,16 @@ fn strong_choose<R: Relaxation>(
                 } else {
                     h[j] = 0.0;
                 }
-                let r = relax.solve_limited(l, h, settings.strong_iterations);
+                let r = relax.solve_with_cutoff(l, h, settings.strong_iterations, cutoff);
                 l[j] = lo[j];
                 h[j] = hi[j];
                 relax.recall();
                 out.iterations += r.iterations;
                 out.solves += 1;
                 match r.status {
-                    RelaxStatus::Optimal | RelaxStatus::IterationLimit => r.objective.max(parent),
+                    RelaxStatus::Optimal | RelaxStatus::IterationLimit | RelaxStatus::Cutoff => {
+                        r.objective.max(parent)
+                    }
                     RelaxStatus::Infeasible => f64::INFINITY,
                     _ => parent,
                 }
@@ -550,7 +554,7 @@ pub fn search<R: Relaxation>(
         if let Some(w) = &node.warm {
             relax.set_warm(w);
         }
-        let out = relax.solve(&lo, &hi);
+        let out = relax.solve_with_cutoff(&lo, &hi, u64::MAX, s.cutoff());
         nodes += 1;
         s.nodes = nodes;
         lp_iterations += out.iterations;
@@ -559,6 +563,12 @@ pub fn search<R: Relaxation>(
         root_done = true;
         match out.status {
             RelaxStatus::Infeasible => continue,
+            RelaxStatus::Cutoff => {
+                if let Some(b) = node.branched {
+                    costs.record(b, out.objective);
+                }
+                continue;
+            }
             RelaxStatus::Unbounded => {
                 return SearchOutcome {
                     lp_iterations,
@@ -630,6 +640,7 @@ pub fn search<R: Relaxation>(
                 &fractional,
                 &mut costs,
                 objective,
+                s.cutoff(),
                 settings,
             );
             lp_iterations += st.iterations;

@@ -11,6 +11,9 @@ pub enum RelaxStatus {
     Optimal,
     /// Proven infeasible under the given bounds.
     Infeasible,
+    /// The solve of [`Relaxation::solve_with_cutoff`] stopped once it proved the optimum above
+    /// the caller's cutoff; `objective` is that bound (above the cutoff), there is no point.
+    Cutoff,
     /// Unbounded below under the given bounds.
     Unbounded,
     /// The caller's iteration limit of [`Relaxation::solve_limited`] stopped the solve;
@@ -62,6 +65,20 @@ pub trait Relaxation {
     fn solve_limited(&mut self, lo: &[f64], hi: &[f64], max_iterations: u64) -> RelaxOutcome {
         let _ = max_iterations;
         self.solve(lo, hi)
+    }
+
+    /// Like [`Relaxation::solve_limited`], but an engine that proves a lower bound while it
+    /// solves may stop once that bound exceeds `cutoff` ([`RelaxStatus::Cutoff`]): the search
+    /// prunes such a node anyway. Engines without that ability solve as `solve_limited`.
+    fn solve_with_cutoff(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        max_iterations: u64,
+        cutoff: f64,
+    ) -> RelaxOutcome {
+        let _ = cutoff;
+        self.solve_limited(lo, hi, max_iterations)
     }
 
     /// Whether the engine restarts cheaply from a saved state ([`Relaxation::remember`],

@@ -425,3 +425,134 @@ fn iteration_limited_solves_bound_the_optimum_from_below() {
     }
     assert!(limited >= 8, "only {limited} limited solves");
 }
+
+/// Random bound fixings of the relay model's binaries, each solved warm with a cutoff half-way
+/// between the root bound and the node's optimum (known from a cold solve): the solve may stop
+/// early with `Cutoff` only with a bound above the cutoff and not above the optimum, and a
+/// cutoff above the optimum gives the same answer as a full solve.
+#[test]
+fn cutoff_solves_stop_only_with_a_valid_bound_above_the_cutoff() {
+    let model = relay_like(&RelayLike {
+        steps: 10,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    let (lo, hi) = bounds(&model);
+    let binaries: Vec<usize> = (0..model.vars.len())
+        .filter(|&j| model.vars[j].kind == VarKind::Binary)
+        .collect();
+    let mut warm = Simplex::new(&model).expect("linear");
+    let root = warm.solve(&lo, &hi).objective;
+    let mut state = 777u64;
+    let (mut l, mut h) = (lo.clone(), hi.clone());
+    let (mut stopped, mut saved) = (0, 0u64);
+    for _ in 0..80 {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let j = binaries[(state >> 33) as usize % binaries.len()];
+        let v = ((state >> 20) & 1) as f64;
+        if (state >> 40) % 4 == 0 {
+            l = lo.clone();
+            h = hi.clone();
+        }
+        l[j] = v;
+        h[j] = v;
+        let truth = Simplex::new(&model).expect("linear").solve(&l, &h);
+        let from_root = || {
+            let mut s = Simplex::new(&model).expect("linear");
+            s.solve(&lo, &hi);
+            s
+        };
+        let full = from_root().solve(&l, &h);
+        let mut probe = from_root();
+        if truth.status != RelaxStatus::Optimal {
+            // An infeasible node's optimum (+∞) is above any cutoff.
+            let r = warm.solve_with_cutoff(&l, &h, u64::MAX, root);
+            assert_eq!(truth.status, RelaxStatus::Infeasible);
+            match r.status {
+                RelaxStatus::Infeasible => {}
+                RelaxStatus::Cutoff => assert!(r.objective > root),
+                other => panic!("infeasible node solved as {other:?}"),
+            }
+            continue;
+        }
+        let cutoff = 0.5 * (root + truth.objective);
+        let r = probe.solve_with_cutoff(&l, &h, u64::MAX, cutoff);
+        match r.status {
+            RelaxStatus::Cutoff => {
+                stopped += 1;
+                saved += full.iterations.saturating_sub(r.iterations);
+                assert!(r.objective > cutoff, "{} <= {cutoff}", r.objective);
+                assert!(
+                    r.objective <= truth.objective + 1e-6 * (1.0 + truth.objective.abs()),
+                    "bound {} above the optimum {}",
+                    r.objective,
+                    truth.objective
+                );
+            }
+            RelaxStatus::Optimal => {
+                assert!((r.objective - truth.objective).abs() <= 1e-6 * (1.0 + root.abs()));
+            }
+            other => panic!("{other:?}"),
+        }
+        let above = warm.solve_with_cutoff(&l, &h, u64::MAX, truth.objective + 1.0);
+        assert_eq!(above.status, RelaxStatus::Optimal);
+        assert!((above.objective - truth.objective).abs() <= 1e-6 * (1.0 + root.abs()));
+    }
+    assert!(stopped >= 5, "only {stopped} solves stopped at the cutoff");
+    assert!(saved > 0, "stopping at the cutoff saved no iterations");
+}
+
+/// A node restarted from its parent's saved basis carries the basis's steepest-edge weights:
+/// over many restarts of the relay model it takes fewer pivots than the same restarts with
+/// unit weights (what the engine did before), to the same optima.
+#[test]
+fn a_saved_basis_restarts_with_its_pricing_weights() {
+    let model = relay_like(&RelayLike {
+        steps: 20,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    let (lo, hi) = bounds(&model);
+    let binaries: Vec<usize> = (0..model.vars.len())
+        .filter(|&j| model.vars[j].kind == VarKind::Binary)
+        .collect();
+    let (mut kept, mut unit, mut compared) = (0, 0, 0);
+    for (k, &j) in binaries.iter().enumerate().take(40) {
+        let (mut pl, mut ph) = (lo.clone(), hi.clone());
+        pl[j] = 1.0;
+        ph[j] = 1.0;
+        let (mut cl, mut ch) = (pl.clone(), ph.clone());
+        for step in [3, 7, 11, 17] {
+            let other = binaries[(k + step) % binaries.len()];
+            let v = if step % 2 == 0 { 1.0 } else { 0.0 };
+            cl[other] = v;
+            ch[other] = v;
+        }
+        let mut parent = Simplex::new(&model).expect("linear");
+        if parent.solve(&pl, &ph).status != RelaxStatus::Optimal {
+            continue;
+        }
+        let saved = parent.basis();
+        let restart = |basis: &super::Basis| {
+            let mut s = Simplex::new(&model).expect("linear");
+            s.set_basis(basis);
+            s.solve(&cl, &ch)
+        };
+        let a = restart(&saved);
+        let b = restart(&super::Basis(saved.0.clone(), vec![1.0; saved.1.len()]));
+        assert_eq!(a.status, b.status);
+        if a.status == RelaxStatus::Optimal {
+            compared += 1;
+            kept += a.iterations;
+            unit += b.iterations;
+            assert!((a.objective - b.objective).abs() <= 1e-6 * (1.0 + a.objective.abs()));
+        }
+    }
+    assert!(compared >= 10, "only {compared} restarts compared");
+    assert!(
+        kept < unit,
+        "saved weights {kept} pivots, unit weights {unit}"
+    );
+}
