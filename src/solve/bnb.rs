@@ -342,14 +342,14 @@ struct StrongChoice {
 /// few observations. Strong-branching results are recorded as pseudo-cost observations. A
 /// child proven infeasible gets bound +∞, so the caller creates only the other child; a child
 /// solve stops early once its bound passes `cutoff` (the caller does not create it either).
+/// `parent` is the node's own bound.
 fn strong_choose<R: Relaxation>(
     relax: &mut R,
     (lo, hi): (&[f64], &[f64]),
     problem: &Problem<'_>,
     fractional: &[(usize, f64)],
     costs: &mut PseudoCosts,
-    parent: f64,
-    cutoff: f64,
+    (parent, cutoff): (f64, f64),
     settings: &Settings,
 ) -> StrongChoice {
     let observed = |c: &PseudoCosts, pos: usize| c.count[pos][0].min(c.count[pos][1]);
@@ -639,8 +639,7 @@ pub fn search<R: Relaxation>(
                 problem,
                 &fractional,
                 &mut costs,
-                objective,
-                s.cutoff(),
+                (objective, s.cutoff()),
                 settings,
             );
             lp_iterations += st.iterations;
