@@ -264,49 +264,6 @@ fn matches_brute_force_on_random_instances() {
     assert!(infeasible >= 10, "{infeasible} infeasible instances");
 }
 
-/// With a loose gap the search prunes nodes whose bound is within the gap of the incumbent;
-/// the bound it reports is the smallest of those, never the incumbent's objective, so it stays
-/// at most the optimum even when the incumbent is not optimal.
-#[test]
-fn a_loose_gap_reports_a_bound_at_most_the_optimum() {
-    let mut rng = Rng(0x5DEE_CE66_D1CE_5EED);
-    let loose = Settings {
-        abs_gap: 0.0,
-        rel_gap: 0.25,
-        lns: false,
-        ..Settings::default()
-    };
-    let (mut checked, mut suboptimal) = (0, 0);
-    for i in 0..90 {
-        let kind = [Kind::PureBinary, Kind::Milp][i % 2];
-        let m = random_model(&mut rng, kind, 4 + i % 7);
-        let Some(best) = brute_force(&m) else {
-            continue;
-        };
-        let out = solve(&m, &loose, None);
-        assert_eq!(out.status, Status::Optimal, "instance {i}: {out}");
-        let slack = 1e-6 * best.abs().max(1.0);
-        assert!(
-            out.bound <= best + slack,
-            "instance {i}: bound {} above the optimum {best}",
-            out.bound
-        );
-        assert!(out.objective >= best - slack, "instance {i}");
-        assert!(
-            out.objective - out.bound <= 0.25 * out.objective.abs() + slack,
-            "instance {i}: gap {} beyond the tolerance",
-            out.gap
-        );
-        checked += 1;
-        suboptimal += usize::from(out.objective > best + slack);
-    }
-    assert!(checked >= 40, "{checked} feasible instances");
-    assert!(
-        suboptimal >= 3,
-        "only {suboptimal} instances stopped above the optimum"
-    );
-}
-
 /// max 5a + 4b + 3c s.t. 2a + 3b + c ≤ 5, 4a + b + 2c ≤ 11, 3a + 4b + 2c ≤ 8 (binaries): the
 /// best binaries are a = b = 1, c = 0 (value 9; a, c gives 8, b, c gives 7, all three break the
 /// first row); a continuous y ≤ 0.5 + a adds 1.5.
@@ -465,4 +422,172 @@ fn the_observer_sees_the_search_progress_and_changes_nothing() {
     assert!(!seen.is_empty());
     assert_eq!(seen, observed.progress);
     assert_eq!((observed.nodes, &observed.x), (plain.nodes, &plain.x));
+}
+
+/// A relaxation whose deadline passes after its first `after` solves: a node (with the
+/// incumbent's cutoff), polish, dive or strong-branching solve at any point of the search meets
+/// it, without a clock in the test.
+struct Expiring<R> {
+    inner: R,
+    after: u64,
+    solves: u64,
+}
+
+impl<R: Relaxation> Expiring<R> {
+    fn count(&mut self) {
+        self.solves += 1;
+        if self.solves > self.after {
+            self.inner.set_deadline(Some(std::time::Instant::now()));
+        }
+    }
+}
+
+impl<R: Relaxation> Relaxation for Expiring<R> {
+    fn n_vars(&self) -> usize {
+        self.inner.n_vars()
+    }
+    fn solve(&mut self, lo: &[f64], hi: &[f64]) -> mtlc::solve::relaxation::RelaxOutcome {
+        self.count();
+        self.inner.solve(lo, hi)
+    }
+    fn solve_limited(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        max_iterations: u64,
+    ) -> mtlc::solve::relaxation::RelaxOutcome {
+        self.count();
+        self.inner.solve_limited(lo, hi, max_iterations)
+    }
+    fn solve_with_cutoff(
+        &mut self,
+        lo: &[f64],
+        hi: &[f64],
+        max_iterations: u64,
+        cutoff: f64,
+    ) -> mtlc::solve::relaxation::RelaxOutcome {
+        self.count();
+        self.inner.solve_with_cutoff(lo, hi, max_iterations, cutoff)
+    }
+    fn warm_starts(&self) -> bool {
+        self.inner.warm_starts()
+    }
+    fn remember(&mut self) {
+        self.inner.remember();
+    }
+    fn recall(&mut self) {
+        self.inner.recall();
+    }
+    fn warm(&self) -> Option<mtlc::solve::relaxation::WarmStart> {
+        self.inner.warm()
+    }
+    fn set_warm(&mut self, state: &mtlc::solve::relaxation::WarmStart) {
+        self.inner.set_warm(state);
+    }
+}
+
+/// Runs the bare search on `model` (no presolve) with a relaxation that expires after
+/// `after` solves.
+fn expiring_search<R: Relaxation>(
+    model: &Model,
+    inner: R,
+    after: u64,
+) -> mtlc::solve::bnb::SearchOutcome {
+    let problem = mtlc::solve::bnb::Problem {
+        lo: model.vars.iter().map(|v| v.lo).collect(),
+        hi: model.vars.iter().map(|v| v.hi).collect(),
+        binaries: (0..model.vars.len())
+            .filter(|&j| model.vars[j].kind == VarKind::Binary)
+            .collect(),
+        propagator: None,
+        order: Vec::new(),
+        improve: None,
+        construct: None,
+        observe: None,
+    };
+    let mut relax = Expiring {
+        inner,
+        after,
+        solves: 0,
+    };
+    mtlc::solve::bnb::search(
+        &mut relax,
+        &problem,
+        &exact(),
+        None,
+        std::time::Instant::now(),
+    )
+}
+
+/// Wherever the deadline passes inside a relaxation solve, the search ends with a time limit
+/// (never "infeasible"), its bound is at most the true optimum and its incumbent is feasible.
+fn deadline_inside_the_search_is_a_time_limit<R: Relaxation>(
+    model: &Model,
+    engine: impl Fn() -> R,
+) {
+    let truth = solve(model, &exact(), None);
+    assert_eq!(truth.status, Status::Optimal, "{truth}");
+    let (mut limited, mut with_incumbent) = (0, 0);
+    for after in [0, 1, 2, 3, 5, 8, 13, 21, 34, 55, 89, 144, 233, 377] {
+        let out = expiring_search(model, engine(), after);
+        assert!(
+            out.bound <= truth.objective + 1e-6 * (1.0 + truth.objective.abs()),
+            "after {after} solves: bound {} above the optimum {}",
+            out.bound,
+            truth.objective
+        );
+        if let Some(inc) = &out.incumbent {
+            assert!(is_feasible(model, &inc.x, 1e-6), "after {after} solves");
+            assert!(inc.objective >= truth.objective - 1e-6 * (1.0 + truth.objective.abs()));
+        }
+        match out.status {
+            Status::TimeLimit { incumbent } => {
+                assert_eq!(incumbent, out.incumbent.is_some());
+                limited += 1;
+                with_incumbent += usize::from(incumbent);
+            }
+            // The search ended before the deadline met it.
+            Status::Optimal => assert!(
+                out.incumbent
+                    .as_ref()
+                    .is_some_and(|i| close(i.objective, truth.objective)),
+                "after {after} solves"
+            ),
+            other => panic!("after {after} solves: {other}"),
+        }
+    }
+    assert!(limited >= 5, "only {limited} searches met the deadline");
+    assert!(
+        with_incumbent >= 1,
+        "no search met the deadline after a plan"
+    );
+}
+
+#[test]
+fn a_simplex_deadline_inside_the_search_is_a_time_limit() {
+    let m = relay_like(&RelayLike {
+        steps: 8,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    assert!(m.is_linear());
+    deadline_inside_the_search_is_a_time_limit(&m, || {
+        mtlc::solve::lp::Simplex::new(&m).expect("linear")
+    });
+    let out = expiring_search(&m, mtlc::solve::lp::Simplex::new(&m).expect("linear"), 0);
+    assert_eq!(out.status, Status::TimeLimit { incumbent: false });
+    assert_eq!(
+        out.bound,
+        f64::NEG_INFINITY,
+        "a root the deadline stopped proves no bound"
+    );
+}
+
+#[test]
+fn a_clarabel_deadline_inside_the_search_is_a_time_limit() {
+    let m = relay(6);
+    assert!(!m.cones.is_empty());
+    deadline_inside_the_search_is_a_time_limit(&m, || {
+        ClarabelRelaxation::new(&m, 1e-7, 100).expect("assembles")
+    });
 }

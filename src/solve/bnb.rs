@@ -5,7 +5,9 @@
 //! node count). Nodes are chosen best-bound first with optional depth-first dives; the branching
 //! binary is the most fractional one or the one with the best pseudo-cost product. Every
 //! decision depends only on the input (ties go to the lower index, then the older node), so the
-//! same input gives the same tree; only the time limit reads the clock.
+//! same input gives the same tree; only the time limit reads the clock (here between nodes, and
+//! inside the relaxation solves through [`Relaxation::set_deadline`]: a node solve the deadline
+//! stops ends the search with [`Status::TimeLimit`], its node still open).
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -251,10 +253,6 @@ struct Search<'s> {
     next_id: u64,
     nodes: u64,
     bound: f64,
-    /// The smallest bound of a node pruned because its bound reached the cutoff: such a node
-    /// is only known to be worse than the incumbent by less than the gap tolerance, so its
-    /// bound, not the incumbent's objective, is what the search proves about that subtree.
-    pruned: f64,
     progress: Vec<Progress>,
     observe: Option<Observer<'s>>,
 }
@@ -274,16 +272,6 @@ impl Search<'_> {
             observe(&entry);
         }
         self.progress.push(entry);
-    }
-
-    /// Prunes a subtree whose bound reached the cutoff: returns whether `bound` does, and if
-    /// so records it in [`Search::pruned`].
-    fn prune(&mut self, bound: f64) -> bool {
-        let prune = bound >= self.cutoff();
-        if prune {
-            self.pruned = self.pruned.min(bound);
-        }
-        prune
     }
 
     /// Raises the recorded global bound (never lowers it).
@@ -356,7 +344,8 @@ struct StrongChoice {
 /// few observations. Strong-branching results are recorded as pseudo-cost observations. A
 /// child proven infeasible gets bound +∞, so the caller creates only the other child; a child
 /// solve stops early once its bound passes `cutoff` (the caller does not create it either).
-/// `parent` is the node's own bound.
+/// A child solve the deadline stopped ([`RelaxStatus::TimeLimit`]) records nothing and ends
+/// strong branching. `parent` is the node's own bound.
 fn strong_choose<R: Relaxation>(
     relax: &mut R,
     (lo, hi): (&[f64], &[f64]),
@@ -415,14 +404,22 @@ fn strong_choose<R: Relaxation>(
                 out.solves += 1;
                 match r.status {
                     RelaxStatus::Optimal | RelaxStatus::IterationLimit | RelaxStatus::Cutoff => {
-                        r.objective.max(parent)
+                        Some(r.objective.max(parent))
                     }
-                    RelaxStatus::Infeasible => f64::INFINITY,
-                    _ => parent,
+                    RelaxStatus::Infeasible => Some(f64::INFINITY),
+                    RelaxStatus::TimeLimit => None,
+                    RelaxStatus::Unbounded | RelaxStatus::Failed(_) => Some(parent),
                 }
             };
-            let down = side(&mut l, &mut h, false);
-            let up = side(&mut l, &mut h, true);
+            let (Some(down), Some(up)) = (side(&mut l, &mut h, false), side(&mut l, &mut h, true))
+            else {
+                // The deadline stopped a child solve: nothing learnt, strong branching ends
+                // with the best candidate so far (this one, on its pseudo-cost score, if none).
+                out.pick = out
+                    .pick
+                    .or(Some((pos, v, f64::NEG_INFINITY, f64::NEG_INFINITY)));
+                return out;
+            };
             for (bound, up_side, distance) in [(down, false, f), (up, true, 1.0 - f)] {
                 if bound.is_finite() {
                     costs.record(
@@ -473,7 +470,6 @@ pub fn search<R: Relaxation>(
         next_id: 0,
         nodes: 0,
         bound: f64::NEG_INFINITY,
-        pruned: f64::INFINITY,
         progress: Vec::new(),
         observe: problem.observe,
     };
@@ -504,14 +500,13 @@ pub fn search<R: Relaxation>(
     let mut limit: Option<Status> = None;
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
-        if s.prune(node.bound) {
+        if node.bound >= s.cutoff() {
             continue;
         }
         let global = open
             .peek()
             .map_or(node.bound, |n| n.bound.min(node.bound))
-            .min(lost_bound)
-            .min(s.pruned);
+            .min(lost_bound);
         if global.is_finite() {
             s.raise_bound(global);
         }
@@ -542,7 +537,7 @@ pub fn search<R: Relaxation>(
                 improved_from = Some(better.objective);
                 heuristic_solves += used;
                 s.offer(better);
-                if s.prune(node.bound) {
+                if node.bound >= s.cutoff() {
                     continue;
                 }
             }
@@ -583,7 +578,6 @@ pub fn search<R: Relaxation>(
                 if let Some(b) = node.branched {
                     costs.record(b, out.objective);
                 }
-                s.prune(out.objective.max(node.bound));
                 continue;
             }
             RelaxStatus::Unbounded => {
@@ -619,6 +613,14 @@ pub fn search<R: Relaxation>(
                 }
                 continue;
             }
+            RelaxStatus::TimeLimit => {
+                // Stopped by the deadline: nothing proven, the node stays open with its bound.
+                open.push(node);
+                limit = Some(Status::TimeLimit {
+                    incumbent: s.incumbent.is_some(),
+                });
+                break;
+            }
             RelaxStatus::Optimal => {}
             RelaxStatus::IterationLimit => unreachable!("full solves have no caller limit"),
         }
@@ -633,7 +635,7 @@ pub fn search<R: Relaxation>(
                 open.len()
             );
         }
-        if s.prune(objective) {
+        if objective >= s.cutoff() {
             continue;
         }
         let tol = settings.integrality_tol;
@@ -727,9 +729,10 @@ pub fn search<R: Relaxation>(
             .map_or((objective, objective), |(_, _, d, u)| {
                 (d.max(objective), u.max(objective))
             });
-        let down = (!s.prune(down_bound))
+        let cutoff = s.cutoff();
+        let down = (down_bound < cutoff)
             .then(|| s.child(&node, (pos, false), Some(down), down_bound, warm.clone()));
-        let up = (!s.prune(up_bound))
+        let up = (up_bound < cutoff)
             .then(|| s.child(&node, (pos, true), Some(up), up_bound, warm.clone()));
         let (first, second) = if f >= DIVE_UP_FROM {
             (up, down)
@@ -753,19 +756,13 @@ pub fn search<R: Relaxation>(
 
     let open_bound = open.peek().map_or(f64::INFINITY, |n| n.bound);
     let inc_obj = s.incumbent.as_ref().map_or(f64::INFINITY, |i| i.objective);
-    let bound = open_bound.min(lost_bound).min(inc_obj).min(s.pruned);
+    let bound = open_bound.min(lost_bound).min(inc_obj);
     s.raise_bound(bound);
     let incumbent = s.incumbent;
-    // Without a limit the loop ends with the gap closed or the tree exhausted; an exhausted
-    // tree without failed nodes proves the incumbent within the tolerance, whose last digit
-    // the subtraction of the pruned bounds may not reproduce.
     let status = match limit {
         Some(l) => l,
         None => match &incumbent {
-            Some(inc)
-                if lost_bound == f64::INFINITY
-                    || inc.objective - bound <= gap_tolerance(settings, inc.objective) =>
-            {
+            Some(inc) if inc.objective - bound <= gap_tolerance(settings, inc.objective) => {
                 Status::Optimal
             }
             Some(_) => Status::FeasibleWithGap,

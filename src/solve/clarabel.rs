@@ -11,6 +11,15 @@
 //! sparsity pattern never changes after construction, which is what Clarabel requires for
 //! `update_b`: presolve is off and structural zeros are kept (chordal decomposition only exists
 //! with Clarabel's `sdp` feature, which mtlc does not enable).
+//!
+//! A deadline ([`Relaxation::set_deadline`]) becomes Clarabel's `time_limit` for each solve
+//! (the time left when the solve starts; Clarabel compares it with its own solve time at every
+//! iteration); a solve that starts past it is not run. Either way the outcome is
+//! [`RelaxStatus::TimeLimit`], also when Clarabel's post-processing turned the stopped iterate
+//! into an `Almost*` status: a stopped solve proves nothing. Without a deadline `time_limit`
+//! stays infinite, as built.
+
+use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -33,6 +42,8 @@ struct BoundRows {
 /// A Clarabel solver built once for a model; bounds change by rewriting `b`.
 pub struct ClarabelRelaxation {
     solver: DefaultSolver<f64>,
+    /// Solves stop once this instant has passed ([`Relaxation::set_deadline`]).
+    deadline: Option<Instant>,
     n: usize,
     b: Vec<f64>,
     bounds: Vec<BoundRows>,
@@ -152,6 +163,7 @@ impl ClarabelRelaxation {
             DefaultSolver::new(&p, &q, &a, &asm.b, &cones, settings).map_err(setup_error)?;
         Ok(Self {
             solver,
+            deadline: None,
             n,
             b: asm.b,
             bounds,
@@ -191,6 +203,55 @@ impl Relaxation for ClarabelRelaxation {
     }
 
     fn solve(&mut self, lo: &[f64], hi: &[f64]) -> RelaxOutcome {
+        let time_limit = match self.deadline {
+            None => f64::INFINITY,
+            Some(d) => match d.checked_duration_since(Instant::now()) {
+                Some(left) if !left.is_zero() => left.as_secs_f64(),
+                _ => return RelaxOutcome::out_of_time(self.n, 0),
+            },
+        };
+        self.solve_within(lo, hi, time_limit)
+    }
+
+    fn set_deadline(&mut self, deadline: Option<Instant>) {
+        self.deadline = deadline;
+    }
+}
+
+/// The relaxation status of a Clarabel status, and whether the solve reached only reduced
+/// accuracy. `out_of_time`: Clarabel's solve time exceeded its `time_limit`, so an `Almost*`
+/// status is the post-processed iterate of a solve the limit stopped, which proves nothing.
+fn classify(status: SolverStatus, out_of_time: bool) -> (RelaxStatus, bool) {
+    match status {
+        SolverStatus::Solved => (RelaxStatus::Optimal, false),
+        SolverStatus::MaxTime => (RelaxStatus::TimeLimit, false),
+        SolverStatus::AlmostSolved
+        | SolverStatus::AlmostPrimalInfeasible
+        | SolverStatus::AlmostDualInfeasible
+            if out_of_time =>
+        {
+            (RelaxStatus::TimeLimit, false)
+        }
+        SolverStatus::AlmostSolved => (RelaxStatus::Optimal, true),
+        SolverStatus::PrimalInfeasible => (RelaxStatus::Infeasible, false),
+        SolverStatus::AlmostPrimalInfeasible => (RelaxStatus::Infeasible, true),
+        SolverStatus::DualInfeasible => (RelaxStatus::Unbounded, false),
+        SolverStatus::AlmostDualInfeasible => (RelaxStatus::Unbounded, true),
+        SolverStatus::Unsolved => (RelaxStatus::Failed("not solved".into()), false),
+        SolverStatus::MaxIterations => (RelaxStatus::Failed("iteration limit".into()), false),
+        SolverStatus::NumericalError => (RelaxStatus::Failed("numerical error".into()), false),
+        SolverStatus::InsufficientProgress => {
+            (RelaxStatus::Failed("insufficient progress".into()), false)
+        }
+        SolverStatus::CallbackTerminated => {
+            (RelaxStatus::Failed("terminated by callback".into()), false)
+        }
+    }
+}
+
+impl ClarabelRelaxation {
+    /// One solve with Clarabel's `time_limit` set to `time_limit` seconds (infinite: none).
+    fn solve_within(&mut self, lo: &[f64], hi: &[f64], time_limit: f64) -> RelaxOutcome {
         let n = self.n;
         if let Err(what) = self.write_bounds(lo, hi) {
             return RelaxOutcome::without_point(RelaxStatus::Failed(what), n);
@@ -199,27 +260,20 @@ impl Relaxation for ClarabelRelaxation {
         if let Err(e) = solver.update_b(&self.b) {
             return RelaxOutcome::without_point(RelaxStatus::Failed(e.to_string()), n);
         }
+        if solver.settings().time_limit != time_limit {
+            let mut settings = solver.settings().clone();
+            settings.time_limit = time_limit;
+            if let Err(e) = solver.update_settings(settings) {
+                return RelaxOutcome::without_point(RelaxStatus::Failed(e.to_string()), n);
+            }
+        }
         solver.solve();
         let sol = &solver.solution;
-        let (status, inaccurate) = match sol.status {
-            SolverStatus::Solved => (RelaxStatus::Optimal, false),
-            SolverStatus::AlmostSolved => (RelaxStatus::Optimal, true),
-            SolverStatus::PrimalInfeasible => (RelaxStatus::Infeasible, false),
-            SolverStatus::AlmostPrimalInfeasible => (RelaxStatus::Infeasible, true),
-            SolverStatus::DualInfeasible => (RelaxStatus::Unbounded, false),
-            SolverStatus::AlmostDualInfeasible => (RelaxStatus::Unbounded, true),
-            SolverStatus::Unsolved => (RelaxStatus::Failed("not solved".into()), false),
-            SolverStatus::MaxIterations => (RelaxStatus::Failed("iteration limit".into()), false),
-            SolverStatus::MaxTime => (RelaxStatus::Failed("time limit".into()), false),
-            SolverStatus::NumericalError => (RelaxStatus::Failed("numerical error".into()), false),
-            SolverStatus::InsufficientProgress => {
-                (RelaxStatus::Failed("insufficient progress".into()), false)
-            }
-            SolverStatus::CallbackTerminated => {
-                (RelaxStatus::Failed("terminated by callback".into()), false)
-            }
-        };
+        let (status, inaccurate) = classify(sol.status, sol.solve_time > time_limit);
         let iterations = u64::from(sol.iterations);
+        if status == RelaxStatus::TimeLimit {
+            return RelaxOutcome::out_of_time(n, iterations);
+        }
         if status != RelaxStatus::Optimal {
             let mut out = RelaxOutcome::without_point(status, n);
             out.inaccurate = inaccurate;
@@ -233,5 +287,88 @@ impl Relaxation for ClarabelRelaxation {
             inaccurate,
             iterations,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use super::{ClarabelRelaxation, classify};
+    use crate::solve::fixtures::{RelayLike, relay_like};
+    use crate::solve::relaxation::{RelaxStatus, Relaxation};
+    use clarabel::solver::SolverStatus;
+
+    fn relay() -> (ClarabelRelaxation, Vec<f64>, Vec<f64>) {
+        let model = relay_like(&RelayLike::default());
+        assert!(
+            !model.cones.is_empty(),
+            "the speed cones make it a conic model"
+        );
+        let lo = model.vars.iter().map(|v| v.lo).collect();
+        let hi = model.vars.iter().map(|v| v.hi).collect();
+        let relax = ClarabelRelaxation::new(&model, 1e-7, 100).expect("assembles");
+        (relax, lo, hi)
+    }
+
+    #[test]
+    fn a_past_deadline_stops_clarabel_and_proves_nothing() {
+        let (mut relax, lo, hi) = relay();
+        let truth = relax.solve(&lo, &hi);
+        assert_eq!(truth.status, RelaxStatus::Optimal);
+        relax.set_deadline(Some(Instant::now()));
+        let stopped = relax.solve(&lo, &hi);
+        assert_eq!(stopped.status, RelaxStatus::TimeLimit);
+        assert_eq!(stopped.objective, f64::NEG_INFINITY);
+        // Clarabel's own limit: a zero `time_limit` stops it at its first iteration check.
+        let own = relax.solve_within(&lo, &hi, 0.0);
+        assert_eq!(own.status, RelaxStatus::TimeLimit);
+        assert!(own.iterations < truth.iterations, "{}", own.iterations);
+        assert_eq!(own.objective, f64::NEG_INFINITY);
+        relax.set_deadline(Some(Instant::now() + Duration::from_secs(3600)));
+        let later = relax.solve(&lo, &hi);
+        assert_eq!(
+            later, truth,
+            "a deadline that does not bind changes nothing"
+        );
+        relax.set_deadline(None);
+        assert_eq!(relax.solve(&lo, &hi), truth);
+    }
+
+    #[test]
+    fn a_stopped_iterate_is_never_a_proof() {
+        for status in [
+            SolverStatus::AlmostSolved,
+            SolverStatus::AlmostPrimalInfeasible,
+            SolverStatus::AlmostDualInfeasible,
+            SolverStatus::MaxTime,
+        ] {
+            assert_eq!(
+                classify(status, true).0,
+                RelaxStatus::TimeLimit,
+                "{status:?}"
+            );
+        }
+        assert_eq!(
+            classify(SolverStatus::MaxTime, false).0,
+            RelaxStatus::TimeLimit
+        );
+        assert_eq!(
+            classify(SolverStatus::AlmostPrimalInfeasible, false),
+            (RelaxStatus::Infeasible, true)
+        );
+        assert_eq!(
+            classify(SolverStatus::AlmostSolved, false),
+            (RelaxStatus::Optimal, true)
+        );
+        // A full convergence is a proof even when it came after the limit.
+        assert_eq!(
+            classify(SolverStatus::Solved, true),
+            (RelaxStatus::Optimal, false)
+        );
+        assert_eq!(
+            classify(SolverStatus::PrimalInfeasible, true),
+            (RelaxStatus::Infeasible, false)
+        );
     }
 }

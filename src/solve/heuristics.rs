@@ -156,7 +156,8 @@ fn preferred(v: f64, up_from: f64) -> f64 {
 /// after each decision; after the last decision of each time step the relaxation is solved
 /// (its point becomes the new hint). An empty propagation or an infeasible relaxation flips
 /// the last decision; when both values failed the dive backtracks. Returns the incumbent and
-/// the relaxation solves used, `None` when the budget runs out first.
+/// the relaxation solves used, `None` when the budget runs out first or a solve meets the
+/// relaxation's deadline ([`RelaxStatus::TimeLimit`]: the search stops there).
 pub fn fix_and_propagate<R: Relaxation>(
     relax: &mut R,
     root_lo: &[f64],
@@ -192,6 +193,9 @@ pub fn fix_and_propagate<R: Relaxation>(
             }
             solves += 1;
             let out = relax.solve(&lo, &hi);
+            if out.status == RelaxStatus::TimeLimit {
+                return (None, solves);
+            }
             if out.status == RelaxStatus::Optimal {
                 dirty = false;
                 if k == order.len() {

@@ -314,6 +314,7 @@ fn run<R: Relaxation>(
     let propagator = Propagator::new(&pre.model);
     let order = heuristics::time_order(&pre.model);
     let deadline = settings.time_limit.and_then(|t| started.checked_add(t));
+    relax.set_deadline(deadline);
     let improve = |inc: Incumbent, guide: Option<&[f64]>, changed: bool| {
         let hood = lns::Guided {
             guide,
@@ -368,9 +369,15 @@ fn run<R: Relaxation>(
     });
 
     let out = bnb::search(&mut relax, &problem, settings, first, started);
-    let incumbent = out
-        .incumbent
-        .map(|inc| final_polish(pre, &problem, settings, inc, &mut heuristic_solves));
+    let incumbent = out.incumbent.map(|inc| {
+        final_polish(
+            pre,
+            &problem,
+            (settings, deadline),
+            inc,
+            &mut heuristic_solves,
+        )
+    });
     let x = incumbent.map(|inc| pre.expand(&inc.x));
     let objective = x
         .as_ref()
@@ -432,11 +439,11 @@ pub fn complete(model: &Model, fixed: &[(VarId, f64)], settings: &Settings) -> O
 }
 
 /// Re-solves the continuous part at `settings.final_tol` with the incumbent's binaries fixed;
-/// keeps the incumbent when that fails or is worse.
+/// keeps the incumbent when that fails, is worse or runs into `deadline`.
 fn final_polish(
     pre: &Presolved,
     problem: &bnb::Problem<'_>,
-    settings: &Settings,
+    (settings, deadline): (&Settings, Option<Instant>),
     inc: Incumbent,
     solves: &mut u64,
 ) -> Incumbent {
@@ -450,6 +457,7 @@ fn final_polish(
         let Ok(mut exact) = lp::Simplex::new(&pre.model) else {
             return inc;
         };
+        exact.set_deadline(deadline);
         exact.solve(&lo, &hi)
     } else {
         let Ok(mut tight) = clarabel::ClarabelRelaxation::new(
@@ -459,6 +467,7 @@ fn final_polish(
         ) else {
             return inc;
         };
+        tight.set_deadline(deadline);
         tight.solve(&lo, &hi)
     };
     *solves += 1;

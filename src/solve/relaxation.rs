@@ -1,8 +1,12 @@
 //! The convex relaxation seen by the search.
 //!
-//! Consumes: variable bounds chosen by the search. Produces: a [`RelaxOutcome`] (status, point,
-//! objective). [`crate::solve::clarabel::ClarabelRelaxation`] is the real implementation; the
-//! trait keeps [`crate::solve::bnb`] testable on hand-made relaxations.
+//! Consumes: variable bounds chosen by the search, and optionally a wall-clock deadline
+//! ([`Relaxation::set_deadline`]). Produces: a [`RelaxOutcome`] (status, point, objective).
+//! [`crate::solve::lp::Simplex`] (linear models) and
+//! [`crate::solve::clarabel::ClarabelRelaxation`] (cones, quadratic objectives) are the real
+//! implementations; the trait keeps [`crate::solve::bnb`] testable on hand-made relaxations.
+
+use std::time::Instant;
 
 /// Result class of one relaxation solve.
 #[derive(Clone, Debug, PartialEq)]
@@ -19,6 +23,10 @@ pub enum RelaxStatus {
     /// The caller's iteration limit of [`Relaxation::solve_limited`] stopped the solve;
     /// `objective` is a valid lower bound on the relaxation's optimum (−∞ when none is known).
     IterationLimit,
+    /// The deadline of [`Relaxation::set_deadline`] passed during the solve; nothing is
+    /// proven: no point, no bound (`objective` is −∞), and not infeasibility. The search ends
+    /// with [`crate::solve::Status::TimeLimit`].
+    TimeLimit,
     /// The solver gave up (its own iteration limit, numerical error); nothing is proven.
     Failed(String),
 }
@@ -47,6 +55,15 @@ impl RelaxOutcome {
             objective: f64::INFINITY,
             inaccurate: false,
             iterations: 0,
+        }
+    }
+
+    /// A solve the deadline stopped after `iterations` iterations: no point, no bound.
+    pub fn out_of_time(n: usize, iterations: u64) -> Self {
+        Self {
+            objective: f64::NEG_INFINITY,
+            iterations,
+            ..Self::without_point(RelaxStatus::TimeLimit, n)
         }
     }
 }
@@ -79,6 +96,15 @@ pub trait Relaxation {
     ) -> RelaxOutcome {
         let _ = cutoff;
         self.solve_limited(lo, hi, max_iterations)
+    }
+
+    /// Every later solve (`solve`, `solve_limited`, `solve_with_cutoff`) stops with
+    /// [`RelaxStatus::TimeLimit`] once `deadline` has passed (`None`, the default: no
+    /// deadline, and no solve reads the clock). An engine checks the clock at its own cadence:
+    /// the simplex every [`crate::solve::lp::CLOCK_EVERY`] iterations, Clarabel at every
+    /// interior-point iteration (its `time_limit`). Engines that cannot stop early ignore it.
+    fn set_deadline(&mut self, deadline: Option<Instant>) {
+        let _ = deadline;
     }
 
     /// Whether the engine restarts cheaply from a saved state ([`Relaxation::remember`],

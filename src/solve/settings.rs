@@ -57,8 +57,10 @@ pub struct Settings {
     /// synth` uses `synth::DEFAULT_NODE_LIMIT`. The deterministic stopping rule: every node's
     /// work is itself bounded by iteration caps (`max_ipm_iterations`, the dual simplex's cap).
     pub node_limit: u64,
-    /// Wall-clock limit of the whole solve, checked between nodes. Default `None` (no limit);
-    /// with a limit, a solve it stops depends on the machine's speed and load.
+    /// Wall-clock limit of the whole solve: a deadline checked between nodes and inside each
+    /// relaxation solve ([`crate::solve::relaxation::Relaxation::set_deadline`]). Default
+    /// `None` (no limit, no clock read); with a limit, a solve it stops depends on the
+    /// machine's speed and load.
     pub time_limit: Option<Duration>,
     /// Branching rule. Default [`Branching::Reliability`] (see `docs/solver.md` for the
     /// models it was chosen on).

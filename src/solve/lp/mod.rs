@@ -14,10 +14,18 @@
 //! (this is also where unboundedness is found). The basis is factorised by [`lu::Factor`] and
 //! refactorised every [`REFACTOR_EVERY`] updates; a solve that fails numerically is retried
 //! once from the slack basis, and that recovery is counted in [`LpStats`].
+//!
+//! With a deadline ([`Relaxation::set_deadline`]) both phases read the clock every
+//! [`CLOCK_EVERY`] passes of their loop, the first before any pivot, and a solve past it stops
+//! with [`RelaxStatus::TimeLimit`] (nothing proven) and leaves the basis usable for the next
+//! solve. Without one no clock is read and the iterations are exactly those of a solve
+//! without deadline support.
 
 pub mod lu;
 #[cfg(test)]
 mod tests;
+
+use std::time::Instant;
 
 use crate::milp::{Model, Sense};
 use crate::solve::relaxation::{RelaxOutcome, RelaxStatus, Relaxation, WarmStart};
@@ -36,6 +44,14 @@ const TOL_PIV: f64 = 1e-7;
 const ITERATIONS_PER_DIM: usize = 20;
 /// Consecutive dual degenerate pivots after which the costs are perturbed.
 const DEGENERATE_STEPS: u32 = 30;
+/// Passes of a phase's loop (one pivot, with its bound flips) between two reads of the clock
+/// when a deadline is set. A pass prices all rows and forms a pivot row over all n + m
+/// columns: measured 78 µs on the paper's s1_phi1 root LP and 629 µs on a 1000-state relay,
+/// against about 50 ns for `Instant::now`. Every 64 passes the clock costs under 0.001 % of a
+/// pass on these models, and stays negligible on models a hundred times smaller, whose passes
+/// are the cheapest; a solve overshoots its deadline by at most 64 passes (about 40 ms on the
+/// 1000-state relay). `docs/solver.md`, "Time limits".
+pub const CLOCK_EVERY: u64 = 64;
 
 /// Where a variable stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,6 +96,8 @@ enum Phase {
     DualLimit,
     /// The dual objective passed the caller's cutoff on unshifted costs.
     Cutoff,
+    /// The deadline passed; nothing is proven.
+    Deadline,
     Trouble,
 }
 
@@ -97,6 +115,8 @@ struct Saved {
 /// The dual simplex over one model's rows; bounds change between solves.
 pub struct Simplex {
     saved: Option<Saved>,
+    /// Solves stop once this instant has passed ([`Relaxation::set_deadline`]).
+    deadline: Option<Instant>,
     n: usize,
     m: usize,
     col_start: Vec<usize>,
@@ -261,6 +281,7 @@ impl Simplex {
         }
         let mut s = Self {
             saved: None,
+            deadline: None,
             n,
             m,
             col_start: col_count,
@@ -542,11 +563,19 @@ impl Simplex {
         true
     }
 
+    /// Whether the deadline has passed, read only at every [`CLOCK_EVERY`]-th `pass` of a
+    /// phase's loop (pass 0 included) and never without a deadline.
+    fn out_of_time(&self, pass: u64) -> bool {
+        self.deadline
+            .is_some_and(|d| pass % CLOCK_EVERY == 0 && Instant::now() >= d)
+    }
+
     /// The dual simplex from a dual feasible basis.
     fn dual(&mut self, limit: u64) -> Phase {
         let mut retried = false;
         let mut degenerate = 0u32;
         let mut perturbed = false;
+        let mut pass = 0u64;
         loop {
             if degenerate >= DEGENERATE_STEPS && !perturbed {
                 self.perturb();
@@ -555,6 +584,10 @@ impl Simplex {
             if self.stats.iterations >= limit {
                 return Phase::Limit;
             }
+            if self.out_of_time(pass) {
+                return Phase::Deadline;
+            }
+            pass += 1;
             let f = self.factor.as_ref().expect("factorised");
             if f.updates() >= REFACTOR_EVERY || f.bloated() {
                 if !self.refresh() {
@@ -758,10 +791,15 @@ impl Simplex {
 
     /// The primal simplex from a primal feasible basis (Dantzig pricing, Harris ratio test).
     fn primal(&mut self, limit: u64) -> Phase {
+        let mut pass = 0u64;
         loop {
             if self.stats.iterations >= limit {
                 return Phase::Limit;
             }
+            if self.out_of_time(pass) {
+                return Phase::Deadline;
+            }
+            pass += 1;
             let f = self.factor.as_ref().expect("factorised");
             if (f.updates() >= REFACTOR_EVERY || f.bloated()) && !self.refresh() {
                 return Phase::Trouble;
@@ -974,6 +1012,14 @@ impl Simplex {
                 RelaxStatus::Failed("simplex iteration limit".into())
             }
             Phase::Trouble => RelaxStatus::Failed("singular basis".into()),
+            Phase::Deadline => {
+                // The cost shifts are gone: recompute the reduced costs from the true costs,
+                // so that the next solve starts from a consistent basis.
+                if self.factor.is_some() {
+                    self.compute_dual();
+                }
+                return RelaxOutcome::out_of_time(self.n, iterations);
+            }
         };
         if status != RelaxStatus::Optimal {
             return RelaxOutcome {
@@ -1044,6 +1090,10 @@ impl Relaxation for Simplex {
         cutoff: f64,
     ) -> RelaxOutcome {
         Simplex::solve_with_cutoff(self, lo, hi, max_iterations, cutoff)
+    }
+
+    fn set_deadline(&mut self, deadline: Option<Instant>) {
+        self.deadline = deadline;
     }
 
     fn warm_starts(&self) -> bool {

@@ -3,8 +3,10 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
-use super::Simplex;
+use std::time::{Duration, Instant};
+
 use super::lu::Factor;
+use super::{CLOCK_EVERY, Simplex};
 use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
 use crate::solve::clarabel::ClarabelRelaxation;
 use crate::solve::fixtures::{RelayLike, relay_like};
@@ -555,4 +557,111 @@ fn a_saved_basis_restarts_with_its_pricing_weights() {
         kept < unit,
         "saved weights {kept} pivots, unit weights {unit}"
     );
+}
+
+/// The linear relay model at `steps` steps, its root bounds and binaries.
+fn linear_relay(steps: usize) -> (Model, Vec<f64>, Vec<f64>, Vec<usize>) {
+    let model = relay_like(&RelayLike {
+        steps,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    let (lo, hi) = bounds(&model);
+    let binaries = (0..model.vars.len())
+        .filter(|&j| model.vars[j].kind == VarKind::Binary)
+        .collect();
+    (model, lo, hi, binaries)
+}
+
+#[test]
+fn a_past_deadline_stops_the_simplex_and_leaves_its_basis_usable() {
+    let (model, lo, hi, binaries) = linear_relay(20);
+    let truth = Simplex::new(&model).expect("linear").solve(&lo, &hi);
+    assert_eq!(truth.status, RelaxStatus::Optimal);
+    assert!(
+        truth.iterations > CLOCK_EVERY,
+        "the cold solve takes {} iterations: too few to show the stop",
+        truth.iterations
+    );
+    let mut s = Simplex::new(&model).expect("linear");
+    s.set_deadline(Some(Instant::now()));
+    let stopped = s.solve(&lo, &hi);
+    assert_eq!(stopped.status, RelaxStatus::TimeLimit);
+    assert!(stopped.iterations <= CLOCK_EVERY, "{}", stopped.iterations);
+    assert_eq!(
+        stopped.objective,
+        f64::NEG_INFINITY,
+        "a stopped solve is no bound"
+    );
+    let limited = s.solve_limited(&lo, &hi, 25);
+    assert_eq!(
+        limited.status,
+        RelaxStatus::TimeLimit,
+        "strong branching stops too"
+    );
+    let cut = s.solve_with_cutoff(&lo, &hi, u64::MAX, truth.objective - 1.0);
+    assert_eq!(
+        (cut.status, cut.objective),
+        (RelaxStatus::TimeLimit, f64::NEG_INFINITY),
+        "a node solve with a cutoff stops too, and proves no bound"
+    );
+    s.set_deadline(None);
+    let root = s.solve(&lo, &hi);
+    assert_eq!(root.status, RelaxStatus::Optimal);
+    assert!((root.objective - truth.objective).abs() <= 1e-9 * (1.0 + truth.objective.abs()));
+    // From an optimal basis (the search's warm start), a child stopped by the deadline leaves
+    // a basis from which the same child is then solved exactly.
+    let (mut l, h) = (lo.clone(), hi.clone());
+    for &j in binaries.iter().step_by(3) {
+        l[j] = 1.0;
+    }
+    s.set_deadline(Some(Instant::now()));
+    assert_eq!(s.solve(&l, &h).status, RelaxStatus::TimeLimit);
+    s.set_deadline(None);
+    let child = s.solve(&l, &h);
+    let cold = Simplex::new(&model).expect("linear").solve(&l, &h);
+    assert_eq!(child.status, cold.status);
+    if cold.status == RelaxStatus::Optimal {
+        assert!((child.objective - cold.objective).abs() <= 1e-6 * (1.0 + cold.objective.abs()));
+    }
+}
+
+#[test]
+fn a_deadline_that_does_not_bind_changes_no_solve() {
+    let (model, lo, hi, binaries) = linear_relay(12);
+    let mut plain = Simplex::new(&model).expect("linear");
+    let mut timed = Simplex::new(&model).expect("linear");
+    timed.set_deadline(Some(Instant::now() + Duration::from_secs(3600)));
+    let root = Simplex::new(&model)
+        .expect("linear")
+        .solve(&lo, &hi)
+        .objective;
+    let cutoff = root + 1e-3 * (1.0 + root.abs());
+    let mut cut = 0;
+    let mut state = 99u64;
+    let (mut l, mut h) = (lo.clone(), hi.clone());
+    for k in 0..40 {
+        if k > 0 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let j = binaries[(state >> 33) as usize % binaries.len()];
+            let v = ((state >> 20) & 1) as f64;
+            l[j] = v;
+            h[j] = v;
+        }
+        let a = plain.solve(&l, &h);
+        let b = timed.solve(&l, &h);
+        assert_eq!(a, b, "solve {k}");
+        let a = plain.solve_limited(&lo, &hi, 25);
+        let b = timed.solve_limited(&lo, &hi, 25);
+        assert_eq!(a, b, "limited solve {k}");
+        // A cutoff just above the root bound stops some of these node solves early.
+        let a = plain.solve_with_cutoff(&l, &h, u64::MAX, cutoff);
+        let b = timed.solve_with_cutoff(&l, &h, u64::MAX, cutoff);
+        assert_eq!(a, b, "cutoff solve {k}");
+        cut += usize::from(a.status == RelaxStatus::Cutoff);
+    }
+    assert!(cut >= 3, "only {cut} solves stopped at the cutoff");
+    assert_eq!(plain.stats(), timed.stats());
 }
