@@ -264,6 +264,49 @@ fn matches_brute_force_on_random_instances() {
     assert!(infeasible >= 10, "{infeasible} infeasible instances");
 }
 
+/// With a loose gap the search prunes nodes whose bound is within the gap of the incumbent;
+/// the bound it reports is the smallest of those, never the incumbent's objective, so it stays
+/// at most the optimum even when the incumbent is not optimal.
+#[test]
+fn a_loose_gap_reports_a_bound_at_most_the_optimum() {
+    let mut rng = Rng(0x5DEE_CE66_D1CE_5EED);
+    let loose = Settings {
+        abs_gap: 0.0,
+        rel_gap: 0.25,
+        lns: false,
+        ..Settings::default()
+    };
+    let (mut checked, mut suboptimal) = (0, 0);
+    for i in 0..90 {
+        let kind = [Kind::PureBinary, Kind::Milp][i % 2];
+        let m = random_model(&mut rng, kind, 4 + i % 7);
+        let Some(best) = brute_force(&m) else {
+            continue;
+        };
+        let out = solve(&m, &loose, None);
+        assert_eq!(out.status, Status::Optimal, "instance {i}: {out}");
+        let slack = 1e-6 * best.abs().max(1.0);
+        assert!(
+            out.bound <= best + slack,
+            "instance {i}: bound {} above the optimum {best}",
+            out.bound
+        );
+        assert!(out.objective >= best - slack, "instance {i}");
+        assert!(
+            out.objective - out.bound <= 0.25 * out.objective.abs() + slack,
+            "instance {i}: gap {} beyond the tolerance",
+            out.gap
+        );
+        checked += 1;
+        suboptimal += usize::from(out.objective > best + slack);
+    }
+    assert!(checked >= 40, "{checked} feasible instances");
+    assert!(
+        suboptimal >= 3,
+        "only {suboptimal} instances stopped above the optimum"
+    );
+}
+
 /// max 5a + 4b + 3c s.t. 2a + 3b + c ≤ 5, 4a + b + 2c ≤ 11, 3a + 4b + 2c ≤ 8 (binaries): the
 /// best binaries are a = b = 1, c = 0 (value 9; a, c gives 8, b, c gives 7, all three break the
 /// first row); a continuous y ≤ 0.5 + a adds 1.5.

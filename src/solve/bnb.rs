@@ -253,6 +253,10 @@ struct Search<'s> {
     next_id: u64,
     nodes: u64,
     bound: f64,
+    /// The smallest bound of a node pruned because its bound reached the cutoff: such a node
+    /// is only known to be worse than the incumbent by less than the gap tolerance, so its
+    /// bound, not the incumbent's objective, is what the search proves about that subtree.
+    pruned: f64,
     progress: Vec<Progress>,
     observe: Option<Observer<'s>>,
 }
@@ -272,6 +276,16 @@ impl Search<'_> {
             observe(&entry);
         }
         self.progress.push(entry);
+    }
+
+    /// Prunes a subtree whose bound reached the cutoff: returns whether `bound` does, and if
+    /// so records it in [`Search::pruned`].
+    fn prune(&mut self, bound: f64) -> bool {
+        let prune = bound >= self.cutoff();
+        if prune {
+            self.pruned = self.pruned.min(bound);
+        }
+        prune
     }
 
     /// Raises the recorded global bound (never lowers it).
@@ -470,6 +484,7 @@ pub fn search<R: Relaxation>(
         next_id: 0,
         nodes: 0,
         bound: f64::NEG_INFINITY,
+        pruned: f64::INFINITY,
         progress: Vec::new(),
         observe: problem.observe,
     };
@@ -500,13 +515,14 @@ pub fn search<R: Relaxation>(
     let mut limit: Option<Status> = None;
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
-        if node.bound >= s.cutoff() {
+        if s.prune(node.bound) {
             continue;
         }
         let global = open
             .peek()
             .map_or(node.bound, |n| n.bound.min(node.bound))
-            .min(lost_bound);
+            .min(lost_bound)
+            .min(s.pruned);
         if global.is_finite() {
             s.raise_bound(global);
         }
@@ -537,7 +553,7 @@ pub fn search<R: Relaxation>(
                 improved_from = Some(better.objective);
                 heuristic_solves += used;
                 s.offer(better);
-                if node.bound >= s.cutoff() {
+                if s.prune(node.bound) {
                     continue;
                 }
             }
@@ -578,6 +594,7 @@ pub fn search<R: Relaxation>(
                 if let Some(b) = node.branched {
                     costs.record(b, out.objective);
                 }
+                s.prune(out.objective.max(node.bound));
                 continue;
             }
             RelaxStatus::Unbounded => {
@@ -635,7 +652,7 @@ pub fn search<R: Relaxation>(
                 open.len()
             );
         }
-        if objective >= s.cutoff() {
+        if s.prune(objective) {
             continue;
         }
         let tol = settings.integrality_tol;
@@ -729,10 +746,9 @@ pub fn search<R: Relaxation>(
             .map_or((objective, objective), |(_, _, d, u)| {
                 (d.max(objective), u.max(objective))
             });
-        let cutoff = s.cutoff();
-        let down = (down_bound < cutoff)
+        let down = (!s.prune(down_bound))
             .then(|| s.child(&node, (pos, false), Some(down), down_bound, warm.clone()));
-        let up = (up_bound < cutoff)
+        let up = (!s.prune(up_bound))
             .then(|| s.child(&node, (pos, true), Some(up), up_bound, warm.clone()));
         let (first, second) = if f >= DIVE_UP_FROM {
             (up, down)
@@ -756,13 +772,19 @@ pub fn search<R: Relaxation>(
 
     let open_bound = open.peek().map_or(f64::INFINITY, |n| n.bound);
     let inc_obj = s.incumbent.as_ref().map_or(f64::INFINITY, |i| i.objective);
-    let bound = open_bound.min(lost_bound).min(inc_obj);
+    let bound = open_bound.min(lost_bound).min(inc_obj).min(s.pruned);
     s.raise_bound(bound);
     let incumbent = s.incumbent;
+    // Without a limit the loop ends with the gap closed or the tree exhausted; an exhausted
+    // tree without failed nodes proves the incumbent within the tolerance, whose last digit
+    // the subtraction of the pruned bounds may not reproduce.
     let status = match limit {
         Some(l) => l,
         None => match &incumbent {
-            Some(inc) if inc.objective - bound <= gap_tolerance(settings, inc.objective) => {
+            Some(inc)
+                if lost_bound == f64::INFINITY
+                    || inc.objective - bound <= gap_tolerance(settings, inc.objective) =>
+            {
                 Status::Optimal
             }
             Some(_) => Status::FeasibleWithGap,
