@@ -7,7 +7,8 @@
 //! Keys: `start=FILE` (lines `variable-name value`, as written by
 //! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`,
 //! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
-//! `max_strong=K`, `lookahead=L`, `selection=best-bound`, `verbosity=V`.
+//! `max_strong=K`, `lookahead=L`, `selection=best-bound`, `verbosity=V`, `time=SECONDS` (a
+//! wall-clock limit besides the node limit: seconds then decide, so counts no longer repeat).
 //! Prints the outcome and the node and time at which the gap first reached 1 %.
 
 use std::collections::HashMap;
@@ -63,6 +64,9 @@ fn main() -> Result<(), String> {
                 settings.node_selection = NodeSelection::BestBound;
             }
             "verbosity" => settings.verbosity = number(key, value)? as u8,
+            "time" => {
+                settings.time_limit = Some(std::time::Duration::from_secs_f64(number(key, value)?));
+            }
             _ => return Err(format!("unknown option `{option}`")),
         }
     }
