@@ -65,7 +65,8 @@ pub struct Settings {
     /// Branching rule. Default [`Branching::Reliability`] (see `docs/solver.md` for the
     /// models it was chosen on).
     pub branching: Branching,
-    /// Observations per side after which a binary's pseudo-cost is trusted. Default `4`.
+    /// Observations per side after which a binary's pseudo-cost is trusted. Default `8`
+    /// (chosen over 4 on the benchmark models, `docs/solver.md`).
     pub reliability: u32,
     /// Dual simplex iterations per strong-branching child. Default `25`.
     pub strong_iterations: u64,
@@ -107,7 +108,7 @@ impl Default for Settings {
             node_limit: 100_000,
             time_limit: None,
             branching: Branching::Reliability,
-            reliability: 4,
+            reliability: 8,
             strong_iterations: 25,
             max_strong: 8,
             strong_lookahead: 4,
