@@ -451,17 +451,7 @@ mod tests {
                 solves: 2,
             });
             p.solve_started(4, SolveReason::Service);
-            p.solve_finished(&SolveRecord {
-                step: 4,
-                reason: SolveReason::Service,
-                status: crate::sim::SolveStatus::Optimal,
-                stopped_by: crate::sim::StoppedBy::Proven,
-                objective: Some(12.5),
-                nodes: 3,
-                seconds: 0.25,
-                clamped: 0,
-                failure: None,
-            });
+            p.solve_finished(&record());
             assert!(!p.stop_requested());
             p.finish();
         }
