@@ -74,7 +74,7 @@ fn main() -> Result<(), String> {
     let one = o
         .progress
         .iter()
-        .find(|p| p.objective - p.bound <= 0.01 * p.objective.abs());
+        .find(|p| p.objective.is_finite() && p.objective - p.bound <= 0.01 * p.objective.abs());
     println!(
         "{spec} N = {n}: {}; objective {:.2}, bound {:.2}, gap {:.2} %; {} nodes, {} strong-branching \
          solves, {:.1} LP iterations per node, {} heuristic solves; {:.2} s",
