@@ -30,7 +30,7 @@ use crate::synth::{
 /// The solver.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SolverArg {
-    /// The built-in branch-and-bound on Clarabel relaxations.
+    /// The built-in branch-and-bound: dual simplex node relaxations, Clarabel for cones.
     Bnb,
     /// HiGHS (linear models; needs a build with `--features highs`).
     Highs,

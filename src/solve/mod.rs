@@ -1,4 +1,4 @@
-//! Branch-and-bound over Clarabel relaxations.
+//! Branch-and-bound over dual simplex relaxations (Clarabel for models with cones).
 //!
 //! Consumes: a [`Model`] (linear rows, second-order cones, convex objective, binaries),
 //! [`Settings`] and optionally a start point (e.g. the shifted previous plan of the closed
@@ -6,11 +6,13 @@
 //! timings. Failing statuses become E06xx diagnostics through [`Outcome::diagnostic`].
 //!
 //! Stages: validation → [`presolve`] (propagation, fixing and substitution of binaries,
-//! redundant rows, big-M tightening) → [`clarabel::ClarabelRelaxation`] built once → start
-//! check and polish ([`heuristics`]) → [`bnb::search`] (root dive; relax-and-fix when the dive
-//! finds nothing and the neighbourhood search once the tree stalls, both in [`lns`] and both
-//! re-entering [`solve`] on sub-models) → a final polish solve at tight tolerance with the
-//! incumbent's binaries fixed. [`complete`] turns a partial point into a start.
+//! redundant rows, big-M tightening) → the node relaxation built once ([`lp::Simplex`] for
+//! linear models, warm-started from each node's parent; [`clarabel::ClarabelRelaxation`] for
+//! cones and quadratic objectives) → start check and polish ([`heuristics`]) →
+//! [`bnb::search`] (root dive; relax-and-fix when the dive finds nothing and the neighbourhood
+//! search once the tree stalls, both in [`lns`] and both re-entering [`solve`] on sub-models) →
+//! a final polish solve at tight tolerance with the incumbent's binaries fixed. [`complete`]
+//! turns a partial point into a start.
 
 pub mod bnb;
 pub mod clarabel;

@@ -17,7 +17,8 @@ use super::SynthOptions;
 /// Which solver plans.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolverKind {
-    /// The built-in branch-and-bound on Clarabel relaxations (`crate::solve`).
+    /// The built-in branch-and-bound (`crate::solve`): dual simplex node relaxations, Clarabel for
+    /// cones.
     Bnb,
     /// HiGHS (linear models only; needs the `highs` feature).
     Highs,
