@@ -203,28 +203,44 @@ fn relay_ten() -> (Model, Vec<f64>, Vec<f64>, Vec<usize>) {
     (model, lo, hi, binaries)
 }
 
+/// `steps` node bounds of a deterministic walk from `seed`: each fixes one of `binaries` at 0
+/// or 1, after returning to the root bounds `lo`, `hi` one step in four on average.
+fn fixing_walk(
+    lo: &[f64],
+    hi: &[f64],
+    binaries: &[usize],
+    seed: u64,
+    steps: usize,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let mut state = seed;
+    let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
+    (0..steps)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let j = binaries[(state >> 33) as usize % binaries.len()];
+            let v = ((state >> 20) & 1) as f64;
+            if (state >> 40) % 4 == 0 {
+                l = lo.to_vec();
+                h = hi.to_vec();
+            }
+            l[j] = v;
+            h[j] = v;
+            (l.clone(), h.clone())
+        })
+        .collect()
+}
+
 #[test]
 fn warm_solves_match_cold_solves_on_the_relay_model() {
     let (model, lo, hi, binaries) = relay_ten();
     let mut warm = Simplex::new(&model).expect("linear");
     let root = warm.solve(&lo, &hi);
     assert_eq!(root.status, RelaxStatus::Optimal);
-    let mut state = 12345u64;
-    let (mut l, mut h) = (lo.clone(), hi.clone());
     let mut warm_iterations = 0;
     let mut cold_iterations = 0;
-    for _ in 0..60 {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let j = binaries[(state >> 33) as usize % binaries.len()];
-        let v = ((state >> 20) & 1) as f64;
-        if (state >> 40) % 4 == 0 {
-            l = lo.clone();
-            h = hi.clone();
-        }
-        l[j] = v;
-        h[j] = v;
+    for (l, h) in fixing_walk(&lo, &hi, &binaries, 12345, 60) {
         let a = warm.solve(&l, &h);
         let b = Simplex::new(&model).expect("linear").solve(&l, &h);
         warm_iterations += a.iterations;
@@ -443,21 +459,8 @@ fn cutoff_solves_stop_only_with_a_valid_bound_above_the_cutoff() {
     let (model, lo, hi, binaries) = relay_ten();
     let mut warm = Simplex::new(&model).expect("linear");
     let root = warm.solve(&lo, &hi).objective;
-    let mut state = 777u64;
-    let (mut l, mut h) = (lo.clone(), hi.clone());
     let (mut stopped, mut saved) = (0, 0u64);
-    for _ in 0..80 {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let j = binaries[(state >> 33) as usize % binaries.len()];
-        let v = ((state >> 20) & 1) as f64;
-        if (state >> 40) % 4 == 0 {
-            l = lo.clone();
-            h = hi.clone();
-        }
-        l[j] = v;
-        h[j] = v;
+    for (l, h) in fixing_walk(&lo, &hi, &binaries, 777, 80) {
         let truth = Simplex::new(&model).expect("linear").solve(&l, &h);
         let from_root = || {
             let mut s = Simplex::new(&model).expect("linear");
