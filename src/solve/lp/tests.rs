@@ -189,20 +189,6 @@ fn free_variables_with_costs_are_cleaned_up_by_the_primal_phase() {
     assert!((out.objective + 1.0).abs() < 1e-9, "{}", out.objective);
 }
 
-/// The relay-like model over 10 steps without a speed limit, its bounds and its binaries.
-fn relay_ten() -> (Model, Vec<f64>, Vec<f64>, Vec<usize>) {
-    let model = relay_like(&RelayLike {
-        steps: 10,
-        max_speed: None,
-        ..RelayLike::default()
-    });
-    let (lo, hi) = bounds(&model);
-    let binaries = (0..model.vars.len())
-        .filter(|&j| model.vars[j].kind == VarKind::Binary)
-        .collect();
-    (model, lo, hi, binaries)
-}
-
 /// `steps` node bounds of a deterministic walk from `seed`: each fixes one of `binaries` at 0
 /// or 1, after returning to the root bounds `lo`, `hi` one step in four on average.
 fn fixing_walk(
@@ -234,7 +220,7 @@ fn fixing_walk(
 
 #[test]
 fn warm_solves_match_cold_solves_on_the_relay_model() {
-    let (model, lo, hi, binaries) = relay_ten();
+    let (model, lo, hi, binaries) = linear_relay(10);
     let mut warm = Simplex::new(&model).expect("linear");
     let root = warm.solve(&lo, &hi);
     assert_eq!(root.status, RelaxStatus::Optimal);
@@ -456,7 +442,7 @@ fn iteration_limited_solves_bound_the_optimum_from_below() {
 /// cutoff above the optimum gives the same answer as a full solve.
 #[test]
 fn cutoff_solves_stop_only_with_a_valid_bound_above_the_cutoff() {
-    let (model, lo, hi, binaries) = relay_ten();
+    let (model, lo, hi, binaries) = linear_relay(10);
     let mut warm = Simplex::new(&model).expect("linear");
     let root = warm.solve(&lo, &hi).objective;
     let (mut stopped, mut saved) = (0, 0u64);
