@@ -5,7 +5,7 @@
 //! `cargo run --release --example solve_diag -- FILE SPEC N NODES [KEY=VALUE...]`
 //!
 //! Keys: `start=FILE` (lines `variable-name value`, as written by
-//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`,
+//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`,
 //! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
 //! `max_strong=K`, `lookahead=L`, `selection=best-bound`, `verbosity=V`, `time=SECONDS` (a
 //! wall-clock limit besides the node limit: seconds then decide, so counts no longer repeat).
@@ -63,6 +63,7 @@ fn main() -> Result<(), String> {
             "selection" if value == "best-bound" => {
                 settings.node_selection = NodeSelection::BestBound;
             }
+            "conflicts" => settings.conflicts = number(key, value)? != 0.0,
             "verbosity" => settings.verbosity = number(key, value)? as u8,
             "time" => {
                 settings.time_limit = Some(std::time::Duration::from_secs_f64(number(key, value)?));
@@ -77,7 +78,8 @@ fn main() -> Result<(), String> {
         .find(|p| p.objective.is_finite() && p.objective - p.bound <= 0.01 * p.objective.abs());
     println!(
         "{spec} N = {n}: {}; objective {:.2}, bound {:.2}, gap {:.2} %; {} nodes, {} strong-branching \
-         solves, {:.1} LP iterations per node, {} heuristic solves; {:.2} s",
+         solves, {:.1} LP iterations per node, {} heuristic solves, {} conflicts learnt, {} nodes \
+         pruned by them; {:.2} s",
         o.status,
         o.objective,
         o.bound,
@@ -86,6 +88,8 @@ fn main() -> Result<(), String> {
         o.strong_solves,
         o.lp_iterations as f64 / o.nodes.max(1) as f64,
         o.heuristic_solves,
+        o.conflicts,
+        o.conflict_prunes,
         o.time.as_secs_f64()
     );
     match one {

@@ -634,3 +634,31 @@ fn a_clarabel_deadline_inside_the_search_is_a_time_limit() {
         ClarabelRelaxation::new(&m, 1e-7, 100).expect("assembles")
     });
 }
+
+/// Conflict analysis on the linear relay model: rows are learnt from pruned nodes and prune
+/// later nodes before their relaxation is solved, and the search proves the same optimum as
+/// without them.
+#[test]
+fn conflicts_prune_nodes_and_keep_the_optimum() {
+    let m = relay_like(&RelayLike {
+        steps: 14,
+        window: 8,
+        regions: 3,
+        max_speed: None,
+        ..RelayLike::default()
+    });
+    let on = solve(&m, &exact(), None);
+    let off = solve(
+        &m,
+        &Settings {
+            conflicts: false,
+            ..exact()
+        },
+        None,
+    );
+    assert_eq!(on.status, Status::Optimal, "{on}");
+    assert_eq!(off.status, Status::Optimal, "{off}");
+    assert!(close(on.objective, off.objective), "{on} vs {off}");
+    assert!(on.conflicts > 0 && on.conflict_prunes > 0, "{on:?}");
+    assert_eq!((off.conflicts, off.conflict_prunes), (0, 0));
+}

@@ -3,7 +3,9 @@
 //! Consumes: a [`Relaxation`], the root bounds, the binary variables, an optional first
 //! incumbent and the [`Settings`]. Produces: a [`SearchOutcome`] (status, incumbent, bound,
 //! node count). Nodes are chosen best-bound first with optional depth-first dives; the branching
-//! binary is the most fractional one or the one with the best pseudo-cost product. Every
+//! binary is the most fractional one or the one with the best pseudo-cost product. A node the
+//! relaxation prunes (infeasible, or above the cutoff) gives its dual proof to the
+//! [`ConflictPool`], whose rows are propagated at every later node before its solve. Every
 //! decision depends only on the input (ties go to the lower index, then the older node), so the
 //! same input gives the same tree; only the time limit reads the clock (here between nodes, and
 //! inside the relaxation solves through [`Relaxation::set_deadline`]: a node solve the deadline
@@ -13,6 +15,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
 
+use crate::solve::conflict::{ConflictPool, Propagated};
 use crate::solve::heuristics::{DiveBudget, Incumbent, fix_and_propagate, polish};
 use crate::solve::presolve::Propagator;
 use crate::solve::relaxation::{RelaxStatus, Relaxation, WarmStart};
@@ -100,6 +103,10 @@ pub struct SearchOutcome {
     pub failed_solves: u64,
     /// Relaxation-solver iterations of the tree's node solves.
     pub lp_iterations: u64,
+    /// Conflict rows learnt from the dual proofs of pruned nodes.
+    pub conflicts: u64,
+    /// Nodes pruned by a conflict row before their relaxation was solved.
+    pub conflict_prunes: u64,
     /// When the incumbent or the bound improved.
     pub progress: Vec<Progress>,
 }
@@ -119,6 +126,8 @@ impl SearchOutcome {
             inaccurate_solves: inaccurate,
             failed_solves: failed,
             lp_iterations: 0,
+            conflicts: 0,
+            conflict_prunes: 0,
             progress: Vec::new(),
         }
     }
@@ -344,6 +353,26 @@ impl Search<'_> {
     }
 }
 
+/// The conflict pool with what learning needs: which variables are binary, the root bounds.
+struct Learner<'p> {
+    /// `None` when conflict analysis is off.
+    pool: Option<ConflictPool>,
+    binary: Vec<bool>,
+    roots: (&'p [f64], &'p [f64]),
+}
+
+impl Learner<'_> {
+    /// Learns from the dual proof of the relaxation's last solve, made with the bounds `lo`,
+    /// `hi` and the cutoff `cutoff` (+∞ when the solve proved infeasibility).
+    fn learn<R: Relaxation>(&mut self, relax: &R, (lo, hi): (&[f64], &[f64]), cutoff: f64) {
+        if let Some(pool) = self.pool.as_mut() {
+            if let Some(proof) = relax.proof() {
+                pool.learn(&proof, (lo, hi), self.roots, &self.binary, cutoff);
+            }
+        }
+    }
+}
+
 /// The branching choice of reliability branching and the work it cost.
 struct StrongChoice {
     /// `(position, value, down bound, up bound)` of the chosen binary (bounds from strong
@@ -513,6 +542,15 @@ pub fn search<R: Relaxation>(
     let mut improved_from: Option<f64> = None;
     let mut guide: Option<Vec<f64>> = None;
     let mut limit: Option<Status> = None;
+    let mut conflict_prunes = 0u64;
+    let mut learner = Learner {
+        pool: settings.conflicts.then(ConflictPool::default),
+        binary: vec![false; problem.lo.len()],
+        roots: (&problem.lo, &problem.hi),
+    };
+    for &j in &problem.binaries {
+        learner.binary[j] = true;
+    }
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
         if s.prune(node.bound) {
@@ -578,10 +616,23 @@ pub fn search<R: Relaxation>(
             }
         }
 
+        if let Some(pool) = &learner.pool {
+            match pool.propagate(&mut lo, &mut hi) {
+                Propagated::Pruned { cutoff } => {
+                    s.pruned = s.pruned.min(cutoff);
+                    conflict_prunes += 1;
+                    continue;
+                }
+                Propagated::Fixed { cutoff, .. } => s.pruned = s.pruned.min(cutoff),
+                Propagated::Nothing => {}
+            }
+        }
+
         if let Some(w) = &node.warm {
             relax.set_warm(w);
         }
-        let out = relax.solve_with_cutoff(&lo, &hi, u64::MAX, s.cutoff());
+        let cutoff = s.cutoff();
+        let out = relax.solve_with_cutoff(&lo, &hi, u64::MAX, cutoff);
         nodes += 1;
         s.nodes = nodes;
         lp_iterations += out.iterations;
@@ -589,8 +640,13 @@ pub fn search<R: Relaxation>(
         let is_root = !root_done;
         root_done = true;
         match out.status {
-            RelaxStatus::Infeasible => continue,
+            RelaxStatus::Infeasible => {
+                // A node the relaxation prunes teaches the pool the decisions that caused it.
+                learner.learn(relax, (&lo, &hi), f64::INFINITY);
+                continue;
+            }
             RelaxStatus::Cutoff => {
+                learner.learn(relax, (&lo, &hi), cutoff);
                 if let Some(b) = node.branched {
                     costs.record(b, out.objective);
                 }
@@ -653,6 +709,7 @@ pub fn search<R: Relaxation>(
             );
         }
         if s.prune(objective) {
+            learner.learn(relax, (&lo, &hi), cutoff);
             continue;
         }
         let tol = settings.integrality_tol;
@@ -808,6 +865,8 @@ pub fn search<R: Relaxation>(
         inaccurate_solves: inaccurate,
         failed_solves: failed,
         lp_iterations,
+        conflicts: learner.pool.map_or(0, |p| p.learnt),
+        conflict_prunes,
         progress: s.progress,
     }
 }

@@ -16,6 +16,7 @@
 
 pub mod bnb;
 pub mod clarabel;
+pub mod conflict;
 pub mod fixtures;
 pub mod heuristics;
 pub mod lns;
@@ -71,6 +72,10 @@ pub struct Outcome {
     pub failed_solves: u64,
     /// Iterations of the relaxation solver summed over the tree's node solves.
     pub lp_iterations: u64,
+    /// Conflict rows learnt in the tree ([`conflict`]).
+    pub conflicts: u64,
+    /// Tree nodes pruned by a conflict row without a relaxation solve.
+    pub conflict_prunes: u64,
     /// How the incumbent and the bound moved: one entry each time either improved, in order.
     pub progress: Vec<Progress>,
 }
@@ -108,6 +113,8 @@ impl Outcome {
             inaccurate_solves: 0,
             failed_solves: 0,
             lp_iterations: 0,
+            conflicts: 0,
+            conflict_prunes: 0,
             progress: Vec::new(),
         }
     }
@@ -405,6 +412,8 @@ fn run<R: Relaxation>(
         inaccurate_solves: out.inaccurate_solves,
         failed_solves: out.failed_solves,
         lp_iterations: out.lp_iterations,
+        conflicts: out.conflicts,
+        conflict_prunes: out.conflict_prunes,
         progress: out.progress,
     }
 }

@@ -68,6 +68,18 @@ impl RelaxOutcome {
     }
 }
 
+/// A linear inequality `Σ aⱼ xⱼ ≤ rhs` over the structural variables, proved by the duals of
+/// a solve (a *dual proof*): it holds at every point that satisfies the relaxation's rows
+/// (whatever the variable bounds) and, for a proof from the objective, has an objective at most
+/// the cutoff of that solve. The bounds of the solve that produced it violate it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Proof {
+    /// `(variable, coefficient)` pairs.
+    pub terms: Vec<(usize, f64)>,
+    /// Right-hand side.
+    pub rhs: f64,
+}
+
 /// A convex relaxation whose variable bounds can be changed between solves.
 pub trait Relaxation {
     /// Number of variables.
@@ -127,6 +139,13 @@ pub trait Relaxation {
     /// Starts the next solve from `state` (as returned by [`Relaxation::warm`]).
     fn set_warm(&mut self, state: &WarmStart) {
         let _ = state;
+    }
+
+    /// The dual proof of the last solve, when it ended [`RelaxStatus::Infeasible`] (a Farkas
+    /// proof) or above its cutoff ([`RelaxStatus::Cutoff`], or optimal above it) and the engine
+    /// can give one; `None` by default.
+    fn proof(&self) -> Option<Proof> {
+        None
     }
 }
 

@@ -91,6 +91,9 @@ pub struct Settings {
     /// Bound propagation on the binaries at every node (fixes binaries the branching
     /// decisions imply). Default `true`.
     pub node_propagation: bool,
+    /// Conflict analysis ([`crate::solve::conflict`]): rows over binaries learnt from the
+    /// dual proofs of infeasible and cut-off nodes, propagated at every node. Default `true`.
+    pub conflicts: bool,
     /// The time-window heuristics of [`crate::solve::lns`]: relax-and-fix when the root
     /// heuristics found no incumbent, and the neighbourhood search once the tree has solved
     /// 300 nodes with the gap above 10 %. Default `true`.
@@ -119,6 +122,7 @@ impl Default for Settings {
             max_ipm_iterations: 100,
             presolve: true,
             node_propagation: true,
+            conflicts: true,
             lns: true,
             verbosity: 0,
         }

@@ -28,7 +28,7 @@ mod tests;
 use std::time::Instant;
 
 use crate::milp::{Model, Sense};
-use crate::solve::relaxation::{RelaxOutcome, RelaxStatus, Relaxation, WarmStart};
+use crate::solve::relaxation::{Proof, RelaxOutcome, RelaxStatus, Relaxation, WarmStart};
 use lu::Factor;
 
 /// Basis updates between refactorisations (Forrest–Tomlin updates stay sparse: 100 measured
@@ -149,7 +149,27 @@ pub struct Simplex {
     spike: Vec<(usize, f64)>,
     /// The current solve stops once its dual objective (a lower bound) exceeds this.
     cutoff: f64,
+    /// The model's own bounds of the structurals (scaled), valid at every node.
+    model_lo: Vec<f64>,
+    model_hi: Vec<f64>,
+    /// How the last solve ended, for [`Relaxation::proof`].
+    ended: Ended,
 }
+
+/// How the last solve ended, as far as a dual proof is concerned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ended {
+    /// No proof to give.
+    Other,
+    /// Dual infeasible row: `rho` holds row `p` of `B⁻¹`.
+    Infeasible,
+    /// Optimal or stopped at the cutoff on a dual feasible basis.
+    Bounded,
+}
+
+/// Relative size (to the largest) below which a multiplier or a coefficient of a dual proof is
+/// rounding noise and dropped.
+const PROOF_DROP: f64 = 1e-9;
 
 /// One pass of geometric scaling: every line (a row or a column, as `key` maps a triplet to
 /// `(line, cross, value)`) is scaled by the power of two nearest `1/√(min·max)` of its scaled
@@ -312,7 +332,12 @@ impl Simplex {
             tau: Vec::new(),
             spike: Vec::new(),
             cutoff: f64::INFINITY,
+            model_lo: Vec::new(),
+            model_hi: Vec::new(),
+            ended: Ended::Other,
         };
+        s.model_lo = s.lo[..n].to_vec();
+        s.model_hi = s.hi[..n].to_vec();
         s.slack_basis();
         Ok(s)
     }
@@ -641,6 +666,8 @@ impl Simplex {
             }
             if cands.is_empty() {
                 if retried {
+                    // Row p of B⁻¹ is the Farkas proof: kept for `Relaxation::proof`.
+                    self.rho = rho;
                     return Phase::Infeasible;
                 }
                 retried = true;
@@ -981,6 +1008,11 @@ impl Simplex {
         }
         let iterations = self.stats.iterations - start;
         let limited = max_iterations < cap;
+        self.ended = match phase {
+            Phase::Infeasible => Ended::Infeasible,
+            Phase::Cutoff | Phase::Optimal => Ended::Bounded,
+            _ => Ended::Other,
+        };
         let status = match phase {
             Phase::Optimal => RelaxStatus::Optimal,
             Phase::Infeasible => RelaxStatus::Infeasible,
@@ -1057,6 +1089,107 @@ impl Simplex {
                 .sum::<f64>()
     }
 
+    /// The dual proof of the last solve (see [`Relaxation::proof`]). With row multipliers `y`
+    /// (scaled) and `λ` ∈ {0, 1}, every point with `A x = s` satisfies
+    /// `λ cᵀx = Σⱼ (λ cⱼ − (Aᵀy)ⱼ) xⱼ + yᵀs`; bounding `yᵀs` over the rows' sides and, for
+    /// `λ = 1`, `cᵀx` by the cutoff gives an inequality over the structurals alone. An
+    /// infeasible solve takes `y` = row `p` of `B⁻¹` (`λ = 0`, either sign), a solve above its
+    /// cutoff the duals `y = B⁻ᵀ c_B` (`λ = 1`). The proof is returned only when the bounds of
+    /// the solve violate it.
+    fn dual_proof(&self) -> Option<Proof> {
+        let (n, m) = (self.n, self.m);
+        let (y, with_objective) = match self.ended {
+            Ended::Other => return None,
+            Ended::Infeasible => (self.rho.clone(), false),
+            Ended::Bounded => {
+                if !self.cutoff.is_finite() {
+                    return None;
+                }
+                let f = self.factor.as_ref()?;
+                let mut y: Vec<f64> = self.head.iter().map(|&j| self.cost[j]).collect();
+                f.btran(&mut y, &mut Vec::new());
+                (y, true)
+            }
+        };
+        if y.len() != m {
+            return None;
+        }
+        // Any `y` gives a valid proof; rounding noise on the duals of basic logicals (zero in
+        // exact arithmetic) would only meet their infinite sides, so it is zeroed.
+        let largest = y.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
+        let y: Vec<f64> = y
+            .into_iter()
+            .map(|v| {
+                if v.abs() <= PROOF_DROP * largest {
+                    0.0
+                } else {
+                    v
+                }
+            })
+            .collect();
+        let mut g: Vec<f64> = if with_objective {
+            self.cost[..n].to_vec()
+        } else {
+            vec![0.0; n]
+        };
+        for (i, &yi) in y.iter().enumerate() {
+            if yi != 0.0 {
+                for k in self.row_start[i]..self.row_start[i + 1] {
+                    g[self.row_col[k]] -= yi * self.row_val[k];
+                }
+            }
+        }
+        let limit = if with_objective {
+            self.cost_scale * (self.cutoff - self.objective_constant)
+        } else {
+            0.0
+        };
+        let signs: &[f64] = if with_objective { &[1.0] } else { &[1.0, -1.0] };
+        signs
+            .iter()
+            .filter_map(|&sign| self.orient_proof(&g, &y, sign, limit))
+            .next()
+    }
+
+    /// `sign · (gᵀx + yᵀs) ≤ limit` as a proof over the structurals, if the current bounds
+    /// violate it.
+    fn orient_proof(&self, g: &[f64], y: &[f64], sign: f64, limit: f64) -> Option<Proof> {
+        let n = self.n;
+        let mut rhs = limit;
+        for (i, &yi) in y.iter().enumerate() {
+            let a = sign * yi;
+            if a != 0.0 {
+                rhs -= min_contribution(a, self.lo[n + i], self.hi[n + i]);
+            }
+        }
+        let largest = g.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
+        if !rhs.is_finite() || largest == 0.0 {
+            return None;
+        }
+        let mut terms = Vec::new();
+        let mut activity = 0.0;
+        for (j, &gj) in g.iter().enumerate() {
+            let a = sign * gj;
+            if a == 0.0 {
+                continue;
+            }
+            if a.abs() < PROOF_DROP * largest {
+                // Rounding noise (on basic variables the coefficient is zero in exact
+                // arithmetic): its worst contribution over the model's bounds moves to the
+                // right side where that is finite, and it is taken as zero where it is not.
+                let model = min_contribution(a, self.model_lo[j], self.model_hi[j]);
+                if model.is_finite() {
+                    rhs -= model;
+                }
+                continue;
+            }
+            activity += min_contribution(a, self.lo[j], self.hi[j]);
+            terms.push((j, a / self.col_scale[j]));
+        }
+        let violated = activity > rhs + 1e-9 * (1.0 + rhs.abs());
+        (violated && rhs.is_finite()).then_some(Proof { terms, rhs })
+    }
+
     /// Reduced costs of the structurals at the last optimal solve, in model units (the
     /// objective's change per unit change of the variable).
     pub fn reduced_costs(&self) -> Vec<f64> {
@@ -1129,4 +1262,13 @@ impl Relaxation for Simplex {
     fn set_warm(&mut self, state: &WarmStart) {
         self.set_basis(state);
     }
+
+    fn proof(&self) -> Option<Proof> {
+        self.dual_proof()
+    }
+}
+
+/// Smallest value of `a · v` over `v ∈ [lo, hi]`.
+fn min_contribution(a: f64, lo: f64, hi: f64) -> f64 {
+    if a > 0.0 { a * lo } else { a * hi }
 }

@@ -10,7 +10,7 @@ use super::{CLOCK_EVERY, Simplex};
 use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
 use crate::solve::clarabel::ClarabelRelaxation;
 use crate::solve::fixtures::{RelayLike, relay_like};
-use crate::solve::relaxation::{RelaxStatus, Relaxation};
+use crate::solve::relaxation::{Proof, RelaxStatus, Relaxation};
 
 fn origin() -> RowOrigin {
     RowOrigin {
@@ -651,4 +651,122 @@ fn a_deadline_that_does_not_bind_changes_no_solve() {
     }
     assert!(cut >= 3, "only {cut} solves stopped at the cutoff");
     assert_eq!(plain.stats(), timed.stats());
+}
+
+/// The largest value of the proof's left side over the points of `model` (its rows and its own
+/// bounds) with objective at most `cutoff`, by a cold solve of a second simplex; `None` when
+/// there is no such point.
+fn proof_maximum(model: &Model, proof: &Proof, cutoff: Option<f64>) -> Option<f64> {
+    let mut m = model.clone();
+    if let Some(c) = cutoff {
+        let objective = m.objective.linear.clone();
+        m.add_row("cutoff", origin(), objective, Sense::Le, c);
+    }
+    m.objective.linear =
+        LinExpr::from_terms(proof.terms.iter().map(|&(j, a)| (VarId(j as u32), -a)), 0.0);
+    let (lo, hi) = bounds(&m);
+    let out = Simplex::new(&m).expect("linear").solve(&lo, &hi);
+    match out.status {
+        RelaxStatus::Optimal => Some(-out.objective),
+        RelaxStatus::Infeasible => None,
+        other => panic!("proof maximisation: {other:?}"),
+    }
+}
+
+/// The smallest value of the proof's left side over the box `lo`, `hi`.
+fn proof_minimum(proof: &Proof, lo: &[f64], hi: &[f64]) -> f64 {
+    proof
+        .terms
+        .iter()
+        .map(|&(j, a)| if a > 0.0 { a * lo[j] } else { a * hi[j] })
+        .sum()
+}
+
+/// Farkas proofs of infeasible random LPs (half of the bounded variables fixed at a bound):
+/// every one is violated by the bounds of its solve and satisfied by every point of the rows
+/// within the model's own bounds.
+#[test]
+fn farkas_proofs_of_infeasible_solves_are_valid_and_violated() {
+    let mut runner = TestRunner::new(Config {
+        cases: 300,
+        ..Config::default()
+    });
+    let proved = std::cell::Cell::new(0);
+    runner
+        .run(&random_lp(), |lp| {
+            let model = build(&lp, true);
+            let (mut lo, mut hi) = bounds(&model);
+            for j in (0..lo.len()).step_by(2) {
+                if j % 4 == 0 {
+                    hi[j] = lo[j];
+                } else {
+                    lo[j] = hi[j];
+                }
+            }
+            let mut sx = Simplex::new(&model).expect("linear");
+            let out = sx.solve(&lo, &hi);
+            let proof = sx.proof();
+            if out.status != RelaxStatus::Infeasible {
+                if out.status == RelaxStatus::Optimal {
+                    prop_assert!(
+                        proof.is_none(),
+                        "an optimal solve without cutoff proved {proof:?}"
+                    );
+                }
+                return Ok(());
+            }
+            let Some(proof) = proof else {
+                return Ok(());
+            };
+            proved.set(proved.get() + 1);
+            let min = proof_minimum(&proof, &lo, &hi);
+            prop_assert!(min > proof.rhs, "not violated: {min} <= {}", proof.rhs);
+            if let Some(max) = proof_maximum(&model, &proof, None) {
+                prop_assert!(
+                    max <= proof.rhs + 1e-7 * (1.0 + proof.rhs.abs()),
+                    "invalid: {max} > {}",
+                    proof.rhs
+                );
+            }
+            Ok(())
+        })
+        .expect("valid proofs");
+    let proved = proved.get();
+    assert!(proved >= 30, "only {proved} infeasible solves had a proof");
+}
+
+/// Proofs of solves stopped at (or optimal above) a cutoff on the relay model: violated by the
+/// node's bounds, and satisfied by every point of the rows with objective at most the cutoff.
+#[test]
+fn cutoff_proofs_are_valid_and_violated() {
+    let (model, lo, hi, binaries) = linear_relay(10);
+    let mut sx = Simplex::new(&model).expect("linear");
+    let root = sx.solve(&lo, &hi).objective;
+    let mut proved = 0;
+    for (l, h) in fixing_walk(&lo, &hi, &binaries, 4242, 120) {
+        let cutoff = root + 0.02 * (1.0 + root.abs());
+        let out = sx.solve_with_cutoff(&l, &h, u64::MAX, cutoff);
+        let proof = sx.proof();
+        match out.status {
+            RelaxStatus::Cutoff => {}
+            RelaxStatus::Optimal if out.objective > cutoff => {}
+            RelaxStatus::Optimal => {
+                assert!(proof.is_none(), "a solve below its cutoff proved {proof:?}");
+                continue;
+            }
+            _ => continue,
+        }
+        let proof = proof.expect("a solve above its cutoff has a proof");
+        proved += 1;
+        let min = proof_minimum(&proof, &l, &h);
+        assert!(min > proof.rhs, "not violated: {min} <= {}", proof.rhs);
+        if let Some(max) = proof_maximum(&model, &proof, Some(cutoff)) {
+            assert!(
+                max <= proof.rhs + 1e-6 * (1.0 + proof.rhs.abs()),
+                "invalid: {max} > {}",
+                proof.rhs
+            );
+        }
+    }
+    assert!(proved >= 10, "only {proved} solves above the cutoff");
 }
