@@ -9,6 +9,13 @@
 //!
 //! Every HiGHS model status is mapped explicitly to a [`HighsStatus`]; HiGHS errors become
 //! diagnostics (`E0460`–`E0462`), never panics.
+//!
+//! HiGHS runs with its presolve on. When it reports the model infeasible (or infeasible or
+//! unbounded), the same model is solved once more, by a fresh HiGHS instance with presolve off
+//! and the same options, within what remains of the time limit; the outcome is the second run's
+//! and says so ([`HighsOutcome::presolve_retried`]). A model that is feasible only within
+//! tolerances can be declared infeasible by HiGHS with presolve and still be solved without it
+//! (`docs/milp.md`, HiGHS backend).
 
 use std::ffi::CString;
 use std::path::Path;
@@ -93,8 +100,11 @@ pub struct HighsOutcome {
     pub bound: Option<f64>,
     /// Relative MIP gap reported by HiGHS, for a model with integer variables and a solution.
     pub gap: Option<f64>,
-    /// Wall-clock time of the run.
+    /// Wall-clock time of the run (of both runs, when [`Self::presolve_retried`]).
     pub time: Duration,
+    /// Whether the first run, with presolve, ended `Infeasible` or `InfeasibleOrUnbounded`, so
+    /// that every other field is that of a second run with presolve off.
+    pub presolve_retried: bool,
 }
 
 /// Solves a linear `model` with HiGHS. Fails (`E0460`) on a model with cones or quadratic
@@ -117,37 +127,38 @@ pub fn solve(model: &Model, opts: &HighsOptions) -> Result<HighsOutcome, Diagnos
         ));
     }
     model.validate()?;
-    let mut pb = hs::RowProblem::default();
-    let mut cost = vec![0.0; model.vars.len()];
-    for &(v, c) in model.objective.linear.terms() {
-        cost[v.index()] = c;
-    }
-    let cols: Vec<hs::Col> = model
-        .vars
-        .iter()
-        .zip(&cost)
-        .map(|(var, &c)| {
-            pb.add_column_with_integrality(c, var.lo..=var.hi, var.kind == VarKind::Binary)
-        })
-        .collect();
-    for row in &model.rows {
-        let rhs = row.rhs - row.expr.constant_part();
-        let factors: Vec<(hs::Col, f64)> = row
-            .expr
-            .terms()
-            .iter()
-            .map(|&(v, c)| (cols[v.index()], c))
-            .collect();
-        match row.sense {
-            Sense::Le => pb.add_row(f64::NEG_INFINITY..=rhs, factors),
-            Sense::Eq => pb.add_row(rhs..=rhs, factors),
+    let load = || {
+        let mut pb = hs::RowProblem::default();
+        let mut cost = vec![0.0; model.vars.len()];
+        for &(v, c) in model.objective.linear.terms() {
+            cost[v.index()] = c;
         }
-    }
-    let highs = pb
-        .try_optimise(hs::Sense::Minimise)
-        .map_err(|e| highs_failed("HiGHS rejected the model", e))?;
+        let cols: Vec<hs::Col> = model
+            .vars
+            .iter()
+            .zip(&cost)
+            .map(|(var, &c)| {
+                pb.add_column_with_integrality(c, var.lo..=var.hi, var.kind == VarKind::Binary)
+            })
+            .collect();
+        for row in &model.rows {
+            let rhs = row.rhs - row.expr.constant_part();
+            let factors: Vec<(hs::Col, f64)> = row
+                .expr
+                .terms()
+                .iter()
+                .map(|&(v, c)| (cols[v.index()], c))
+                .collect();
+            match row.sense {
+                Sense::Le => pb.add_row(f64::NEG_INFINITY..=rhs, factors),
+                Sense::Eq => pb.add_row(rhs..=rhs, factors),
+            }
+        }
+        pb.try_optimise(hs::Sense::Minimise)
+            .map_err(|e| highs_failed("HiGHS rejected the model", e))
+    };
     let offset = model.objective.linear.constant_part();
-    run(highs, opts, offset)
+    run(load, opts, offset)
 }
 
 /// Reads an LP or MPS file (chosen by its extension) with HiGHS's own reader and solves it.
@@ -156,12 +167,15 @@ pub fn solve(model: &Model, opts: &HighsOptions) -> Result<HighsOutcome, Diagnos
 pub fn solve_file(path: &Path, opts: &HighsOptions) -> Result<HighsOutcome, Diagnostic> {
     let shown = path.display().to_string();
     let cpath = CString::new(shown.clone()).map_err(|_| read_failed(&shown))?;
-    let mut highs = hs::Model::try_new(hs::ColProblem::default())
-        .map_err(|e| highs_failed("HiGHS could not be started", e))?;
-    if read_model(&mut highs, &cpath) == highs_sys::STATUS_ERROR {
-        return Err(read_failed(&shown));
-    }
-    run(highs, opts, 0.0)
+    let load = || {
+        let mut highs = hs::Model::try_new(hs::ColProblem::default())
+            .map_err(|e| highs_failed("HiGHS could not be started", e))?;
+        if read_model(&mut highs, &cpath) == highs_sys::STATUS_ERROR {
+            return Err(read_failed(&shown));
+        }
+        Ok(highs)
+    };
+    run(load, opts, 0.0)
 }
 
 /// Reads the file `path` into `highs` with `Highs_readModel` (the safe `highs` API has no file
@@ -174,9 +188,46 @@ fn read_model(highs: &mut hs::Model, path: &std::ffi::CStr) -> highs_sys::HighsI
     unsafe { highs_sys::Highs_readModel(highs.as_mut_ptr(), path.as_ptr()) }
 }
 
-/// Sets the options, runs HiGHS and maps the outcome; `offset` is added to the objective. HiGHS
-/// reports a finite MIP dual bound only for models with integer columns.
-fn run(mut highs: hs::Model, opts: &HighsOptions, offset: f64) -> Result<HighsOutcome, Diagnostic> {
+/// Runs HiGHS with presolve on the model `load` gives and, when that run ends `Infeasible` or
+/// `InfeasibleOrUnbounded`, once more with presolve off on a fresh model from `load`, with the
+/// time limit's remainder (a fresh instance: HiGHS's own run clock would count the first run
+/// again); `offset` is added to the objective.
+fn run(
+    load: impl Fn() -> Result<hs::Model, Diagnostic>,
+    opts: &HighsOptions,
+    offset: f64,
+) -> Result<HighsOutcome, Diagnostic> {
+    let start = Instant::now();
+    let first = run_once(load()?, opts, true, offset)?;
+    if !matches!(
+        first.status,
+        HighsStatus::Infeasible | HighsStatus::InfeasibleOrUnbounded
+    ) {
+        return Ok(first);
+    }
+    let remaining = HighsOptions {
+        time_limit: opts
+            .time_limit
+            .map(|t| (t - start.elapsed().as_secs_f64()).max(0.0)),
+        ..opts.clone()
+    };
+    let retry = run_once(load()?, &remaining, false, offset)?;
+    Ok(HighsOutcome {
+        time: start.elapsed(),
+        presolve_retried: true,
+        ..retry
+    })
+}
+
+/// Sets the options (`presolve`: HiGHS's default presolve, else `presolve = "off"`), runs
+/// HiGHS once and maps the outcome; `offset` is added to the objective. HiGHS reports a finite
+/// MIP dual bound only for models with integer columns.
+fn run_once(
+    mut highs: hs::Model,
+    opts: &HighsOptions,
+    presolve: bool,
+    offset: f64,
+) -> Result<HighsOutcome, Diagnostic> {
     set(
         &mut highs,
         "threads",
@@ -187,6 +238,9 @@ fn run(mut highs: hs::Model, opts: &HighsOptions, offset: f64) -> Result<HighsOu
         "random_seed",
         i32::try_from(opts.seed).unwrap_or(i32::MAX),
     )?;
+    if !presolve {
+        set(&mut highs, "presolve", "off")?;
+    }
     if let Some(t) = opts.time_limit {
         set(&mut highs, "time_limit", t)?;
     }
@@ -237,6 +291,7 @@ fn run(mut highs: hs::Model, opts: &HighsOptions, offset: f64) -> Result<HighsOu
         bound,
         gap,
         time,
+        presolve_retried: false,
     })
 }
 

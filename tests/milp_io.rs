@@ -1,6 +1,7 @@
 //! Model validation and the text, LP, MPS and JSON writers on hand-built models; with the
-//! `highs` feature, the HiGHS backend on small models with known optima and on files written
-//! by mtlc.
+//! `highs` feature, the HiGHS backend on small models with known optima, on files written by
+//! mtlc, and on a model its presolve calls infeasible that is feasible within tolerances (the
+//! re-solve with presolve off).
 
 use mtlc::diag::{Diagnostic, codes};
 use mtlc::milp::{
@@ -478,6 +479,7 @@ mod with_highs {
         let outcome = solve(&m, &HighsOptions::default()).expect("runs");
         assert_eq!(outcome.status, HighsStatus::Infeasible, "{outcome:?}");
         assert!(outcome.x.is_none() && outcome.objective.is_none());
+        assert!(outcome.presolve_retried, "{outcome:?}");
 
         let mut m = Model::new();
         let y = m.add_var("y", VarKind::Continuous, f64::NEG_INFINITY, f64::INFINITY);
@@ -490,6 +492,126 @@ mod with_highs {
             ),
             "{outcome:?}"
         );
+    }
+
+    /// Index of `below` in [`floor_edge`]'s variables.
+    const BELOW: usize = 2;
+
+    /// The tolerance edge of `specs/paper3d.mtl`'s Scenario II φ¹ model at step 3 (N = 20,
+    /// `--margin-on complements`; docs/experiments.md, Tables I and II at N = 20), cut down to
+    /// one step of `!F G[0, 1] (relay in E)`: the relay's height z is at least 4 (on or above
+    /// D's floor; implied by two rows, as the dynamics imply it in the mission's model, not a
+    /// bound, which HiGHS's propagation would use to fix `below` at 0); `below` = 1 puts it
+    /// under E's floor z = 4 by `margin`, z + (6 + margin)·below ≤ 10 (big-M 6, the mission's
+    /// row `pred_a7n_t8_d4_f0`); the other way out of E is out of reach, z + 8·other ≤ 10; and
+    /// one of the two must hold. With the planning margin of that row, 10⁻⁶ · (1 + 4), the
+    /// model is feasible only within HiGHS's integrality tolerance (10⁻⁶): `below` =
+    /// 6 / (6 + margin) ≈ 1 − 8.3·10⁻⁷, the value HiGHS gives the mission's binaries. With a
+    /// margin of 0.5 it is infeasible.
+    fn floor_edge(margin: f64) -> Model {
+        let mut m = Model::new();
+        let z = m.add_var("z", VarKind::Continuous, 0.0, 10.0);
+        let y = m.add_var("y", VarKind::Continuous, -10.0, 10.0);
+        let below = m.add_var("below", VarKind::Binary, 0.0, 1.0);
+        let other = m.add_var("other", VarKind::Binary, 0.0, 1.0);
+        assert_eq!(below.index(), BELOW);
+        let row = |terms: &[(VarId, f64)]| LinExpr::from_terms(terms.iter().copied(), 0.0);
+        let atom = || origin(Role::Predicate, None);
+        m.add_row(
+            "floor_a",
+            atom(),
+            row(&[(z, -1.0), (y, -1.0)]),
+            Sense::Le,
+            -4.0,
+        );
+        m.add_row(
+            "floor_b",
+            atom(),
+            row(&[(z, -1.0), (y, 1.0)]),
+            Sense::Le,
+            -4.0,
+        );
+        let below_row = row(&[(z, 1.0), (below, 6.0 + margin)]);
+        m.add_row("below", atom(), below_row, Sense::Le, 10.0);
+        m.add_row(
+            "other",
+            atom(),
+            row(&[(z, 1.0), (other, 8.0)]),
+            Sense::Le,
+            10.0,
+        );
+        let or = row(&[(below, -1.0), (other, -1.0)]);
+        m.add_row("or", origin(Role::Or, None), or, Sense::Le, -1.0);
+        m.objective.linear = row(&[(other, 1.0)]);
+        m
+    }
+
+    /// A node limit, so that the runs stop whatever HiGHS does.
+    fn few_nodes() -> HighsOptions {
+        HighsOptions {
+            node_limit: Some(10),
+            ..HighsOptions::default()
+        }
+    }
+
+    #[test]
+    fn a_model_feasible_only_within_tolerances_is_re_solved_without_presolve() {
+        let m = floor_edge(5e-6);
+        let dir = temp_dir("edge");
+        let path = dir.join("edge.mps");
+        std::fs::write(&path, mps::to_mps(&m, "edge").expect("MPS")).expect("write");
+        let in_memory = solve(&m, &few_nodes()).expect("runs");
+        let from_file = solve_file(&path, &few_nodes()).expect("HiGHS reads the file");
+        for (how, outcome) in [("in memory", in_memory), ("from MPS", from_file)] {
+            assert!(
+                !matches!(
+                    outcome.status,
+                    HighsStatus::Infeasible | HighsStatus::InfeasibleOrUnbounded
+                ),
+                "{how}: {outcome:?}"
+            );
+            assert!(outcome.presolve_retried, "{how}: {outcome:?}");
+            let x = outcome.x.expect("a plan");
+            assert!((x[BELOW] - 1.0).abs() <= 1e-6, "{how}: {x:?}");
+        }
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
+
+    #[test]
+    fn an_infeasible_model_is_still_infeasible_after_the_retry() {
+        let outcome = solve(&floor_edge(0.5), &few_nodes()).expect("runs");
+        assert_eq!(outcome.status, HighsStatus::Infeasible, "{outcome:?}");
+        assert!(
+            outcome.presolve_retried && outcome.x.is_none(),
+            "{outcome:?}"
+        );
+        // A model HiGHS solves at once is solved once.
+        let outcome = solve(&knapsack(), &few_nodes()).expect("solves");
+        assert!(!outcome.presolve_retried, "{outcome:?}");
+    }
+
+    #[test]
+    fn synth_reports_the_retry() {
+        use mtlc::synth::{SolveVerdict, SolverKind, SynthOptions, solve_model};
+        let opts = SynthOptions {
+            solver: SolverKind::Highs,
+            node_limit: 10,
+            ..SynthOptions::default()
+        };
+        let solved = solve_model(&floor_edge(5e-6), &opts, None);
+        assert_eq!(solved.verdict, SolveVerdict::Optimal, "{solved:?}");
+        assert!(solved.presolve_retried, "{solved:?}");
+        assert!(
+            solved.render_text().contains("re-solved with presolve off"),
+            "{}",
+            solved.render_text()
+        );
+        assert_eq!(solved.to_json()["presolve_retried"], true);
+        let solved = solve_model(&floor_edge(0.5), &opts, None);
+        assert_eq!(solved.verdict, SolveVerdict::Infeasible, "{solved:?}");
+        let d = solved.diagnostic.expect("a diagnostic");
+        assert_eq!(d.code, codes::E0603_INFEASIBLE);
+        assert!(d.message.contains("nor with presolve off"), "{}", d.message);
     }
 
     #[test]

@@ -126,6 +126,7 @@ fn tracker(target: usize) -> impl FnMut(&PlanRequest<'_>) -> Result<Plan, PlanFa
                 objective: Some(0.0),
                 nodes: 1,
                 seconds: 0.0,
+                presolve_retried: false,
             },
         })
     }

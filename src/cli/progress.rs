@@ -300,9 +300,14 @@ impl sim::Observer for Progress<'_> {
                 let objective = r
                     .objective
                     .map_or_else(String::new, |o| format!(", objective {o:.2}"));
+                let retried = if r.presolve_retried {
+                    " (infeasible with HiGHS's presolve; re-solved with presolve off)"
+                } else {
+                    ""
+                };
                 let _ = writeln!(
                     self.err,
-                    "{}solve at step {} ({}): {}{objective}, {:.2} s;{within} {:.1} s elapsed",
+                    "{}solve at step {} ({}): {}{retried}{objective}, {:.2} s;{within} {:.1} s elapsed",
                     self.prefix(),
                     r.step,
                     reason_name(r.reason),
@@ -368,6 +373,7 @@ mod tests {
             seconds: 0.25,
             clamped: 0,
             failure: None,
+            presolve_retried: false,
         }
     }
 
@@ -460,6 +466,26 @@ mod tests {
         assert!(
             text.starts_with(
                 "seed 2: solve at step 4 (service): optimal, objective 12.50, 0.25 s; 1/3 within R_f;"
+            ),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn lines_mode_names_a_re_solve_without_presolve() {
+        let mut buf = Vec::new();
+        {
+            let mut p = Progress::new(Mode::Lines, &mut buf, None, String::new());
+            p.solve_finished(&SolveRecord {
+                presolve_retried: true,
+                ..record()
+            });
+        }
+        let text = String::from_utf8(buf).unwrap_or_default();
+        assert!(
+            text.starts_with(
+                "solve at step 4 (service): optimal (infeasible with HiGHS's presolve; re-solved \
+                 with presolve off), objective 12.50,"
             ),
             "{text}"
         );

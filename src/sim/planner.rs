@@ -171,6 +171,9 @@ pub struct SolveStats {
     pub nodes: u64,
     /// Wall-clock seconds spent (the only field that may differ between identical runs).
     pub seconds: f64,
+    /// HiGHS only: with presolve it found the model infeasible, and the solve is that of a
+    /// second run with presolve off.
+    pub presolve_retried: bool,
 }
 
 /// A plan: the relay inputs u₀^{ℓ+q}, q = 0..N−1.
@@ -221,6 +224,7 @@ impl Planner for ZeroPlanner {
                 objective: Some(0.0),
                 nodes: 0,
                 seconds: 0.0,
+                presolve_retried: false,
             },
         })
     }

@@ -58,6 +58,11 @@ pub struct SolveRecord {
     pub clamped: usize,
     /// The failure message, when the planner failed.
     pub failure: Option<String>,
+    /// HiGHS with presolve found the model infeasible and the plan is that of a second run
+    /// with presolve off ([`SolveStats::presolve_retried`]; written to no file, `-v` shows
+    /// it). A failed solve says so in `failure`.
+    #[serde(skip)]
+    pub presolve_retried: bool,
 }
 
 impl SolveRecord {
@@ -72,6 +77,7 @@ impl SolveRecord {
             seconds: s.seconds,
             clamped,
             failure: None,
+            presolve_retried: s.presolve_retried,
         }
     }
 
@@ -86,6 +92,7 @@ impl SolveRecord {
             seconds: 0.0,
             clamped: 0,
             failure: Some(f.message),
+            presolve_retried: false,
         }
     }
 }

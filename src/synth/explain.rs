@@ -9,10 +9,12 @@
 //! shorter horizon only drops constraints). Each re-solve only needs a feasible point, so it
 //! stops at the first plan; a re-solve that ends without an answer (a limit) abandons the
 //! explanation. Each re-solve has at most [`RESOLVE_NODES`] nodes (and no more time than the
-//! options' time limit, when one is set), so the explanation is the same on any machine. At
-//! most [`MAX_CONJUNCTS`] conjuncts are tried.
+//! options' time limit, when one is set), so the explanation is the same on any machine; with
+//! HiGHS the node limit is per HiGHS run, and a re-solve HiGHS finds infeasible is two runs
+//! (the second with presolve off, `crate::highs`). At most [`MAX_CONJUNCTS`] conjuncts are
+//! tried.
 
-use super::solver::{Verdict, solve_model};
+use super::solver::{PRESOLVE_RETRIED, Verdict, solve_model};
 use super::{EncodeAt, SynthOptions, relay_discrete};
 use crate::analysis::Analysed;
 use crate::diag::{Diagnostic, Span, codes};
@@ -165,11 +167,24 @@ fn feasible_with(
 }
 
 /// E0603 for an infeasible first window, with the conflict: the conjuncts underlined, the
-/// horizon from which they conflict, and why a longer horizon cannot help.
-pub fn infeasible_diagnostic(m: &Mission, spec: &str, c: &Conflict) -> Diagnostic {
+/// horizon from which they conflict, and why a longer horizon cannot help; `presolve_retried`:
+/// HiGHS found the model infeasible with and without presolve ([`Solved::presolve_retried`]).
+///
+/// [`Solved::presolve_retried`]: super::Solved::presolve_retried
+pub fn infeasible_diagnostic(
+    m: &Mission,
+    spec: &str,
+    c: &Conflict,
+    presolve_retried: bool,
+) -> Diagnostic {
+    let retried = if presolve_retried {
+        PRESOLVE_RETRIED
+    } else {
+        ""
+    };
     let d = Diagnostic::error(
         codes::E0603_INFEASIBLE,
-        format!("no plan satisfies `{spec}` over the horizon"),
+        format!("no plan satisfies `{spec}` over the horizon{retried}"),
     );
     if c.conjuncts.is_empty() {
         return d.with_help(format!(

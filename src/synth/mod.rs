@@ -532,7 +532,12 @@ pub fn plan_once_observed(
                 .then(|| explain::explain(analysed, spec, &at, n, opts))
                 .flatten();
             match (conflict, solved.diagnostic.clone()) {
-                (Some(c), _) => diagnostics.push(explain::infeasible_diagnostic(m, &spec_name, &c)),
+                (Some(c), _) => diagnostics.push(explain::infeasible_diagnostic(
+                    m,
+                    &spec_name,
+                    &c,
+                    solved.presolve_retried,
+                )),
                 (None, Some(d)) => diagnostics.push(d),
                 (None, None) => {}
             }

@@ -209,6 +209,7 @@ impl sim::Planner for MissionPlanner<'_> {
             objective: solved.objective,
             nodes: solved.nodes,
             seconds: solved.seconds,
+            presolve_retried: solved.presolve_retried,
         };
         match (&solved.x, solved.verdict) {
             (Some(x), Verdict::Optimal | Verdict::Feasible) => {

@@ -62,6 +62,10 @@ pub struct Solved {
     pub seconds: f64,
     /// The diagnostic when there is no point.
     pub diagnostic: Option<Diagnostic>,
+    /// HiGHS only: with presolve it found the model infeasible (or infeasible or unbounded), so
+    /// the model was solved again with presolve off and this is that second run's result
+    /// (`highs::HighsOutcome::presolve_retried`).
+    pub presolve_retried: bool,
 }
 
 impl Solved {
@@ -78,14 +82,22 @@ impl Solved {
             nodes: 0,
             seconds: 0.0,
             diagnostic: None,
+            presolve_retried: false,
         }
     }
 
-    /// `status`, `stopped by`, `objective`, `gap`, `nodes` and `time` lines.
+    /// `status`, `stopped by`, `objective`, `gap`, `nodes` and `time` lines, and after
+    /// `stopped by` a `presolve:` line when HiGHS re-solved with presolve off.
     pub fn render_text(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "status: {}", self.status);
         let _ = writeln!(s, "stopped by: {}", self.stopped_by.as_str());
+        if self.presolve_retried {
+            let _ = writeln!(
+                s,
+                "presolve: infeasible with HiGHS's presolve; re-solved with presolve off"
+            );
+        }
         if let Some(o) = self.objective {
             let _ = writeln!(s, "objective: {o:.6}");
         }
@@ -109,6 +121,7 @@ impl Solved {
             "gap": num(self.gap),
             "nodes": self.nodes,
             "seconds": self.seconds,
+            "presolve_retried": self.presolve_retried,
         })
     }
 }
@@ -192,6 +205,7 @@ fn solve_bnb(
         nodes: out.nodes,
         seconds: out.time.as_secs_f64(),
         x: out.x,
+        presolve_retried: false,
     }
 }
 
@@ -240,13 +254,18 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
         ),
         HighsStatus::Other(_) => (found(out.x.is_some()), SolveStatus::Other, StoppedBy::Other),
     };
+    let retried = if out.presolve_retried {
+        " (infeasible with presolve, then re-solved with presolve off)"
+    } else {
+        ""
+    };
     let diagnostic = match verdict {
         Verdict::Optimal | Verdict::Feasible => None,
         Verdict::Infeasible => Some(infeasible()),
         Verdict::Failed => Some(
             Diagnostic::error(
                 codes::E0673_SOLVER_FAILED,
-                format!("HiGHS stopped (`{status}`) without a plan"),
+                format!("HiGHS stopped (`{status}`) without a plan{retried}"),
             )
             .with_help("raise `--node-limit`, shorten the horizon or try `--solver bnb`"),
         ),
@@ -262,17 +281,23 @@ fn solve_highs(model: &Model, opts: &SynthOptions) -> Solved {
         nodes: 0,
         seconds: out.time.as_secs_f64(),
         diagnostic,
+        presolve_retried: out.presolve_retried,
     }
 }
 
+/// E0603 for a model HiGHS found infeasible: always after the re-solve with presolve off.
 #[cfg(feature = "highs")]
 fn infeasible() -> Diagnostic {
     Diagnostic::error(
         codes::E0603_INFEASIBLE,
-        "no plan satisfies the specification over the horizon",
+        format!("no plan satisfies the specification over the horizon{PRESOLVE_RETRIED}"),
     )
     .with_help("lengthen the horizon, widen the time windows or relax the input bounds")
 }
+
+/// What E0603 adds when HiGHS found the model infeasible ([`Solved::presolve_retried`]).
+pub(super) const PRESOLVE_RETRIED: &str =
+    " (HiGHS found no plan with presolve on, nor with presolve off)";
 
 #[cfg(not(feature = "highs"))]
 fn solve_highs(_model: &Model, _opts: &SynthOptions) -> Solved {
@@ -298,5 +323,6 @@ fn failed(status: SolveStatus, d: Diagnostic) -> Solved {
         nodes: 0,
         seconds: 0.0,
         diagnostic: Some(d),
+        presolve_retried: false,
     }
 }
