@@ -147,6 +147,11 @@ pub struct Simplex {
     col: Vec<f64>,
     tau: Vec<f64>,
     spike: Vec<(usize, f64)>,
+    /// Buffers of the dual ratio test: its candidates `(ratio, variable)`, the bound flips it
+    /// chose, and their change of the basic values.
+    cands: Vec<(f64, usize)>,
+    flips: Vec<usize>,
+    dx: Vec<f64>,
     /// The current solve stops once its dual objective (a lower bound) exceeds this.
     cutoff: f64,
     /// The model's own bounds of the structurals (scaled), valid at every node.
@@ -331,6 +336,9 @@ impl Simplex {
             col: Vec::new(),
             tau: Vec::new(),
             spike: Vec::new(),
+            cands: Vec::new(),
+            flips: Vec::new(),
+            dx: Vec::new(),
             cutoff: f64::INFINITY,
             model_lo: Vec::new(),
             model_hi: Vec::new(),
@@ -649,7 +657,8 @@ impl Simplex {
             // Candidates of the ratio test, with α̃ = ∓α so that the leaving value moves to
             // its target as the entering variable moves away from its bound.
             let sign = if delta < 0.0 { -1.0 } else { 1.0 };
-            let mut cands: Vec<(f64, usize)> = Vec::new();
+            let mut cands = std::mem::take(&mut self.cands);
+            cands.clear();
             for j in 0..self.n + self.m {
                 let a = sign * self.row_buf[j];
                 let ok = match self.state[j] {
@@ -708,7 +717,9 @@ impl Simplex {
                     q = j;
                 }
             }
-            let flips: Vec<usize> = cands[..first].iter().map(|&(_, j)| j).collect();
+            let mut flips = std::mem::take(&mut self.flips);
+            flips.clear();
+            flips.extend(cands[..first].iter().map(|&(_, j)| j));
             let alpha_r = self.row_buf[q];
             // Entering column.
             let mut col = std::mem::take(&mut self.col);
@@ -742,7 +753,9 @@ impl Simplex {
             self.d[leaving] = -theta_d;
             // Bound flips move the basic values.
             if !flips.is_empty() {
-                let mut dx = vec![0.0; self.m];
+                let mut dx = std::mem::take(&mut self.dx);
+                dx.clear();
+                dx.resize(self.m, 0.0);
                 for &j in &flips {
                     let (from, to, st) = match self.state[j] {
                         VarState::Lower => (self.lo[j], self.hi[j], VarState::Upper),
@@ -756,6 +769,7 @@ impl Simplex {
                 for (pp, &jj) in self.head.iter().enumerate() {
                     self.x[jj] -= dx[pp];
                 }
+                self.dx = dx;
             }
             // Primal step.
             let theta_p = (self.x[leaving] - target) / alpha_c;
@@ -792,6 +806,8 @@ impl Simplex {
             self.rho = rho;
             self.col = col;
             self.tau = tau;
+            self.cands = cands;
+            self.flips = flips;
             match absorbed {
                 None => return Phase::Trouble,
                 Some(true) => {
