@@ -14,6 +14,7 @@
 //! stays above the tolerance, so the row names a small set of decisions that cannot hold
 //! together. SCIP calls this dual proof analysis; HiGHS keeps such rows in its conflict pool.
 
+use crate::solve::presolve::min_contribution;
 use crate::solve::relaxation::Proof;
 
 /// Rows kept at most; a full pool replaces its oldest row.
@@ -92,11 +93,7 @@ impl ConflictPool {
                 }
                 rhs -= least;
             } else {
-                let least = if a > 0.0 {
-                    a * root_lo[j]
-                } else {
-                    a * root_hi[j]
-                };
+                let least = min_contribution(a, root_lo[j], root_hi[j]);
                 if !least.is_finite() {
                     return false;
                 }
@@ -151,7 +148,7 @@ impl ConflictPool {
                 let min: f64 = row
                     .terms
                     .iter()
-                    .map(|&(j, a)| if a > 0.0 { a * lo[j] } else { a * hi[j] })
+                    .map(|&(j, a)| min_contribution(a, lo[j], hi[j]))
                     .sum();
                 if min > row.rhs + tol {
                     return Propagated::Pruned {

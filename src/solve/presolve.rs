@@ -30,7 +30,8 @@ struct Activity {
     n_inf: usize,
 }
 
-fn min_contribution(a: f64, lo: f64, hi: f64) -> f64 {
+/// Smallest value of `a · v` over `v ∈ [lo, hi]`.
+pub(crate) fn min_contribution(a: f64, lo: f64, hi: f64) -> f64 {
     if a > 0.0 { a * lo } else { a * hi }
 }
 

@@ -28,6 +28,7 @@ mod tests;
 use std::time::Instant;
 
 use crate::milp::{Model, Sense};
+use crate::solve::presolve::min_contribution;
 use crate::solve::relaxation::{Proof, RelaxOutcome, RelaxStatus, Relaxation, WarmStart};
 use lu::Factor;
 
@@ -1282,9 +1283,4 @@ impl Relaxation for Simplex {
     fn proof(&self) -> Option<Proof> {
         self.dual_proof()
     }
-}
-
-/// Smallest value of `a · v` over `v ∈ [lo, hi]`.
-fn min_contribution(a: f64, lo: f64, hi: f64) -> f64 {
-    if a > 0.0 { a * lo } else { a * hi }
 }
