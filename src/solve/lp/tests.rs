@@ -10,6 +10,7 @@ use super::{CLOCK_EVERY, Simplex};
 use crate::milp::{LinExpr, Model, Role, RowOrigin, Sense, VarId, VarKind};
 use crate::solve::clarabel::ClarabelRelaxation;
 use crate::solve::fixtures::{RelayLike, relay_like};
+use crate::solve::presolve::min_contribution;
 use crate::solve::relaxation::{Proof, RelaxStatus, Relaxation};
 
 fn origin() -> RowOrigin {
@@ -678,7 +679,7 @@ fn proof_minimum(proof: &Proof, lo: &[f64], hi: &[f64]) -> f64 {
     proof
         .terms
         .iter()
-        .map(|&(j, a)| if a > 0.0 { a * lo[j] } else { a * hi[j] })
+        .map(|&(j, a)| min_contribution(a, lo[j], hi[j]))
         .sum()
 }
 
