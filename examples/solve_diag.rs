@@ -8,7 +8,8 @@
 //! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`,
 //! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
 //! `max_strong=K`, `lookahead=L`, `selection=best-bound`, `verbosity=V`, `time=SECONDS` (a
-//! wall-clock limit besides the node limit: seconds then decide, so counts no longer repeat).
+//! wall-clock limit besides the node limit: seconds then decide, so counts no longer repeat),
+//! `progress=K` (the incumbent and bound about every K nodes).
 //! Prints the outcome and the node and time at which the gap first reached 1 %.
 
 use std::collections::HashMap;
@@ -33,6 +34,7 @@ fn main() -> Result<(), String> {
         ..Settings::default()
     };
     let mut start = None;
+    let mut progress = None;
     for option in options {
         let (key, value) = option
             .split_once('=')
@@ -64,6 +66,7 @@ fn main() -> Result<(), String> {
                 settings.node_selection = NodeSelection::BestBound;
             }
             "conflicts" => settings.conflicts = number(key, value)? != 0.0,
+            "progress" => progress = Some(number(key, value)? as u64),
             "verbosity" => settings.verbosity = number(key, value)? as u8,
             "time" => {
                 settings.time_limit = Some(std::time::Duration::from_secs_f64(number(key, value)?));
@@ -79,7 +82,7 @@ fn main() -> Result<(), String> {
     println!(
         "{spec} N = {n}: {}; objective {:.2}, bound {:.2}, gap {:.2} %; {} nodes, {} strong-branching \
          solves, {:.1} LP iterations per node, {} heuristic solves, {} conflicts learnt, {} nodes \
-         pruned by them; {:.2} s",
+         pruned by them; {} inaccurate and {} failed relaxations; {:.2} s",
         o.status,
         o.objective,
         o.bound,
@@ -90,8 +93,22 @@ fn main() -> Result<(), String> {
         o.heuristic_solves,
         o.conflicts,
         o.conflict_prunes,
+        o.inaccurate_solves,
+        o.failed_solves,
         o.time.as_secs_f64()
     );
+    if let Some(every) = progress {
+        let mut next = 0;
+        for p in &o.progress {
+            if p.nodes >= next {
+                println!(
+                    "node {}: objective {:.2}, bound {:.2}",
+                    p.nodes, p.objective, p.bound
+                );
+                next = p.nodes + every;
+            }
+        }
+    }
     match one {
         Some(p) => println!("1 % gap at node {} ({:.2} s)", p.nodes, p.seconds),
         None => println!("1 % gap not reached"),

@@ -82,6 +82,14 @@ pub struct Factor {
     u_val: Vec<f64>,
     /// `U` entries added by updates, per row: `(step, value)`.
     extra: Vec<Vec<(usize, f64)>>,
+    /// The same `U` by columns, for [`Factor::backward`]: step `k`'s column holds `col_val[e]`
+    /// in row `col_row[e]` for `e` in `col_start[k]..col_start[k + 1]`, the factorisation's
+    /// entries for `k < n_orig`, an update's spike (without its pivot row) after. Entries of a
+    /// replaced step's row stay, harmless: that row's live step is later in the order, so the
+    /// solve has read the row before they touch it.
+    col_start: Vec<usize>,
+    col_row: Vec<usize>,
+    col_val: Vec<f64>,
     /// `L` as elimination operations in order: row `l_row[k]` is subtracted, times
     /// `l_val[e]`, from row `l_idx[e]` for `e` in `l_start[k]..l_start[k + 1]`.
     l_row: Vec<usize>,
@@ -285,6 +293,9 @@ impl Factor {
             u_step: Vec::new(),
             u_val: Vec::new(),
             extra: vec![Vec::new(); m],
+            col_start: Vec::new(),
+            col_row: Vec::new(),
+            col_val: Vec::new(),
             l_row: Vec::new(),
             l_start: vec![0],
             l_idx: Vec::new(),
@@ -315,6 +326,25 @@ impl Factor {
             }
         }
         f.lu_nonzeros = steps.len() + f.u_val.len() + f.l_val.len();
+        // Transpose U's rows into columns (counting sort by step).
+        let mut count = vec![0usize; steps.len() + 1];
+        for &k in &f.u_step {
+            count[k + 1] += 1;
+        }
+        for k in 0..steps.len() {
+            count[k + 1] += count[k];
+        }
+        f.col_start.clone_from(&count);
+        f.col_row = vec![0; f.u_step.len()];
+        f.col_val = vec![0.0; f.u_step.len()];
+        for (k, st) in steps.iter().enumerate() {
+            for e in f.u_start[k]..f.u_start[k + 1] {
+                let c = f.u_step[e];
+                f.col_row[count[c]] = st.row;
+                f.col_val[count[c]] = f.u_val[e];
+                count[c] += 1;
+            }
+        }
         f
     }
 
@@ -352,22 +382,22 @@ impl Factor {
         }
     }
 
-    /// Solves `U x = b` (`b` row-indexed on entry, `x` position-indexed on exit).
+    /// Solves `U x = b` (`b` row-indexed on entry, `x` position-indexed on exit), column by
+    /// column from the last step: a zero component skips its column, so the work follows
+    /// the nonzeros of `x` (about a quarter of the rows for the simplex's columns on the
+    /// paper's models) rather than all of `U`.
     fn backward(&self, b: &mut [f64], work: &mut Vec<f64>) {
         work.clear();
         work.resize(self.row_of.len(), 0.0);
         for &k in self.order.iter().rev() {
-            let r = self.row_of[k];
-            let mut v = b[r];
-            if k < self.n_orig {
-                for e in self.u_start[k]..self.u_start[k + 1] {
-                    v -= self.u_val[e] * work[self.u_step[e]];
+            let v = b[self.row_of[k]];
+            if v != 0.0 {
+                let x = v / self.pivot[k];
+                work[k] = x;
+                for e in self.col_start[k]..self.col_start[k + 1] {
+                    b[self.col_row[e]] -= self.col_val[e] * x;
                 }
             }
-            for &(kk, u) in &self.extra[r] {
-                v -= u * work[kk];
-            }
-            work[k] = v / self.pivot[k];
         }
         for &k in &self.order {
             b[self.pos_of[k]] = work[k];
@@ -512,8 +542,11 @@ impl Factor {
         for &(i, v) in spike {
             if i != r {
                 self.extra[i].push((new, v));
+                self.col_row.push(i);
+                self.col_val.push(v);
             }
         }
+        self.col_start.push(self.col_row.len());
         self.update_nonzeros += spike.len() + self.eta_idx.len() - eta_first;
         Ok(())
     }
