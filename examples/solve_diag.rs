@@ -7,9 +7,11 @@
 //! Keys: `start=FILE` (lines `variable-name value`, as written by
 //! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`,
 //! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
-//! `max_strong=K`, `lookahead=L`, `selection=best-bound`, `verbosity=V`, `time=SECONDS` (a
-//! wall-clock limit besides the node limit: seconds then decide, so counts no longer repeat),
-//! `progress=K` (the incumbent and bound about every K nodes).
+//! `max_strong=K`, `lookahead=L`, `top_depth=D`, `top_max_strong=K`, `top_lookahead=L`,
+//! `top_iterations=I` (strong branching near the root), `selection=best-bound`,
+//! `verbosity=V`, `time=SECONDS` (a wall-clock limit besides the node limit: seconds then
+//! decide, so counts no longer repeat), `progress=K` (the incumbent and bound about every K
+//! nodes).
 //! Prints the outcome and the node and time at which the gap first reached 1 %.
 
 use std::collections::HashMap;
@@ -62,6 +64,10 @@ fn main() -> Result<(), String> {
             "strong_iterations" => settings.strong_iterations = number(key, value)? as u64,
             "max_strong" => settings.max_strong = number(key, value)? as usize,
             "lookahead" => settings.strong_lookahead = number(key, value)? as usize,
+            "top_depth" => settings.top_depth = number(key, value)? as usize,
+            "top_max_strong" => settings.top_max_strong = number(key, value)? as usize,
+            "top_lookahead" => settings.top_lookahead = number(key, value)? as usize,
+            "top_iterations" => settings.top_strong_iterations = number(key, value)? as u64,
             "selection" if value == "best-bound" => {
                 settings.node_selection = NodeSelection::BestBound;
             }

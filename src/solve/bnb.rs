@@ -373,6 +373,41 @@ impl Learner<'_> {
     }
 }
 
+/// How much strong branching one node does.
+#[derive(Clone, Copy, Debug)]
+struct StrongLimits {
+    /// Observations per side after which a binary's pseudo-cost is trusted.
+    reliability: u32,
+    /// Binaries strong-branched at most.
+    candidates: usize,
+    /// Binaries without a better score after which strong branching stops.
+    lookahead: usize,
+    /// Dual simplex iterations per child.
+    iterations: u64,
+}
+
+impl StrongLimits {
+    /// The limits of [`Settings`] at a node of depth `depth`: above [`Settings::top_depth`]
+    /// every binary is unreliable and the `top_*` limits apply.
+    fn at(settings: &Settings, depth: usize) -> Self {
+        if depth < settings.top_depth {
+            Self {
+                reliability: u32::MAX,
+                candidates: settings.top_max_strong,
+                lookahead: settings.top_lookahead,
+                iterations: settings.top_strong_iterations,
+            }
+        } else {
+            Self {
+                reliability: settings.reliability,
+                candidates: settings.max_strong,
+                lookahead: settings.strong_lookahead,
+                iterations: settings.strong_iterations,
+            }
+        }
+    }
+}
+
 /// The branching choice of reliability branching and the work it cost.
 struct StrongChoice {
     /// `(position, value, down bound, up bound)` of the chosen binary (bounds from strong
@@ -384,7 +419,8 @@ struct StrongChoice {
 
 /// Reliability branching: pseudo-cost scores, with strong branching (both children solved
 /// for a few dual iterations from the node's basis) for binaries whose pseudo-costs have too
-/// few observations. Strong-branching results are recorded as pseudo-cost observations. A
+/// few observations (every binary, with larger limits, near the root: [`StrongLimits::at`]).
+/// Strong-branching results are recorded as pseudo-cost observations. A
 /// child proven infeasible gets bound +∞, so the caller creates only the other child; a child
 /// solve stops early once its bound passes `cutoff` (the caller does not create it either).
 /// A child solve the deadline stopped ([`RelaxStatus::TimeLimit`]) records nothing and ends
@@ -396,7 +432,7 @@ fn strong_choose<R: Relaxation>(
     fractional: &[(usize, f64)],
     costs: &mut PseudoCosts,
     (parent, cutoff): (f64, f64),
-    settings: &Settings,
+    limits: StrongLimits,
 ) -> StrongChoice {
     let observed = |c: &PseudoCosts, pos: usize| c.count[pos][0].min(c.count[pos][1]);
     let averages = [costs.average(0), costs.average(1)];
@@ -423,8 +459,8 @@ fn strong_choose<R: Relaxation>(
     let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
     for &(pc_score, pos, v) in &ranked {
         let f = v - v.floor();
-        let reliable = observed(costs, pos) >= settings.reliability;
-        let (this, down_bound, up_bound) = if reliable || strong >= settings.max_strong {
+        let reliable = observed(costs, pos) >= limits.reliability;
+        let (this, down_bound, up_bound) = if reliable || strong >= limits.candidates {
             (pc_score, f64::NEG_INFINITY, f64::NEG_INFINITY)
         } else {
             strong += 1;
@@ -439,7 +475,7 @@ fn strong_choose<R: Relaxation>(
                 } else {
                     h[j] = 0.0;
                 }
-                let r = relax.solve_with_cutoff(l, h, settings.strong_iterations, cutoff);
+                let r = relax.solve_with_cutoff(l, h, limits.iterations, cutoff);
                 l[j] = lo[j];
                 h[j] = hi[j];
                 relax.recall();
@@ -488,7 +524,7 @@ fn strong_choose<R: Relaxation>(
             since_best = 0;
         } else {
             since_best += 1;
-            if since_best >= settings.strong_lookahead {
+            if since_best >= limits.lookahead {
                 break;
             }
         }
@@ -733,7 +769,7 @@ pub fn search<R: Relaxation>(
                 &fractional,
                 &mut costs,
                 (objective, s.cutoff()),
-                settings,
+                StrongLimits::at(settings, node.fixings.len()),
             );
             lp_iterations += st.iterations;
             strong_solves += st.solves;

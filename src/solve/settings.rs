@@ -74,6 +74,19 @@ pub struct Settings {
     pub max_strong: usize,
     /// Strong branching stops after this many binaries without a better score. Default `4`.
     pub strong_lookahead: usize,
+    /// Nodes at a depth below this (the root is depth 0) strong-branch every fractional
+    /// binary, whatever its pseudo-costs' reliability, with the `top_*` limits instead of
+    /// the three above: the first decisions set the size of the whole tree, and there the
+    /// pseudo-costs have the fewest observations. Default `4` (`docs/solver.md`: chosen on
+    /// the six paper models, two tree paths each; 0 turns it off).
+    pub top_depth: usize,
+    /// Binaries strong-branched per node above [`Settings::top_depth`]. Default `40`.
+    pub top_max_strong: usize,
+    /// Lookahead of strong branching above [`Settings::top_depth`]. Default `10`.
+    pub top_lookahead: usize,
+    /// Dual simplex iterations per strong-branching child above [`Settings::top_depth`].
+    /// Default `60`.
+    pub top_strong_iterations: u64,
     /// Node selection rule. Default [`NodeSelection::BestBoundWithDives`].
     pub node_selection: NodeSelection,
     /// A binary counts as integral within this distance of 0 or 1. Default `1e-5`.
@@ -115,6 +128,10 @@ impl Default for Settings {
             strong_iterations: 25,
             max_strong: 8,
             strong_lookahead: 4,
+            top_depth: 4,
+            top_max_strong: 40,
+            top_lookahead: 10,
+            top_strong_iterations: 60,
             node_selection: NodeSelection::BestBoundWithDives,
             integrality_tol: 1e-5,
             tree_tol: 1e-7,
