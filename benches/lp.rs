@@ -52,7 +52,7 @@ fn model(file: &str, spec: &str, horizon: u32) -> Result<Model, String> {
     let mut err = Vec::new();
     let emitted = mtlc::cli::emitted_model(&args, &mut err)
         .map_err(|e| format!("{spec}: {e:?}\n{}", String::from_utf8_lossy(&err)))?;
-    Ok(presolve(&emitted.model, true)?.model)
+    Ok(presolve(&emitted.model, true, false)?.model)
 }
 
 /// The bound sequence: `SOLVES` (lo, hi) pairs.

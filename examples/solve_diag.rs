@@ -5,7 +5,7 @@
 //! `cargo run --release --example solve_diag -- FILE SPEC N NODES [KEY=VALUE...]`
 //!
 //! Keys: `start=FILE` (lines `variable-name value`, as written by
-//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`,
+//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`, `lift=1`,
 //! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
 //! `max_strong=K`, `lookahead=L`, `top_depth=D`, `top_max_strong=K`, `top_lookahead=L`,
 //! `top_iterations=I` (strong branching near the root), `selection=best-bound`,
@@ -72,6 +72,7 @@ fn main() -> Result<(), String> {
                 settings.node_selection = NodeSelection::BestBound;
             }
             "conflicts" => settings.conflicts = number(key, value)? != 0.0,
+            "lift" => settings.lift_rows = number(key, value)? != 0.0,
             "progress" => progress = Some(number(key, value)? as u64),
             "verbosity" => settings.verbosity = number(key, value)? as u8,
             "time" => {

@@ -690,7 +690,11 @@ fn exact() -> Settings {
 
 /// Solves `m` with the built-in solver and compares with `truth`; the disagreement, if any.
 fn compare(m: &Model, truth: Truth, tol: f64) -> Option<String> {
-    let out = solve(m, &exact(), None);
+    compare_with(m, truth, tol, &exact())
+}
+
+fn compare_with(m: &Model, truth: Truth, tol: f64, settings: &Settings) -> Option<String> {
+    let out = solve(m, settings, None);
     match truth {
         Truth::Optimal(best) => {
             if out.status != Status::Optimal {
@@ -883,6 +887,13 @@ fn random_milps_match_enumeration() {
         }] += 1;
         if let Some(why) = compare(&m, truth, 1e-6) {
             failures.push(format!("MILP {i} ({nb} binaries): {why}"));
+        }
+        let lifted = Settings {
+            lift_rows: true,
+            ..exact()
+        };
+        if let Some(why) = compare_with(&m, truth, 1e-6, &lifted) {
+            failures.push(format!("MILP {i} ({nb} binaries), rows lifted: {why}"));
         }
     }
     eprintln!(

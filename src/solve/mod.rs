@@ -269,7 +269,7 @@ pub fn solve_observed(
     if let Err(what) = validate(model) {
         return Outcome::without_point(Status::Invalid { what }, started);
     }
-    let pre = match presolve::presolve(model, settings.presolve) {
+    let pre = match presolve::presolve(model, settings.presolve, settings.lift_rows) {
         Ok(p) => p,
         Err(_) => {
             return Outcome {

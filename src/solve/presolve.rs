@@ -1,5 +1,5 @@
 //! Presolve: bound propagation, fixing and substitution of binaries, redundant rows, big-M
-//! coefficient tightening.
+//! coefficient tightening, and (on request) lifting of rows by probing.
 //!
 //! Consumes: a [`Model`]. Produces: a [`Presolved`] model (fixed variables substituted out,
 //! redundant rows dropped, big-M coefficients tightened, continuous bounds tightened to the
@@ -174,6 +174,8 @@ pub struct PresolveStats {
     pub dropped_rows: usize,
     /// Big-M coefficients tightened.
     pub tightened_coefficients: usize,
+    /// Rows lifted by a probing implication ([`lift_rows`]).
+    pub lifted_rows: usize,
 }
 
 /// A reduced model and the map back to the original variables.
@@ -226,7 +228,7 @@ fn substitute(e: &LinExpr, map: &[Option<usize>], fixed: &[f64]) -> LinExpr {
 
 /// Presolves `model`. With `propagate` off only variables with equal bounds are substituted.
 /// `Err` carries the reason the model is infeasible.
-pub fn presolve(model: &Model, propagate: bool) -> Result<Presolved, String> {
+pub fn presolve(model: &Model, propagate: bool, lift: bool) -> Result<Presolved, String> {
     let n = model.vars.len();
     let mut lo: Vec<f64> = Vec::with_capacity(n);
     let mut hi: Vec<f64> = Vec::with_capacity(n);
@@ -310,6 +312,10 @@ pub fn presolve(model: &Model, propagate: bool) -> Result<Presolved, String> {
         reduced.add_row(row.name.clone(), row.origin.clone(), expr, row.sense, rhs);
     }
 
+    if propagate && lift {
+        stats.lifted_rows = lift_rows(&mut reduced);
+    }
+
     for cone in &model.cones {
         let t = substitute(&cone.t, &map, &fixed);
         let xs: Vec<LinExpr> = cone
@@ -362,6 +368,66 @@ pub fn presolve(model: &Model, propagate: bool) -> Result<Presolved, String> {
         fixed,
         stats,
     })
+}
+
+/// Smallest implied slack, relative to `1 + |rhs|`, for which a row is lifted.
+const LIFT_MIN: f64 = 1e-3;
+
+/// Lifting by probing: for each binary `w`, fixing `w = 1` and propagating gives bounds that
+/// every point with `w = 1` satisfies; a `≤` row whose largest activity over those bounds is
+/// `rhs − δ` with `δ > 0` holds with slack δ whenever `w = 1`, so `row + δ·w ≤ rhs` is valid
+/// (unchanged at `w = 0`) and cuts fractional points that spread `w` against the row. Each
+/// row takes the binary of largest δ (one term per row keeps the rows short). Returns the
+/// number of rows lifted.
+fn lift_rows(model: &mut Model) -> usize {
+    let lo: Vec<f64> = model.vars.iter().map(|v| v.lo).collect();
+    let hi: Vec<f64> = model.vars.iter().map(|v| v.hi).collect();
+    let prop = Propagator::new(model);
+    let probes: Vec<(usize, Vec<f64>, Vec<f64>)> = (0..model.vars.len())
+        .filter(|&w| model.vars[w].kind == VarKind::Binary && lo[w] < hi[w])
+        .filter_map(|w| {
+            let (mut l, mut h) = (lo.clone(), hi.clone());
+            l[w] = 1.0;
+            prop.propagate(&mut l, &mut h, 5).then_some((w, l, h))
+        })
+        .collect();
+    let mut lifted = 0;
+    for row in &mut model.rows {
+        if row.sense != Sense::Le {
+            continue;
+        }
+        let terms: Vec<(usize, f64)> = row
+            .expr
+            .terms()
+            .iter()
+            .map(|(v, c)| (v.index(), *c))
+            .collect();
+        let rhs = row.rhs - row.expr.constant_part();
+        let mut best: Option<(usize, f64)> = None;
+        for (w, l, h) in &probes {
+            if terms.iter().any(|&(j, _)| j == *w) {
+                continue;
+            }
+            let max = activity(&terms, l, h, true);
+            if max.n_inf > 0 {
+                continue;
+            }
+            let delta = rhs - max.finite;
+            if delta > LIFT_MIN * (1.0 + rhs.abs()) && best.is_none_or(|(_, d)| delta > d) {
+                best = Some((*w, delta));
+            }
+        }
+        if let Some((w, delta)) = best {
+            let mut expr = row.expr.clone();
+            expr.add_term(
+                VarId(u32::try_from(w).unwrap_or(u32::MAX)),
+                delta * (1.0 - 1e-9),
+            );
+            row.expr = expr;
+            lifted += 1;
+        }
+    }
+    lifted
 }
 
 /// Big-M coefficient tightening of `Σ aⱼ xⱼ ≤ rhs` on its binaries: when one value of a binary
@@ -438,7 +504,7 @@ mod tests {
         let e = LinExpr::from_terms([(p, 1.0), (w, 10.0)], 0.0);
         m.add_row("w_in", origin(), e, Sense::Le, 10.5);
         m.objective.linear = LinExpr::from_terms([(z, -1.0), (w, -1.0)], 0.0);
-        let pre = presolve(&m, true).expect("feasible");
+        let pre = presolve(&m, true, false).expect("feasible");
         assert_eq!(pre.map[z.index()], None);
         assert_eq!(pre.fixed[z.index()], 0.0);
         assert_eq!(pre.stats.fixed_binaries, 1);
@@ -461,6 +527,40 @@ mod tests {
         assert_eq!(x, vec![0.25, 0.25, 0.0, 1.0]);
     }
 
+    /// w ⇒ y ≤ −5 and z + w ≤ 1: with w = 1 the big-M row y + 20 z ≤ 10 has slack 15, so it
+    /// is lifted to y + 20 z + 15 w ≤ 10, which cuts (y, z, w) = (0, ½, ½) of the relaxation.
+    #[test]
+    fn probing_lifts_a_big_m_row_by_an_implied_binary() {
+        let mut m = Model::new();
+        let y = m.add_var("y", VarKind::Continuous, -10.0, 10.0);
+        let z = m.add_var("z", VarKind::Binary, 0.0, 1.0);
+        let w = m.add_var("w", VarKind::Binary, 0.0, 1.0);
+        let e = LinExpr::from_terms([(y, 1.0), (z, 20.0)], 0.0);
+        m.add_row("big_m", origin(), e, Sense::Le, 10.0);
+        let e = LinExpr::from_terms([(y, 1.0), (w, 15.0)], 0.0);
+        m.add_row("w_left", origin(), e, Sense::Le, 10.0);
+        let e = LinExpr::from_terms([(z, 1.0), (w, 1.0)], 0.0);
+        m.add_row("one_of", origin(), e, Sense::Le, 1.0);
+        assert!(lift_rows(&mut m) >= 1);
+        let row = m.rows.iter().find(|r| r.name == "big_m").expect("kept");
+        let coef = |v: VarId| {
+            row.expr
+                .terms()
+                .iter()
+                .find(|(u, _)| *u == v)
+                .map_or(0.0, |t| t.1)
+        };
+        assert!((coef(w) - 15.0).abs() < 1e-6, "{:?}", row.expr.terms());
+        let lhs = |p: [f64; 3]| coef(y) * p[0] + coef(z) * p[1] + coef(w) * p[2];
+        assert!(lhs([0.0, 0.5, 0.5]) > row.rhs + 1.0);
+        for p in [[-5.0, 0.0, 1.0], [10.0, 0.0, 0.0], [-10.0, 1.0, 0.0]] {
+            assert!(
+                lhs(p) <= row.rhs + 1e-6,
+                "{p:?} is feasible and must stay so"
+            );
+        }
+    }
+
     #[test]
     fn propagation_detects_infeasibility() {
         let mut m = Model::new();
@@ -469,6 +569,6 @@ mod tests {
         let e = LinExpr::from_terms([(a, -1.0), (b, -1.0)], 0.0);
         m.add_row("both", origin(), e, Sense::Le, -2.0);
         m.add_row("not_a", origin(), LinExpr::term(a, 1.0), Sense::Le, 0.5);
-        assert!(presolve(&m, true).is_err());
+        assert!(presolve(&m, true, false).is_err());
     }
 }

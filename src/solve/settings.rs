@@ -101,6 +101,11 @@ pub struct Settings {
     pub max_ipm_iterations: u32,
     /// Bound propagation and big-M coefficient tightening before the search. Default `true`.
     pub presolve: bool,
+    /// Lifting of `≤` rows by probing in presolve (`presolve::lift_rows`: a row that has
+    /// slack δ whenever a binary w is 1 gains the term δ·w). Default `false`: on the paper's
+    /// models it raises the root LP bound by about 40 % and proves some trees in fewer nodes,
+    /// but the node LPs take about twice the iterations (`docs/solver.md`).
+    pub lift_rows: bool,
     /// Bound propagation on the binaries at every node (fixes binaries the branching
     /// decisions imply). Default `true`.
     pub node_propagation: bool,
@@ -138,6 +143,7 @@ impl Default for Settings {
             final_tol: 1e-9,
             max_ipm_iterations: 100,
             presolve: true,
+            lift_rows: false,
             node_propagation: true,
             conflicts: true,
             lns: true,
