@@ -7,7 +7,7 @@
 //! is infeasible. [`Propagator`] is also used at every node of the search to fix the binaries
 //! that the branching decisions imply.
 
-use crate::milp::{LinExpr, Model, Sense, VarId, VarKind};
+use crate::milp::{LinExpr, Model, Row, Sense, VarId, VarKind};
 
 /// Feasibility tolerance of presolve decisions (scaled by `1 + |value|`).
 const FEAS_TOL: f64 = 1e-7;
@@ -59,6 +59,17 @@ fn activity(terms: &[(usize, f64)], lo: &[f64], hi: &[f64], max: bool) -> Activi
     act
 }
 
+/// A row's terms by variable index and its right-hand side less the constant part.
+fn indexed(row: &Row) -> (Vec<(usize, f64)>, f64) {
+    let terms = row
+        .expr
+        .terms()
+        .iter()
+        .map(|(v, c)| (v.index(), *c))
+        .collect();
+    (terms, row.rhs - row.expr.constant_part())
+}
+
 /// Interval bound propagation over the linear rows of a model.
 #[derive(Clone, Debug)]
 pub struct Propagator {
@@ -71,13 +82,7 @@ impl Propagator {
     pub fn new(model: &Model) -> Self {
         let mut rows = Vec::with_capacity(model.rows.len());
         for row in &model.rows {
-            let terms: Vec<(usize, f64)> = row
-                .expr
-                .terms()
-                .iter()
-                .map(|(v, c)| (v.index(), *c))
-                .collect();
-            let rhs = row.rhs - row.expr.constant_part();
+            let (terms, rhs) = indexed(row);
             if row.sense == Sense::Eq {
                 rows.push(LeRow {
                     terms: terms.iter().map(|(j, a)| (*j, -a)).collect(),
@@ -396,13 +401,7 @@ fn lift_rows(model: &mut Model) -> usize {
         if row.sense != Sense::Le {
             continue;
         }
-        let terms: Vec<(usize, f64)> = row
-            .expr
-            .terms()
-            .iter()
-            .map(|(v, c)| (v.index(), *c))
-            .collect();
-        let rhs = row.rhs - row.expr.constant_part();
+        let (terms, rhs) = indexed(row);
         let mut best: Option<(usize, f64)> = None;
         for (w, l, h) in &probes {
             if terms.iter().any(|&(j, _)| j == *w) {
