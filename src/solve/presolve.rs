@@ -417,12 +417,10 @@ fn lift_rows(model: &mut Model) -> usize {
             }
         }
         if let Some((w, delta)) = best {
-            let mut expr = row.expr.clone();
-            expr.add_term(
+            row.expr.add_term(
                 VarId(u32::try_from(w).unwrap_or(u32::MAX)),
                 delta * (1.0 - 1e-9),
             );
-            row.expr = expr;
             lifted += 1;
         }
     }
