@@ -432,9 +432,10 @@ impl Factor {
             work[k] = c[self.pos_of[k]];
         }
         for &k in &self.order {
-            let w = work[k] / self.pivot[k];
-            work[k] = w;
+            let w = work[k];
             if w != 0.0 {
+                let w = w / self.pivot[k];
+                work[k] = w;
                 if k < self.n_orig {
                     for e in self.u_start[k]..self.u_start[k + 1] {
                         work[self.u_step[e]] -= self.u_val[e] * w;
