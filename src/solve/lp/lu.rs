@@ -113,17 +113,29 @@ pub struct Factor {
 impl Factor {
     /// Factorises the `m × m` basis whose column at position `p` is `cols[p]` (a list of
     /// `(row, value)` pairs without duplicates).
-    pub fn new(m: usize, cols: &[Vec<(usize, f64)>]) -> Result<Self, Singular> {
+    pub fn new<C: AsRef<[(usize, f64)]>>(m: usize, cols: &[C]) -> Result<Self, Singular> {
         debug_assert_eq!(cols.len(), m);
-        // Row-wise copy of the pattern for row counts and row singletons.
-        let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+        let cols: Vec<&[(usize, f64)]> = cols.iter().map(AsRef::as_ref).collect();
+        // Row-wise copy of the pattern for row counts and row singletons, in one array (row
+        // `i` is `row_entries[row_start[i]..row_start[i + 1]]`, positions ascending).
+        let mut row_start = vec![0usize; m + 1];
+        for &(i, _) in cols.iter().flat_map(|c| c.iter()) {
+            row_start[i + 1] += 1;
+        }
+        for i in 0..m {
+            row_start[i + 1] += row_start[i];
+        }
+        let mut fill = row_start.clone();
+        let mut row_entries = vec![(0usize, 0.0); row_start[m]];
         for (p, col) in cols.iter().enumerate() {
-            for &(i, v) in col {
-                rows[i].push((p, v));
+            for &(i, v) in *col {
+                row_entries[fill[i]] = (p, v);
+                fill[i] += 1;
             }
         }
+        let rows = |i: usize| &row_entries[row_start[i]..row_start[i + 1]];
         let mut row_count: Vec<usize> = vec![0; m];
-        let mut col_count: Vec<usize> = cols.iter().map(Vec::len).collect();
+        let mut col_count: Vec<usize> = cols.iter().map(|c| c.len()).collect();
         let mut row_done = vec![false; m];
         let mut col_done = vec![false; m];
         let mut steps: Vec<Step> = Vec::with_capacity(m);
@@ -142,7 +154,7 @@ impl Factor {
             row_done[r] = true;
             col_done[p] = true;
             let mut upper = Vec::new();
-            for &(q, u) in &rows[r] {
+            for &(q, u) in rows(r) {
                 if q != p && !col_done[q] {
                     upper.push((q, u));
                     col_count[q] -= 1;
@@ -164,7 +176,7 @@ impl Factor {
         // active entry), and a row singleton's elimination only touches its own column, so no
         // step here creates fill-in and the nucleus keeps its original entries.
         for (i, count) in row_count.iter_mut().enumerate() {
-            *count = rows[i].iter().filter(|&&(q, _)| !col_done[q]).count();
+            *count = rows(i).iter().filter(|&&(q, _)| !col_done[q]).count();
         }
         let mut queue: Vec<usize> = (0..m)
             .filter(|&i| !row_done[i] && row_count[i] == 1)
@@ -173,7 +185,7 @@ impl Factor {
             if row_done[r] || row_count[r] != 1 {
                 continue;
             }
-            let Some(&(p, v)) = rows[r].iter().find(|&&(q, _)| !col_done[q]) else {
+            let Some(&(p, v)) = rows(r).iter().find(|&&(q, _)| !col_done[q]) else {
                 continue;
             };
             if v.abs() < PIVOT_ABS {
@@ -182,7 +194,7 @@ impl Factor {
             row_done[r] = true;
             col_done[p] = true;
             let mut lower = Vec::new();
-            for &(i, a) in &cols[p] {
+            for &(i, a) in cols[p] {
                 if i != r && !row_done[i] {
                     lower.push((i, a / v));
                     row_count[i] -= 1;
@@ -215,7 +227,7 @@ impl Factor {
             // dense[c][r]: column-major nucleus.
             let mut dense = vec![vec![0.0; k]; npos.len()];
             for (c, &p) in npos.iter().enumerate() {
-                for &(i, v) in &cols[p] {
+                for &(i, v) in cols[p] {
                     if local_row[i] != usize::MAX {
                         dense[c][local_row[i]] = v;
                     }

@@ -120,9 +120,11 @@ pub struct Simplex {
     deadline: Option<Instant>,
     n: usize,
     m: usize,
+    /// The scaled columns of `A` as `(row, value)` pairs (`col_start` per structural), and
+    /// each logical's column `(i, −1)`: a refactorisation borrows them as slices.
     col_start: Vec<usize>,
-    col_row: Vec<usize>,
-    col_val: Vec<f64>,
+    col_entries: Vec<(usize, f64)>,
+    logical_entries: Vec<(usize, f64)>,
     row_start: Vec<usize>,
     row_col: Vec<usize>,
     row_val: Vec<f64>,
@@ -267,16 +269,14 @@ impl Simplex {
             row_count[i + 1] += row_count[i];
         }
         let nnz = triplets.len();
-        let mut col_row = vec![0; nnz];
-        let mut col_val = vec![0.0; nnz];
+        let mut col_entries = vec![(0, 0.0); nnz];
         let mut row_col = vec![0; nnz];
         let mut row_val = vec![0.0; nnz];
         let mut cfill = col_count.clone();
         let mut rfill = row_count.clone();
         for &(i, j, v) in &triplets {
             let a = v * rs[i] * cs[j];
-            col_row[cfill[j]] = i;
-            col_val[cfill[j]] = a;
+            col_entries[cfill[j]] = (i, a);
             cfill[j] += 1;
             row_col[rfill[i]] = j;
             row_val[rfill[i]] = a;
@@ -311,8 +311,8 @@ impl Simplex {
             n,
             m,
             col_start: col_count,
-            col_row,
-            col_val,
+            col_entries,
+            logical_entries: (0..m).map(|i| (i, -1.0)).collect(),
             row_start: row_count,
             row_col,
             row_val,
@@ -388,21 +388,19 @@ impl Simplex {
     }
 
     /// Scaled column of variable `j` as `(row, value)` pairs.
-    fn column(&self, j: usize) -> Vec<(usize, f64)> {
+    fn column(&self, j: usize) -> &[(usize, f64)] {
         if j < self.n {
-            (self.col_start[j]..self.col_start[j + 1])
-                .map(|k| (self.col_row[k], self.col_val[k]))
-                .collect()
+            &self.col_entries[self.col_start[j]..self.col_start[j + 1]]
         } else {
-            vec![(j - self.n, -1.0)]
+            std::slice::from_ref(&self.logical_entries[j - self.n])
         }
     }
 
     /// Adds `scale · a_j` to the row-indexed `out`.
     fn add_column(&self, j: usize, scale: f64, out: &mut [f64]) {
         if j < self.n {
-            for k in self.col_start[j]..self.col_start[j + 1] {
-                out[self.col_row[k]] += scale * self.col_val[k];
+            for &(i, a) in self.column(j) {
+                out[i] += scale * a;
             }
         } else {
             out[j - self.n] -= scale;
@@ -411,9 +409,7 @@ impl Simplex {
 
     fn dot_column(&self, j: usize, y: &[f64]) -> f64 {
         if j < self.n {
-            (self.col_start[j]..self.col_start[j + 1])
-                .map(|k| self.col_val[k] * y[self.col_row[k]])
-                .sum()
+            self.column(j).iter().map(|&(i, a)| a * y[i]).sum()
         } else {
             -y[j - self.n]
         }
@@ -433,9 +429,10 @@ impl Simplex {
     /// Factorises the basis, swapping slacks in for dependent columns.
     fn refactor(&mut self) -> bool {
         for _ in 0..4 {
-            let cols: Vec<Vec<(usize, f64)>> = self.head.iter().map(|&j| self.column(j)).collect();
+            let cols: Vec<&[(usize, f64)]> = self.head.iter().map(|&j| self.column(j)).collect();
+            let factored = Factor::new(self.m, &cols);
             self.stats.refactors += 1;
-            match Factor::new(self.m, &cols) {
+            match factored {
                 Ok(f) => {
                     self.factor = Some(f);
                     return true;
