@@ -150,8 +150,11 @@ pub const RELAX_AND_FIX: Neighbourhoods = Neighbourhoods {
     sweeps: 1,
 };
 
-/// Node limit of the guided neighbourhood's sub-solve.
-const GUIDED_NODES: u64 = 100;
+/// Node limit of the guided neighbourhood's sub-solve. Chosen on the six paper models at
+/// N = 20 (4000 tree nodes, two tree paths each, `docs/solver.md` "The incumbent decides
+/// Scenario II"): 1000 over 300 and 100. A sub-solve that proves its neighbourhood stops
+/// before the limit, so the limit costs only where the neighbourhood is hard.
+const GUIDED_NODES: u64 = 1000;
 
 /// What one round of [`improve`] is told besides the incumbent.
 #[derive(Clone, Copy, Debug)]
