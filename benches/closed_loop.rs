@@ -19,9 +19,11 @@
 //! one row per closed loop) is written as JSON to `LOOP_JSON` (default
 //! `target/bench/closed_loop.json`) and the markdown printed is rendered from that JSON:
 //! `LOOP_TABLE=file.json cargo bench --bench closed_loop` re-renders it without running
-//! anything; with `BENCH_DOCS=1` it also replaces the text between the `bench:closed_loop`
-//! markers of README.md and docs/experiments.md and is copied to `docs/bench/closed_loop.json`
-//! (`benches/common`). The target is a whole run under 10 s.
+//! anything, and `LOOP_TABLE=a.json,b.json` renders several runs one after the other, each with
+//! its caption, from one collection file (`{"runs": [...]}`, which `LOOP_TABLE` reads too);
+//! with `BENCH_DOCS=1` the markdown also replaces the text between the `bench:closed_loop`
+//! markers of README.md and docs/experiments.md and the collection is copied to
+//! `docs/bench/closed_loop.json` (`benches/common`). The target is a whole run under 10 s.
 
 mod common;
 
@@ -135,20 +137,39 @@ fn render(run: &Value) -> String {
     s
 }
 
-fn main() -> Result<(), String> {
-    if let Ok(path) = std::env::var("LOOP_TABLE") {
-        let path = PathBuf::from(path);
-        let run = common::read_json(&path)?;
-        if !run["rows"].is_array() {
-            return Err(format!(
-                "{}: not a run of this bench (an object with `rows`; the list of rows of \
-                 runs before the node limit is not rendered by this version)",
-                path.display()
-            ));
+/// The runs a file holds: one run (an object with `rows`, as the bench writes it) or a
+/// collection of runs (`{"runs": [...]}`, as `LOOP_TABLE` with several files publishes it).
+fn runs_of(value: &Value, path: &str) -> Result<Vec<Value>, String> {
+    if let Some(runs) = value["runs"].as_array() {
+        if runs.iter().all(|r| r["rows"].is_array()) {
+            return Ok(runs.clone());
         }
-        let t = render(&run);
+    } else if value["rows"].is_array() {
+        return Ok(vec![value.clone()]);
+    }
+    Err(format!(
+        "{path}: not a run of this bench (an object with `rows`) nor a collection of runs \
+         (an object with `runs`); the list of rows of runs before the node limit is not \
+         rendered by this version"
+    ))
+}
+
+/// One file for several runs, each kept whole with its own caption fields.
+fn collection(runs: Vec<Value>) -> Value {
+    json!({ "bench": "closed_loop", "runs": runs })
+}
+
+fn main() -> Result<(), String> {
+    if let Ok(paths) = std::env::var("LOOP_TABLE") {
+        let mut runs = Vec::new();
+        for path in paths.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            runs.extend(runs_of(&common::read_json(&PathBuf::from(path))?, path)?);
+        }
+        let t = runs.iter().map(render).collect::<Vec<_>>().join("\n");
         print!("{t}");
-        return common::publish("closed_loop", &DOCS, &t, &path);
+        let merged = common::root().join("target/bench/closed_loop_runs.json");
+        common::write_json(&merged, &collection(runs))?;
+        return common::publish("closed_loop", &DOCS, &t, &merged);
     }
     let mission: String = env_or("LOOP_MISSION", "specs/paper.mtl".to_owned());
     let path = common::root().join(&mission);
