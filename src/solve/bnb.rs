@@ -3,8 +3,7 @@
 //! Consumes: a [`Relaxation`], the root bounds, the binary variables, an optional first
 //! incumbent and the [`Settings`]. Produces: a [`SearchOutcome`] (status, incumbent, bound,
 //! node count). Nodes are chosen best-bound first with optional depth-first dives; the branching
-//! binary is the most fractional one or the one with the best pseudo-cost product (ties broken by
-//! the binaries' conflict and inference history). A node the
+//! binary is the most fractional one or the one with the best pseudo-cost product. A node the
 //! relaxation prunes (infeasible, or above the cutoff) gives its dual proof to the
 //! [`ConflictPool`], whose rows are propagated at every later node before its solve. Every
 //! decision depends only on the input (ties go to the lower index, then the older node), so the
@@ -177,31 +176,11 @@ impl Ord for Node {
     }
 }
 
-/// Weight of the conflict score in a branching score, relative to the gain score (SCIP's
-/// `branching/relpscost/conflictweight`): where the objective gains tie — in big-M models most
-/// branchings move the relaxation's objective by nothing — the binaries that took part in
-/// recent conflicts go first.
-const CONFLICT_WEIGHT: f64 = 1e-2;
-/// Weight of the inference score (SCIP's `inferenceweight`): the last tie-breaker, binaries
-/// whose branchings fixed many others by propagation.
-const INFERENCE_WEIGHT: f64 = 1e-4;
-/// Each learnt conflict counts this much more than the one before (SCIP's conflict score
-/// decay, 0.98 per conflict): recent conflicts say more about the current part of the tree.
-const CONFLICT_GROWTH: f64 = 1.0 / 0.98;
-
-/// Per-binary branching history: pseudo-costs (mean objective gain per unit of change), the
-/// mean number of binaries fixed by propagation after a branching (inference) and the decayed
-/// count of learnt conflicts a fixing took part in, each down and up.
+/// Per-binary pseudo-costs: mean objective gain per unit of change, down and up.
 #[derive(Clone, Debug)]
 struct PseudoCosts {
     sum: Vec<[f64; 2]>,
     count: Vec<[u32; 2]>,
-    inferences: Vec<[f64; 2]>,
-    inference_count: Vec<[u32; 2]>,
-    conflicts: Vec<[f64; 2]>,
-    /// What the next conflict adds (grows by [`CONFLICT_GROWTH`]; all scores are rescaled
-    /// before it overflows).
-    conflict_increment: f64,
 }
 
 impl PseudoCosts {
@@ -209,10 +188,6 @@ impl PseudoCosts {
         Self {
             sum: vec![[0.0; 2]; n],
             count: vec![[0; 2]; n],
-            inferences: vec![[0.0; 2]; n],
-            inference_count: vec![[0; 2]; n],
-            conflicts: vec![[0.0; 2]; n],
-            conflict_increment: 1.0,
         }
     }
 
@@ -223,28 +198,6 @@ impl PseudoCosts {
         let side = usize::from(b.up);
         self.sum[b.pos][side] += (objective - b.parent_objective).max(0.0) / b.distance;
         self.count[b.pos][side] += 1;
-    }
-
-    /// Records that propagation fixed `fixed` binaries after the branching `b`.
-    fn record_inferences(&mut self, b: Branched, fixed: usize) {
-        let side = usize::from(b.up);
-        self.inferences[b.pos][side] += fixed as f64;
-        self.inference_count[b.pos][side] += 1;
-    }
-
-    /// Records a learnt conflict over the fixings `(position, at one)`.
-    fn record_conflict(&mut self, fixings: impl Iterator<Item = (usize, bool)>) {
-        for (pos, up) in fixings {
-            self.conflicts[pos][usize::from(up)] += self.conflict_increment;
-        }
-        self.conflict_increment *= CONFLICT_GROWTH;
-        if self.conflict_increment > 1e100 {
-            for c in &mut self.conflicts {
-                c[0] /= self.conflict_increment;
-                c[1] /= self.conflict_increment;
-            }
-            self.conflict_increment = 1.0;
-        }
     }
 
     /// Mean over the initialised entries of one side (1 when none is).
@@ -266,63 +219,6 @@ impl PseudoCosts {
             c => self.sum[pos][side] / f64::from(c),
         }
     }
-
-    /// The estimated gain (product) scores of the fractional `(position, value)`s.
-    fn gains(&self, fractional: &[(usize, f64)]) -> Vec<f64> {
-        let averages = [self.average(0), self.average(1)];
-        fractional
-            .iter()
-            .map(|&(pos, v)| {
-                let f = v - v.floor();
-                product_score(
-                    f * self.estimate(pos, 0, averages[0]),
-                    (1.0 - f) * self.estimate(pos, 1, averages[1]),
-                )
-            })
-            .collect()
-    }
-
-    /// The product score of the inference history of `pos` (0 without history).
-    fn inference_score(&self, pos: usize) -> f64 {
-        let mean = |side: usize| match self.inference_count[pos][side] {
-            0 => 0.0,
-            c => self.inferences[pos][side] / f64::from(c),
-        };
-        product_score(mean(0), mean(1))
-    }
-
-    fn conflict_score(&self, pos: usize) -> f64 {
-        product_score(self.conflicts[pos][0], self.conflicts[pos][1])
-    }
-
-    /// The conflict and inference parts of the branching scores of `candidates` (positions):
-    /// each score divided by its mean over the candidates (so that the weights compare like
-    /// with like) and weighted. A candidate's branching score is its gain score divided by the
-    /// candidates' mean gain score plus this.
-    fn history_scores(&self, candidates: &[usize]) -> Vec<f64> {
-        let conflict: Vec<f64> = candidates.iter().map(|&p| self.conflict_score(p)).collect();
-        let inference: Vec<f64> = candidates
-            .iter()
-            .map(|&p| self.inference_score(p))
-            .collect();
-        let (cm, im) = (mean_or_one(&conflict), mean_or_one(&inference));
-        conflict
-            .iter()
-            .zip(&inference)
-            .map(|(c, i)| CONFLICT_WEIGHT * c / cm + INFERENCE_WEIGHT * i / im)
-            .collect()
-    }
-}
-
-/// The mean of `values`, or 1 when it is not positive (a divisor for normalising scores).
-fn mean_or_one(values: &[f64]) -> f64 {
-    let m = values.iter().sum::<f64>() / values.len().max(1) as f64;
-    if m > 0.0 { m } else { 1.0 }
-}
-
-/// The product score of a down and an up gain (SCIP's): large only when both sides gain.
-fn product_score(down: f64, up: f64) -> f64 {
-    down.max(1e-6) * up.max(1e-6)
 }
 
 /// Allowed slack below the incumbent objective before a node is pruned.
@@ -338,24 +234,17 @@ fn choose(
     fractional: &[(usize, f64)],
     costs: &PseudoCosts,
 ) -> Option<(usize, f64)> {
-    let gains: Vec<f64> = match settings.branching {
-        Branching::MostFractional => fractional
-            .iter()
-            .map(|&(_, v)| {
-                let f = v - v.floor();
-                f.min(1.0 - f)
-            })
-            .collect(),
-        Branching::PseudoCost | Branching::Reliability => costs.gains(fractional),
-    };
-    let positions: Vec<usize> = fractional.iter().map(|c| c.0).collect();
-    let history = costs.history_scores(&positions);
-    let gain_mean = mean_or_one(&gains);
+    let averages = [costs.average(0), costs.average(1)];
     let mut best: Option<(usize, f64, f64)> = None;
-    for ((&(pos, v), &gain), &extra) in fractional.iter().zip(&gains).zip(&history) {
+    for &(pos, v) in fractional {
+        let f = v - v.floor();
         let score = match settings.branching {
-            Branching::MostFractional => gain,
-            Branching::PseudoCost | Branching::Reliability => gain / gain_mean + extra,
+            Branching::MostFractional => f.min(1.0 - f),
+            Branching::PseudoCost | Branching::Reliability => {
+                let down = f * costs.estimate(pos, 0, averages[0]);
+                let up = (1.0 - f) * costs.estimate(pos, 1, averages[1]);
+                down.max(1e-6) * up.max(1e-6)
+            }
         };
         if best.is_none_or(|(_, _, s)| score > s) {
             best = Some((pos, v, score));
@@ -469,32 +358,16 @@ struct Learner<'p> {
     /// `None` when conflict analysis is off.
     pool: Option<ConflictPool>,
     binary: Vec<bool>,
-    /// Position in `Problem::binaries` of each binary variable.
-    position: Vec<Option<usize>>,
     roots: (&'p [f64], &'p [f64]),
 }
 
 impl Learner<'_> {
     /// Learns from the dual proof of the relaxation's last solve, made with the bounds `lo`,
     /// `hi` and the cutoff `cutoff` (+∞ when the solve proved infeasibility).
-    /// A learnt row counts in the conflict scores of `costs`.
-    fn learn<R: Relaxation>(
-        &mut self,
-        relax: &R,
-        (lo, hi): (&[f64], &[f64]),
-        cutoff: f64,
-        costs: &mut PseudoCosts,
-    ) {
+    fn learn<R: Relaxation>(&mut self, relax: &R, (lo, hi): (&[f64], &[f64]), cutoff: f64) {
         if let Some(pool) = self.pool.as_mut() {
             if let Some(proof) = relax.proof() {
-                if pool.learn(&proof, (lo, hi), self.roots, &self.binary, cutoff) {
-                    let position = &self.position;
-                    costs.record_conflict(
-                        pool.last_terms()
-                            .iter()
-                            .filter_map(|&(j, a)| position[j].map(|pos| (pos, a > 0.0))),
-                    );
-                }
+                pool.learn(&proof, (lo, hi), self.roots, &self.binary, cutoff);
             }
         }
     }
@@ -562,16 +435,16 @@ fn strong_choose<R: Relaxation>(
     limits: StrongLimits,
 ) -> StrongChoice {
     let observed = |c: &PseudoCosts, pos: usize| c.count[pos][0].min(c.count[pos][1]);
-    let gains = costs.gains(fractional);
-    let gain_mean = mean_or_one(&gains);
-    let positions: Vec<usize> = fractional.iter().map(|c| c.0).collect();
-    let history = costs.history_scores(&positions);
-    // (score, position, value, history score)
-    let mut ranked: Vec<(f64, usize, f64, f64)> = fractional
+    let averages = [costs.average(0), costs.average(1)];
+    let score = |down: f64, up: f64| down.max(1e-6) * up.max(1e-6);
+    let mut ranked: Vec<(f64, usize, f64)> = fractional
         .iter()
-        .zip(&gains)
-        .zip(&history)
-        .map(|((&(pos, v), &gain), &extra)| (gain / gain_mean + extra, pos, v, extra))
+        .map(|&(pos, v)| {
+            let f = v - v.floor();
+            let down = f * costs.estimate(pos, 0, averages[0]);
+            let up = (1.0 - f) * costs.estimate(pos, 1, averages[1]);
+            (score(down, up), pos, v)
+        })
         .collect();
     ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut out = StrongChoice {
@@ -584,7 +457,7 @@ fn strong_choose<R: Relaxation>(
     let mut strong = 0;
     let mut remembered = false;
     let (mut l, mut h) = (lo.to_vec(), hi.to_vec());
-    for &(pc_score, pos, v, extra) in &ranked {
+    for &(pc_score, pos, v) in &ranked {
         let f = v - v.floor();
         let reliable = observed(costs, pos) >= limits.reliability;
         let (this, down_bound, up_bound) = if reliable || strong >= limits.candidates {
@@ -643,11 +516,7 @@ fn strong_choose<R: Relaxation>(
                 out.pick = Some((pos, v, down, up));
                 return out;
             }
-            (
-                product_score(down - parent, up - parent) / gain_mean + extra,
-                down,
-                up,
-            )
+            (score(down - parent, up - parent), down, up)
         };
         if this > best_score {
             best_score = this;
@@ -713,12 +582,10 @@ pub fn search<R: Relaxation>(
     let mut learner = Learner {
         pool: settings.conflicts.then(ConflictPool::default),
         binary: vec![false; problem.lo.len()],
-        position: vec![None; problem.lo.len()],
         roots: (&problem.lo, &problem.hi),
     };
-    for (pos, &j) in problem.binaries.iter().enumerate() {
+    for &j in &problem.binaries {
         learner.binary[j] = true;
-        learner.position[j] = Some(pos);
     }
 
     while let Some(node) = dive.take().or_else(|| open.pop()) {
@@ -774,9 +641,6 @@ pub fn search<R: Relaxation>(
             lo[j] = v;
             hi[j] = v;
         }
-        let free =
-            |lo: &[f64], hi: &[f64]| problem.binaries.iter().filter(|&&j| lo[j] < hi[j]).count();
-        let free_before = free(&lo, &hi);
         if let Some(p) = problem.propagator.filter(|_| settings.node_propagation) {
             let (mut plo, mut phi) = (lo.clone(), hi.clone());
             if !p.propagate(&mut plo, &mut phi, 5) {
@@ -799,9 +663,6 @@ pub fn search<R: Relaxation>(
                 Propagated::Nothing => {}
             }
         }
-        if let Some(b) = node.branched {
-            costs.record_inferences(b, free_before - free(&lo, &hi));
-        }
 
         if let Some(w) = &node.warm {
             relax.set_warm(w);
@@ -817,11 +678,11 @@ pub fn search<R: Relaxation>(
         match out.status {
             RelaxStatus::Infeasible => {
                 // A node the relaxation prunes teaches the pool the decisions that caused it.
-                learner.learn(relax, (&lo, &hi), f64::INFINITY, &mut costs);
+                learner.learn(relax, (&lo, &hi), f64::INFINITY);
                 continue;
             }
             RelaxStatus::Cutoff => {
-                learner.learn(relax, (&lo, &hi), cutoff, &mut costs);
+                learner.learn(relax, (&lo, &hi), cutoff);
                 if let Some(b) = node.branched {
                     costs.record(b, out.objective);
                 }
@@ -884,7 +745,7 @@ pub fn search<R: Relaxation>(
             );
         }
         if s.prune(objective) {
-            learner.learn(relax, (&lo, &hi), cutoff, &mut costs);
+            learner.learn(relax, (&lo, &hi), cutoff);
             continue;
         }
         let tol = settings.integrality_tol;
@@ -1184,59 +1045,5 @@ mod tests {
         assert!(matches!(out.status, Status::NodeLimit { .. }));
         assert_eq!(out.nodes, 2);
         assert!(out.bound <= brute(&k) + 1e-9);
-    }
-
-    /// Where the estimated gains tie, the binary with conflicts on both sides goes first, and
-    /// among binaries without conflicts the one whose branchings fixed more others; a larger
-    /// gain still beats both histories.
-    #[test]
-    fn history_breaks_ties_of_the_gains() {
-        let settings = Settings {
-            branching: Branching::PseudoCost,
-            ..Settings::default()
-        };
-        let fractional = [(0, 0.5), (1, 0.5), (2, 0.5)];
-        let mut costs = PseudoCosts::new(3);
-        assert_eq!(choose(&settings, &fractional, &costs), Some((0, 0.5)));
-        let branched = |pos, up| Branched {
-            pos,
-            up,
-            distance: 0.5,
-            parent_objective: 0.0,
-        };
-        costs.record_inferences(branched(2, false), 3);
-        costs.record_inferences(branched(2, true), 2);
-        assert_eq!(choose(&settings, &fractional, &costs), Some((2, 0.5)));
-        costs.record_conflict([(1, false), (1, true)].into_iter());
-        assert_eq!(choose(&settings, &fractional, &costs), Some((1, 0.5)));
-        // Conflicts on both sides beat more conflicts on one side (the product score).
-        let mut one_sided = PseudoCosts::new(3);
-        for _ in 0..3 {
-            one_sided.record_conflict([(1, true)].into_iter());
-        }
-        one_sided.record_conflict([(2, false), (2, true)].into_iter());
-        assert_eq!(choose(&settings, &fractional, &one_sided), Some((2, 0.5)));
-        for (pos, gain) in [(0, 2.0), (1, 1.0), (2, 1.0)] {
-            for up in [false, true] {
-                costs.record(branched(pos, up), gain);
-            }
-        }
-        assert_eq!(choose(&settings, &fractional, &costs), Some((0, 0.5)));
-    }
-
-    /// The conflict increment grows by 1/0.98 per conflict and is rescaled before overflow,
-    /// keeping the order of the scores.
-    #[test]
-    fn conflict_scores_decay_and_rescale() {
-        let mut costs = PseudoCosts::new(2);
-        costs.record_conflict([(0, true)].into_iter());
-        costs.record_conflict([(1, true)].into_iter());
-        assert!(costs.conflicts[1][1] > costs.conflicts[0][1]);
-        for _ in 0..20_000 {
-            costs.record_conflict([(1, false)].into_iter());
-        }
-        assert!(costs.conflict_increment.is_finite() && costs.conflict_increment <= 1e100);
-        assert!(costs.conflicts[1][0].is_finite());
-        assert!(costs.conflicts[1][1] > costs.conflicts[0][1]);
     }
 }

@@ -62,8 +62,6 @@ pub struct ConflictPool {
     rows: Vec<Conflict>,
     /// Where the next row goes once the pool is full.
     next: usize,
-    /// Where the row learnt last is.
-    last: usize,
     /// Rows learnt so far.
     pub learnt: u64,
 }
@@ -129,22 +127,13 @@ impl ConflictPool {
             cutoff,
         };
         if self.rows.len() < CAPACITY {
-            self.last = self.rows.len();
             self.rows.push(row);
         } else {
-            self.last = self.next;
             self.rows[self.next] = row;
             self.next = (self.next + 1) % CAPACITY;
         }
         self.learnt += 1;
         true
-    }
-
-    /// The terms `(variable, coefficient)` of the row learnt last (empty before the first): a
-    /// positive coefficient names a binary whose fixing at 1 took part in the conflict, a
-    /// negative one a fixing at 0.
-    pub fn last_terms(&self) -> &[(usize, f64)] {
-        self.rows.get(self.last).map_or(&[], |r| &r.terms)
     }
 
     /// Applies every row to the binary bounds `lo`, `hi` (until nothing changes, at most three
@@ -249,7 +238,6 @@ mod tests {
         let node = ([1.0, 0.0, 0.0], [1.0, 0.0, 1.0]);
         assert!(pool.learn(&proof, (&node.0, &node.1), (&[0.0; 3], &ones), &binary, 1.0));
         assert_eq!(pool.rows[0].terms, vec![(0, 1.0)]);
-        assert_eq!(pool.last_terms(), &[(0, 1.0)]);
         let (mut lo, mut hi) = ([0.0; 3], ones);
         assert_eq!(
             pool.propagate(&mut lo, &mut hi),

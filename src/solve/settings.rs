@@ -23,11 +23,8 @@ pub enum Branching {
     /// The binary whose relaxed value is closest to ½ (ties: lowest index, i.e. earliest time).
     MostFractional,
     /// The binary with the largest product of estimated down and up objective gains, learnt
-    /// from earlier branchings (most-fractional until a binary has been branched on), plus
-    /// SCIP's history terms: 0.01 × its conflict score (learnt conflicts it took part in,
-    /// recent ones counting more) and 1e-4 × its inference score (binaries propagation fixed
-    /// after branching on it), each relative to the candidates' mean, which decide where the
-    /// gains tie (ties left: lowest index).
+    /// from earlier branchings (most-fractional until a binary has been branched on; ties:
+    /// lowest index).
     PseudoCost,
     /// Pseudo-cost branching whose estimates are initialised by strong branching: a binary
     /// whose down or up side has fewer than [`Settings::reliability`] observations is scored
