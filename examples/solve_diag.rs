@@ -5,18 +5,15 @@
 //! `cargo run --release --example solve_diag -- FILE SPEC N NODES [KEY=VALUE...]`
 //!
 //! Keys: `start=FILE` (lines `variable-name value`, as written by
-//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `lns=0`, `conflicts=0`, `lift=1`,
-//! `gap=G` (default 1e-4, the peer benchmark's), `reliability=R`, `strong_iterations=I`,
-//! `max_strong=K`, `lookahead=L`, `top_depth=D`, `top_max_strong=K`, `top_lookahead=L`,
-//! `top_iterations=I` (strong branching near the root), `selection=best-bound`,
-//! `verbosity=V`, `time=SECONDS` (a wall-clock limit besides the node limit: seconds then
-//! decide, so counts no longer repeat), `progress=K` (the incumbent and bound about every K
-//! nodes).
+//! `m.getVars()`/`v.VarName, v.X` in gurobipy; missing variables are 0), `progress=K` (the
+//! incumbent and bound about every K nodes), and every key of `Settings::set` (`lns=0`,
+//! `strong_iterations=I`, `top_depth=D`, …; `gap` defaults to 1e-4 here, the peer benchmark's;
+//! `time=SECONDS` adds a wall-clock limit, and then seconds decide, so counts no longer repeat).
 //! Prints the outcome and the node and time at which the gap first reached 1 %.
 
 use std::collections::HashMap;
 
-use mtlc::solve::{NodeSelection, Settings, Status, solve};
+use mtlc::solve::{Settings, Status, solve};
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -58,27 +55,8 @@ fn main() -> Result<(), String> {
                     .collect();
                 start = Some(x);
             }
-            "lns" => settings.lns = value != "0",
-            "gap" => settings.rel_gap = number(key, value)?,
-            "reliability" => settings.reliability = number(key, value)? as u32,
-            "strong_iterations" => settings.strong_iterations = number(key, value)? as u64,
-            "max_strong" => settings.max_strong = number(key, value)? as usize,
-            "lookahead" => settings.strong_lookahead = number(key, value)? as usize,
-            "top_depth" => settings.top_depth = number(key, value)? as usize,
-            "top_max_strong" => settings.top_max_strong = number(key, value)? as usize,
-            "top_lookahead" => settings.top_lookahead = number(key, value)? as usize,
-            "top_iterations" => settings.top_strong_iterations = number(key, value)? as u64,
-            "selection" if value == "best-bound" => {
-                settings.node_selection = NodeSelection::BestBound;
-            }
-            "conflicts" => settings.conflicts = number(key, value)? != 0.0,
-            "lift" => settings.lift_rows = number(key, value)? != 0.0,
             "progress" => progress = Some(number(key, value)? as u64),
-            "verbosity" => settings.verbosity = number(key, value)? as u8,
-            "time" => {
-                settings.time_limit = Some(std::time::Duration::from_secs_f64(number(key, value)?));
-            }
-            _ => return Err(format!("unknown option `{option}`")),
+            _ => settings.set(key, value)?,
         }
     }
     let o = solve(&model, &settings, start.as_deref());

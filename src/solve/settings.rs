@@ -151,3 +151,86 @@ impl Default for Settings {
         }
     }
 }
+
+impl Settings {
+    /// Sets one search setting from its `KEY=VALUE` text form, as the diagnostics example and
+    /// the tree-path bench take them: `lns`, `conflicts`, `lift` (0 or 1), `gap`,
+    /// `reliability`, `strong_iterations`, `max_strong`, `lookahead`, `top_depth`,
+    /// `top_max_strong`, `top_lookahead`, `top_iterations`, `selection` (`best-bound` or
+    /// `dives`), `verbosity`, `time` (seconds). An unknown key or a value that does not parse
+    /// is an error naming it.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
+        let number = || {
+            value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v >= 0.0)
+                .ok_or_else(|| format!("{key}={value}: not a non-negative number"))
+        };
+        let count = || {
+            value
+                .parse::<u64>()
+                .map_err(|_| format!("{key}={value}: not a count"))
+        };
+        let flag = || match value {
+            "0" => Ok(false),
+            "1" => Ok(true),
+            _ => Err(format!("{key}={value}: not 0 or 1")),
+        };
+        let small = |c: u64| usize::try_from(c).map_err(|_| format!("{key}={value}: too large"));
+        match key {
+            "lns" => self.lns = flag()?,
+            "conflicts" => self.conflicts = flag()?,
+            "lift" => self.lift_rows = flag()?,
+            "gap" => self.rel_gap = number()?,
+            "reliability" => {
+                self.reliability =
+                    u32::try_from(count()?).map_err(|_| format!("{key}={value}: too large"))?;
+            }
+            "strong_iterations" => self.strong_iterations = count()?,
+            "max_strong" => self.max_strong = small(count()?)?,
+            "lookahead" => self.strong_lookahead = small(count()?)?,
+            "top_depth" => self.top_depth = small(count()?)?,
+            "top_max_strong" => self.top_max_strong = small(count()?)?,
+            "top_lookahead" => self.top_lookahead = small(count()?)?,
+            "top_iterations" => self.top_strong_iterations = count()?,
+            "selection" => {
+                self.node_selection = match value {
+                    "best-bound" => NodeSelection::BestBound,
+                    "dives" => NodeSelection::BestBoundWithDives,
+                    _ => return Err(format!("{key}={value}: not `best-bound` or `dives`")),
+                };
+            }
+            "verbosity" => {
+                self.verbosity =
+                    u8::try_from(count()?).map_err(|_| format!("{key}={value}: too large"))?;
+            }
+            "time" => self.time_limit = Some(Duration::from_secs_f64(number()?)),
+            _ => return Err(format!("unknown setting `{key}`")),
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_parse_from_text_and_reject_what_does_not() {
+        let mut s = Settings::default();
+        s.set("strong_iterations", "26").unwrap();
+        s.set("selection", "best-bound").unwrap();
+        s.set("lns", "0").unwrap();
+        s.set("gap", "0.0001").unwrap();
+        assert_eq!(s.strong_iterations, 26);
+        assert_eq!(s.node_selection, NodeSelection::BestBound);
+        assert!(!s.lns);
+        assert_eq!(s.rel_gap, 1e-4);
+        assert!(s.set("lns", "yes").unwrap_err().contains("lns=yes"));
+        assert!(s.set("gap", "-1").is_err());
+        assert!(s.set("reliability", "1e9").is_err());
+        assert!(s.set("depth", "3").unwrap_err().contains("unknown setting"));
+        assert_eq!(s.strong_iterations, 26);
+    }
+}
