@@ -129,9 +129,9 @@ fn render(run: &Value) -> String {
     for m in &models {
         s.push_str(&format!("| {m} |"));
         for p in &paths {
-            let r = rows
-                .iter()
-                .find(|r| r["spec"].as_str() == Some(m) && r["strong_iterations"].as_u64() == Some(*p));
+            let r = rows.iter().find(|r| {
+                r["spec"].as_str() == Some(m) && r["strong_iterations"].as_u64() == Some(*p)
+            });
             let cell = match r {
                 None => "–".to_owned(),
                 Some(r) => {
