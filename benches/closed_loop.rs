@@ -312,13 +312,5 @@ fn main() -> Result<(), String> {
         "whole_bench_wall_s": started_run.elapsed().as_secs_f64(),
         "rows": rows,
     });
-    let out = std::env::var("LOOP_JSON").map_or_else(
-        |_| common::root().join("target/bench/closed_loop.json"),
-        PathBuf::from,
-    );
-    common::write_json(&out, &run)?;
-    println!("run written to {}", out.display());
-    let t = render(&run);
-    print!("{t}");
-    common::publish("closed_loop", &DOCS, &t, &out)
+    common::finish("closed_loop", "LOOP_JSON", &DOCS, &run, render)
 }

@@ -546,15 +546,7 @@ fn main() -> Result<(), String> {
         "peers": peer_text,
         "models": rows,
     });
-    let out = std::env::var("PAPER_JSON").map_or_else(
-        |_| common::root().join("target/bench/paper.json"),
-        PathBuf::from,
-    );
-    common::write_json(&out, &run)?;
-    println!("run written to {}", out.display());
-    let t = render(&run);
-    print!("{t}");
-    common::publish("paper", &DOCS, &t, &out)
+    common::finish("paper", "PAPER_JSON", &DOCS, &run, render)
 }
 
 fn names() -> String {

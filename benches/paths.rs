@@ -105,12 +105,15 @@ fn render(run: &Value) -> String {
         }
     }
     let mut s = format!(
-        "Measured {} at commit {} by `PATHS_NODES={} PATHS_ITERATIONS={} PATHS_SETTINGS='{}' \
+        "Measured {} at commit {} by `{}PATHS_NODES={} PATHS_ITERATIONS={} PATHS_SETTINGS='{}' \
          cargo bench --bench paths` (gap 1e-4; load average {}). Each cell is one path (the \
          strong-branching iteration limit heading its column): the node at which the 1 % gap was \
          proven, or the bound after the node limit with the plan in brackets.\n\n",
         run["date"].as_str().unwrap_or("?"),
         run["commit"].as_str().unwrap_or("?"),
+        run["models"]
+            .as_str()
+            .map_or_else(String::new, |m| format!("PATHS_MODELS={m} ")),
         run["node_limit"],
         run["iterations"].as_str().unwrap_or("?"),
         run["settings"].as_str().unwrap_or(""),
@@ -196,12 +199,13 @@ fn main() -> Result<(), String> {
             .ok_or_else(|| format!("PATHS_SETTINGS: `{option}` is not KEY=VALUE"))?;
         settings.set(key, value)?;
     }
-    let models: Vec<(String, String, u32)> = match std::env::var("PATHS_MODELS") {
-        Err(_) => MODELS
+    let models_text = std::env::var("PATHS_MODELS").ok();
+    let models: Vec<(String, String, u32)> = match &models_text {
+        None => MODELS
             .iter()
             .map(|&(f, s, n)| (f.to_owned(), s.to_owned(), n))
             .collect(),
-        Ok(list) => list
+        Some(list) => list
             .split(',')
             .map(|m| {
                 let mut parts = m.trim().split(':');
@@ -263,15 +267,8 @@ fn main() -> Result<(), String> {
         "node_limit": node_limit,
         "iterations": iterations_text,
         "settings": settings_text,
+        "models": models_text,
         "rows": rows,
     });
-    let out = std::env::var("PATHS_JSON").map_or_else(
-        |_| common::root().join("target/bench/paths.json"),
-        PathBuf::from,
-    );
-    common::write_json(&out, &run)?;
-    println!("run written to {}", out.display());
-    let t = render(&run);
-    print!("{t}");
-    common::publish("paths", &DOCS, &t, &out)
+    common::finish("paths", "PATHS_JSON", &DOCS, &run, render)
 }

@@ -59,6 +59,28 @@ pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(),
     Ok(())
 }
 
+/// The end of a bench run: writes `run` as JSON to the path in the environment variable
+/// `env_var` (default `target/bench/KEY.json`), prints where and the markdown `render` makes
+/// of it, and publishes that ([`publish`]).
+#[allow(dead_code)] // every bench compiles this module; `lp` and `monitor` write elsewhere
+pub fn finish(
+    key: &str,
+    env_var: &str,
+    docs: &[&str],
+    run: &Value,
+    render: fn(&Value) -> String,
+) -> Result<(), String> {
+    let out = std::env::var(env_var).map_or_else(
+        |_| root().join("target/bench").join(format!("{key}.json")),
+        PathBuf::from,
+    );
+    write_json(&out, run)?;
+    println!("run written to {}", out.display());
+    let table = render(run);
+    print!("{table}");
+    publish(key, docs, &table, &out)
+}
+
 /// Today's date (UTC) as `YYYY-MM-DD`.
 #[allow(dead_code)] // every bench compiles this module; `monitor` does not stamp runs
 pub fn today() -> String {
