@@ -141,10 +141,6 @@ fn build(c: &Case) -> Result<(Model, usize), String> {
         .map_err(|e| format!("{}: {e:?}\n{}", c.name, String::from_utf8_lossy(&err)))
 }
 
-fn gap_of(objective: f64, bound: f64) -> f64 {
-    (objective - bound) / objective.abs().max(1e-9)
-}
-
 /// The built-in solver's measurements on `model`.
 fn builtin(model: &Model, limit: Duration) -> Value {
     let settings = Settings {
@@ -155,12 +151,7 @@ fn builtin(model: &Model, limit: Duration) -> Value {
     let out: Outcome = solve(model, &settings, None);
     let seconds = out.time.as_secs_f64();
     let optimal = out.status == Status::Optimal;
-    let one_percent = out
-        .progress
-        .iter()
-        .find(|p| p.objective.is_finite() && gap_of(p.objective, p.bound) <= 0.01)
-        .map(|p| p.seconds)
-        .or_else(|| (out.x.is_some() && out.gap <= 0.01).then_some(seconds));
+    let one_percent = out.reached_gap(0.01).map(|p| p.seconds);
     let max_violation = out.x.as_deref().map(|x| {
         check_point(model, x, 0.0)
             .iter()

@@ -65,11 +65,7 @@ fn run_one(job: &Job, settings: &Settings) -> Result<Value, String> {
         ..settings.clone()
     };
     let o = solve(&model, &settings, None);
-    let one = o
-        .progress
-        .iter()
-        .find(|p| p.objective.is_finite() && p.objective - p.bound <= 0.01 * p.objective.abs())
-        .map(|p| p.nodes);
+    let one = o.reached_gap(0.01).map(|p| p.nodes);
     Ok(json!({
         "file": job.file,
         "spec": job.spec,

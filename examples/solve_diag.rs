@@ -13,7 +13,7 @@
 
 use std::collections::HashMap;
 
-use mtlc::solve::{Settings, Status, solve};
+use mtlc::solve::{Settings, solve};
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -60,17 +60,7 @@ fn main() -> Result<(), String> {
         }
     }
     let o = solve(&model, &settings, start.as_deref());
-    // The first progress entry within 1 %, else the end of a solve proven within a gap of at
-    // most 1 % (whose last entry can miss it by rounding after the final polish).
-    let one = o
-        .progress
-        .iter()
-        .find(|p| p.objective.is_finite() && p.objective - p.bound <= 0.01 * p.objective.abs())
-        .map(|p| (p.nodes, p.seconds))
-        .or_else(|| {
-            (o.status == Status::Optimal && settings.rel_gap <= 0.01)
-                .then_some((o.nodes, o.time.as_secs_f64()))
-        });
+    let one = o.reached_gap(0.01).map(|p| (p.nodes, p.seconds));
     println!(
         "{spec} N = {n}: {}; objective {:.2}, bound {:.2}, gap {:.2} %; {} nodes, {} strong-branching \
          solves, {:.1} LP iterations per node, {} heuristic solves, {} conflicts learnt, {} nodes \

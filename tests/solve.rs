@@ -467,6 +467,27 @@ fn the_observer_sees_the_search_progress_and_changes_nothing() {
     assert_eq!((observed.nodes, &observed.x), (plain.nodes, &plain.x));
 }
 
+/// `Outcome::reached_gap` is the first progress entry within the gap, and the end of a solve
+/// proven within it when no entry is (here: its progress cleared).
+#[test]
+fn reached_gap_is_the_first_entry_within_it_or_the_proven_end() {
+    let mut out = solve(&relay(8), &Settings::default(), None);
+    assert_eq!(out.status, Status::Optimal, "{out}");
+    let rel = |p: &mtlc::solve::Progress| (p.objective - p.bound) / p.objective.abs().max(1e-9);
+    let first = out.reached_gap(0.01).expect("proven within 1 %");
+    assert!(rel(&first) <= 0.01);
+    let before: Vec<_> = out.progress.iter().take_while(|p| **p != first).collect();
+    assert!(
+        before
+            .iter()
+            .all(|p| !p.objective.is_finite() || rel(p) > 0.01)
+    );
+    assert_eq!(out.reached_gap(-1.0), None);
+    out.progress.clear();
+    let end = out.reached_gap(0.01).expect("the proven end");
+    assert_eq!((end.nodes, end.objective), (out.nodes, out.objective));
+}
+
 /// A relaxation whose deadline passes after its first `after` solves: a node (with the
 /// incumbent's cutoff), polish, dive or strong-branching solve at any point of the search meets
 /// it, without a clock in the test.

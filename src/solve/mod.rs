@@ -119,6 +119,28 @@ impl Outcome {
         }
     }
 
+    /// Where the solve first had a relative gap (objective − bound) / max(|objective|, 1e-9)
+    /// of at most `gap`: the first [`Outcome::progress`] entry within it, else the end of a
+    /// solve whose final [`Outcome::gap`] is within it (the last entry can miss it by rounding
+    /// after the final polish); `None` when the gap never got there.
+    pub fn reached_gap(&self, gap: f64) -> Option<Progress> {
+        let within = |objective: f64, bound: f64| {
+            objective.is_finite() && (objective - bound) / objective.abs().max(1e-9) <= gap
+        };
+        self.progress
+            .iter()
+            .find(|p| within(p.objective, p.bound))
+            .copied()
+            .or_else(|| {
+                (self.x.is_some() && self.gap <= gap).then_some(Progress {
+                    seconds: self.time.as_secs_f64(),
+                    nodes: self.nodes,
+                    objective: self.objective,
+                    bound: self.bound,
+                })
+            })
+    }
+
     /// The diagnostic to show the user when the solve failed to produce a plan.
     pub fn diagnostic(&self) -> Option<Diagnostic> {
         let d = match &self.status {
