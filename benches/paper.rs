@@ -448,12 +448,8 @@ fn render(run: &Value) -> String {
 }
 
 fn main() -> Result<(), String> {
-    if let Ok(path) = std::env::var("PAPER_TABLE") {
-        let path = PathBuf::from(path);
-        let run = common::read_json(&path)?;
-        let t = render(&run);
-        print!("{t}");
-        return common::publish("paper", &DOCS, &t, &path);
+    if let Some(done) = common::rerender("paper", "PAPER_TABLE", &DOCS, render) {
+        return done;
     }
     let limit = Duration::from_secs_f64(
         std::env::var("PAPER_LIMIT")

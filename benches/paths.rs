@@ -20,8 +20,8 @@
 
 mod common;
 
-use std::path::PathBuf;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mtlc::solve::{Settings, solve};
 use serde_json::{Value, json};
@@ -164,12 +164,8 @@ fn render(run: &Value) -> String {
 }
 
 fn main() -> Result<(), String> {
-    if let Ok(path) = std::env::var("PATHS_TABLE") {
-        let path = PathBuf::from(path);
-        let run = common::read_json(&path)?;
-        let t = render(&run);
-        print!("{t}");
-        return common::publish("paths", &DOCS, &t, &path);
+    if let Some(done) = common::rerender("paths", "PATHS_TABLE", &DOCS, render) {
+        return done;
     }
     let node_limit: u64 = env_text("PATHS_NODES", "4000")
         .parse()
@@ -226,19 +222,14 @@ fn main() -> Result<(), String> {
     let workers: usize = env_text("PATHS_JOBS", "2")
         .parse()
         .map_err(|_| "PATHS_JOBS: not a count".to_owned())?;
-    let next = Mutex::new(0usize);
+    let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<Value, String>>>> =
         Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..workers.max(1) {
             scope.spawn(|| {
                 loop {
-                    let k = {
-                        let mut n = next.lock().expect("job counter");
-                        let k = *n;
-                        *n += 1;
-                        k
-                    };
+                    let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(k) else { break };
                     let r = run_one(job, &settings);
                     if let Ok(row) = &r {

@@ -59,10 +59,29 @@ pub fn publish(key: &str, docs: &[&str], table: &str, json: &Path) -> Result<(),
     Ok(())
 }
 
+/// With the environment variable `env_var` naming a run's JSON file: re-renders that run with
+/// `render`, prints it and publishes it ([`publish`]), and returns what that gave; `None` when
+/// the variable is not set (the bench then runs).
+#[allow(dead_code)] // as `finish`
+pub fn rerender(
+    key: &str,
+    env_var: &str,
+    docs: &[&str],
+    render: fn(&Value) -> String,
+) -> Option<Result<(), String>> {
+    let path = PathBuf::from(std::env::var(env_var).ok()?);
+    Some(read_json(&path).and_then(|run| {
+        let table = render(&run);
+        print!("{table}");
+        publish(key, docs, &table, &path)
+    }))
+}
+
 /// The end of a bench run: writes `run` as JSON to the path in the environment variable
 /// `env_var` (default `target/bench/KEY.json`), prints where and the markdown `render` makes
 /// of it, and publishes that ([`publish`]).
-#[allow(dead_code)] // every bench compiles this module; `lp` and `monitor` write elsewhere
+#[allow(dead_code)] // every bench compiles this module; `lp` and `monitor` write elsewhere, and
+// `closed_loop` re-renders several runs at once
 pub fn finish(
     key: &str,
     env_var: &str,
